@@ -1,0 +1,174 @@
+/* Unit tests of the shared five-bar mechanics against independent computation:
+ * finite differences of positions and energies, geometric round trips. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "fivebar_mechanics.h"
+
+static int failures = 0, checks = 0;
+#define CHECK(cond, ...) do { checks++; if (!(cond)) { failures++; \
+    fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__); fprintf(stderr, __VA_ARGS__); \
+    fprintf(stderr, "\n"); } } while (0)
+
+static double urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
+
+/* A random pose on the manifold: random q, DGM with a random assembly mode. */
+static int random_pose(const fb_params *par, double p[4], int *a)
+{
+    for (int tries = 0; tries < 1000; tries++) {
+        double q[2] = {urand(-M_PI, M_PI), urand(-M_PI, M_PI)}, C[2], phi[2];
+        *a = rand() % 2 ? 1 : -1;
+        if (fb_dgm(par, q, *a, C, phi) == FB_OK && fabs(fb_kappa(phi)) > 1e-3) {
+            p[0] = q[0]; p[1] = q[1]; p[2] = phi[0]; p[3] = phi[1];
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Independent kinetic energy from point velocities (central differences of positions). */
+static void points(const fb_params *par, const double p[4], double G[2][2], double Cl[2][2])
+{
+    for (int i = 0; i < 2; i++) {
+        double A[2];
+        fb_base(par, i, A);
+        double Bx = A[0] + par->l1 * cos(p[i]), By = A[1] + par->l1 * sin(p[i]);
+        G[i][0] = Bx + par->s2 * cos(p[2 + i]); G[i][1] = By + par->s2 * sin(p[2 + i]);
+        Cl[i][0] = Bx + par->l2 * cos(p[2 + i]); Cl[i][1] = By + par->l2 * sin(p[2 + i]);
+    }
+}
+
+static double ke_points(const fb_params *par, const double p[4], const double pd[4])
+{
+    const double e = 1e-6;
+    double pp[4], pm[4], Gp[2][2], Gm[2][2], Cp[2][2], Cm[2][2];
+    for (int j = 0; j < 4; j++) { pp[j] = p[j] + e * pd[j]; pm[j] = p[j] - e * pd[j]; }
+    points(par, pp, Gp, Cp);
+    points(par, pm, Gm, Cm);
+    double T = 0.0;
+    for (int i = 0; i < 2; i++) {
+        double vg[2] = {(Gp[i][0] - Gm[i][0]) / (2 * e), (Gp[i][1] - Gm[i][1]) / (2 * e)};
+        double vc[2] = {(Cp[i][0] - Cm[i][0]) / (2 * e), (Cp[i][1] - Cm[i][1]) / (2 * e)};
+        T += 0.5 * par->I1 * pd[i] * pd[i] + 0.5 * par->I2 * pd[2 + i] * pd[2 + i]
+           + 0.5 * par->m2 * (vg[0] * vg[0] + vg[1] * vg[1])
+           + 0.25 * par->mp * (vc[0] * vc[0] + vc[1] * vc[1]);
+    }
+    return T;
+}
+
+int main(void)
+{
+    srand(12345);
+    fb_params par = fb_params_default();
+    char msg[128];
+    CHECK(fb_params_check(&par, msg, sizeof msg) == 0, "default params rejected: %s", msg);
+    fb_params bad = par;
+    bad.l1 = -0.1;
+    CHECK(fb_params_check(&bad, msg, sizeof msg) != 0 && msg[0] == 'l', "negative l1 accepted");
+
+    int n_round = 0;
+    for (int trial = 0; trial < 5000; trial++) {
+        double p[4];
+        int a;
+        if (!random_pose(&par, p, &a)) continue;
+        /* kappa's sign is the assembly mode */
+        CHECK((fb_kappa(p + 2) > 0) == (a > 0), "kappa sign %g vs mode %d", fb_kappa(p + 2), a);
+        /* loop closure holds */
+        double Phi[2];
+        fb_constraint(&par, p, Phi);
+        CHECK(hypot(Phi[0], Phi[1]) < 1e-14, "closure residual %g", hypot(Phi[0], Phi[1]));
+        /* IGM(DGM(q)) = q with the working modes read off the pose */
+        double C[2], q2[2], phi2[2], s[2];
+        fb_end_effector(&par, p, C);
+        fb_type1_measure(p, s);
+        if (fabs(s[0]) < 1e-3 || fabs(s[1]) < 1e-3) continue;
+        /* w_i = +1 when q_i is counter-clockwise of the direction AiC: sin(q - dir) > 0,
+           i.e. sin(phi_i - q_i) < 0 */
+        int w[2] = {s[0] < 0 ? 1 : -1, s[1] < 0 ? 1 : -1};
+        CHECK(fb_igm(&par, C, w, q2, phi2) == FB_OK, "IGM failed on a DGM pose");
+        for (int i = 0; i < 2; i++) {
+            CHECK(fabs(remainder(q2[i] - p[i], 2 * M_PI)) < 1e-9, "IGM q%d %g vs %g", i + 1, q2[i], p[i]);
+            CHECK(fabs(remainder(phi2[i] - p[2 + i], 2 * M_PI)) < 1e-9, "IGM phi%d", i + 1);
+        }
+        n_round++;
+
+        /* Jacobian against central differences of Phi */
+        double J[2][4];
+        fb_constraint_jacobian(&par, p, J);
+        for (int j = 0; j < 4; j++) {
+            double pp[4] = {p[0], p[1], p[2], p[3]}, pm[4] = {p[0], p[1], p[2], p[3]}, Fp[2], Fm[2];
+            pp[j] += 1e-6; pm[j] -= 1e-6;
+            fb_constraint(&par, pp, Fp);
+            fb_constraint(&par, pm, Fm);
+            for (int r = 0; r < 2; r++)
+                CHECK(fabs((Fp[r] - Fm[r]) / 2e-6 - J[r][j]) < 1e-8, "J[%d][%d]", r, j);
+        }
+        /* a consistent velocity, and gamma = (dJ/dt) pd by differences */
+        double qd[2] = {urand(-5, 5), urand(-5, 5)}, phid[2];
+        CHECK(fb_passive_velocity(&par, p, qd, phid) == FB_OK, "passive velocity failed");
+        double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
+        for (int r = 0; r < 2; r++) {
+            double v = 0;
+            for (int j = 0; j < 4; j++) v += J[r][j] * pd[j];
+            CHECK(fabs(v) < 1e-12 * (1 + fabs(qd[0]) + fabs(qd[1])), "velocity constraint %g", v);
+        }
+        double gam[2], Jp[2][4], Jm[2][4], pp[4], pm[4];
+        const double e = 1e-6;
+        for (int j = 0; j < 4; j++) { pp[j] = p[j] + e * pd[j]; pm[j] = p[j] - e * pd[j]; }
+        fb_constraint_gamma(&par, p, pd, gam);
+        fb_constraint_jacobian(&par, pp, Jp);
+        fb_constraint_jacobian(&par, pm, Jm);
+        for (int r = 0; r < 2; r++) {
+            double g = 0;
+            for (int j = 0; j < 4; j++) g += (Jp[r][j] - Jm[r][j]) / (2 * e) * pd[j];
+            CHECK(fabs(g - gam[r]) < 1e-6 * (1 + fabs(g)), "gamma[%d] %g vs %g", r, gam[r], g);
+        }
+        /* kinetic energy from M against point velocities */
+        double T = fb_kinetic_energy(&par, p, pd), Tp = ke_points(&par, p, pd);
+        CHECK(fabs(T - Tp) < 1e-7 * (1 + T), "kinetic energy %g vs %g", T, Tp);
+
+        /* h against the Lagrange equations by differences: h = (dM/dt) pd - dT/dp + dV/dp */
+        par.tilt = urand(-1.5, 1.5);
+        double h[4], Mp[4][4], Mm[4][4];
+        fb_bias(&par, p, pd, h);
+        fb_mass_matrix(&par, pp, Mp);
+        fb_mass_matrix(&par, pm, Mm);
+        for (int j = 0; j < 4; j++) {
+            double dMpd = 0;
+            for (int c = 0; c < 4; c++) dMpd += (Mp[j][c] - Mm[j][c]) / (2 * e) * pd[c];
+            double a1[4] = {p[0], p[1], p[2], p[3]}, a2[4] = {p[0], p[1], p[2], p[3]};
+            a1[j] += e; a2[j] -= e;
+            double dTdp = (fb_kinetic_energy(&par, a1, pd) - fb_kinetic_energy(&par, a2, pd)) / (2 * e);
+            double dVdp = (fb_potential_energy(&par, a1) - fb_potential_energy(&par, a2)) / (2 * e);
+            double hn = dMpd - dTdp + dVdp;
+            CHECK(fabs(hn - h[j]) < 1e-6 * (1 + fabs(hn)), "h[%d] %g vs %g", j, h[j], hn);
+        }
+        /* inverse dynamics satisfies the equations of motion */
+        double qdd[2] = {urand(-50, 50), urand(-50, 50)}, phidd[2], tau[2], lam[2];
+        CHECK(fb_passive_acceleration(&par, p, pd, qdd, phidd) == FB_OK, "passive acceleration");
+        double pdd[4] = {qdd[0], qdd[1], phidd[0], phidd[1]};
+        CHECK(fb_inverse_dynamics(&par, p, pd, pdd, tau, lam) == FB_OK, "inverse dynamics");
+        double M[4][4];
+        fb_mass_matrix(&par, p, M);
+        double Q[4] = {tau[0] - fb_friction(&par, qd[0]), tau[1] - fb_friction(&par, qd[1]), 0, 0};
+        for (int r = 0; r < 4; r++) {
+            double res = h[r] + J[0][r] * lam[0] + J[1][r] * lam[1] - Q[r];
+            for (int c = 0; c < 4; c++) res += M[r][c] * pdd[c];
+            CHECK(fabs(res) < 1e-9 * (1 + fabs(tau[0]) + fabs(tau[1])), "EOM row %d residual %g", r, res);
+        }
+        par.tilt = 0.0;
+    }
+    CHECK(n_round > 1000, "only %d round trips", n_round);
+
+    /* Unreachable and degenerate poses give error codes, not NaN */
+    double C[2] = {0.0, 0.5}, q[2], phi[2];
+    CHECK(fb_igm(&par, C, par.working_mode, q, phi) == FB_ERR_UNREACHABLE, "far pose accepted");
+    double qn[2] = {NAN, 0.0};
+    CHECK(fb_dgm(&par, qn, 1, C, phi) == FB_ERR_NONFINITE, "NaN q accepted");
+    double qz[2] = {M_PI / 2, M_PI / 2};
+    CHECK(fb_dgm(&par, qz, 2, C, phi) == FB_ERR_BAD_MODE, "assembly mode 2 accepted");
+
+    printf("mechanics: %d passed, %d failed\n", checks - failures, failures);
+    return failures ? 1 : 0;
+}
