@@ -65,3 +65,4 @@ clean:
 
 distclean: clean
 	rm -rf $(VENV) results
+-include controller/bench/rules.mk

@@ -3,7 +3,7 @@
 # Usage: tools/setup_system.sh   (idempotent; a no-op when all are present)
 set -euo pipefail
 PACKAGES=(build-essential cmake pkg-config libsundials-dev libzip-dev libxml2-dev valgrind
-          clang libclang-rt-14-dev iproute2)
+          clang libclang-rt-14-dev iproute2 libtomlplusplus-dev g++)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

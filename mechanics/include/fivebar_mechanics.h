@@ -52,7 +52,12 @@ void fb_base(const fb_params *par, int i, double A[2]);
 /** Elbow positions B1, B2 for actuated angles q. */
 void fb_elbows(const fb_params *par, const double q[2], double B1[2], double B2[2]);
 
-/** Direct geometric model: C and phi from q and an assembly mode a = +-1. */
+/** Relative excess of |B1B2| over 2 l2 that fb_dgm still takes as the stretched Type 2 pose
+ *  (1e-4: ten times the elbow error of a 17-bit encoder on the reference robot). */
+#define FB_DGM_STRETCH_TOL 1e-4
+
+/** Direct geometric model: C and phi from q and an assembly mode a = +-1.
+ *  |B1B2| up to 2 l2 (1 + FB_DGM_STRETCH_TOL) gives the stretched pose (h = 0). */
 fb_status fb_dgm(const fb_params *par, const double q[2], int assembly_mode,
                  double C[2], double phi[2]);
 

@@ -94,7 +94,13 @@ fb_status fb_dgm(const fb_params *par, const double q[2], int a, double C[2], do
     double s = hypot(ex, ey);
     if (s < 1e-12 * par->l1) return FB_ERR_DEGENERATE;
     double hh = par->l2 * par->l2 - 0.25 * s * s;
-    if (hh < 0.0) return FB_ERR_UNREACHABLE;
+    if (hh < 0.0) {
+        /* At a Type 2 crossing the elbows are exactly 2 l2 apart: measured (quantized,
+         * rounded) angles put them a hair further. Within FB_DGM_STRETCH_TOL the pose is
+         * the stretched singular one (h = 0); beyond, the legs cannot close. */
+        if (s > 2.0 * par->l2 * (1.0 + FB_DGM_STRETCH_TOL)) return FB_ERR_UNREACHABLE;
+        hh = 0.0;
+    }
     double h = sqrt(hh);
     /* C = (B1 + B2)/2 + a h ez x (B2 - B1)/s */
     C[0] = 0.5 * (B1[0] + B2[0]) - a * h * ey / s;

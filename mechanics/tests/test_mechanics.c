@@ -169,6 +169,28 @@ int main(void)
     double qz[2] = {M_PI / 2, M_PI / 2};
     CHECK(fb_dgm(&par, qz, 2, C, phi) == FB_ERR_BAD_MODE, "assembly mode 2 accepted");
 
+    /* The stretched Type 2 pose on the axis (B1, C, B2 aligned, |B1B2| = 2 l2), with q1 off by
+     * one 17-bit encoder count outwards: still the singular pose, not "unreachable"; ten
+     * times FB_DGM_STRETCH_TOL further out it is unreachable. */
+    {
+        const double ys = sqrt(par.l1 * par.l1 - pow(par.l2 - 0.5 * par.d, 2));
+        const double qs[2] = {atan2(ys, -(par.l2 - 0.5 * par.d)), atan2(ys, par.l2 - 0.5 * par.d)};
+        const double count = 2.0 * M_PI / 131072.0;
+        double qq[2] = {qs[0] + count, qs[1]}, Cs[2], phs[2];
+        fb_status st = fb_dgm(&par, qq, 1, Cs, phs);
+        CHECK(st == FB_OK, "stretched pose one count out: status %d", (int)st);
+        CHECK(fabs(fb_kappa(phs)) < 1e-6 && fabs(Cs[0]) < 1e-5 && fabs(Cs[1] - ys) < 1e-5,
+              "stretched pose one count out: C = (%g, %g), kappa = %g", Cs[0], Cs[1], fb_kappa(phs));
+        /* elbows 10 tolerances too far: move B1 outwards along B2 -> B1 */
+        double B1[2], B2[2];
+        fb_elbows(&par, qs, B1, B2);
+        const double far = 2.0 * par.l2 * 10.0 * FB_DGM_STRETCH_TOL;
+        const double A1[2] = {-0.5 * par.d, 0.0};
+        const double q_far[2] = {atan2(B1[1] - A1[1], B1[0] - far - A1[0]), qs[1]};
+        (void)B2;
+        CHECK(fb_dgm(&par, q_far, 1, Cs, phs) == FB_ERR_UNREACHABLE, "elbows 2 l2 (1 + 1e-3) apart accepted");
+    }
+
     printf("mechanics: %d passed, %d failed\n", checks - failures, failures);
     return failures ? 1 : 0;
 }

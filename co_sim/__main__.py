@@ -1,0 +1,104 @@
+"""Command line: python -m co_sim {run,plot,montecarlo,ssp,demo} ... (see co_sim/README.md)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m co_sim", description=__doc__)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+
+    r = sub.add_parser("run", help="one closed-loop co-simulation of a scenario")
+    r.add_argument("scenario")
+    r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--implementation", choices=("binding", "fmu"),
+                   help="controller path (default: the scenario's)")
+    r.add_argument("--fmi-version", type=int, choices=(2, 3), help="plant FMU (default: the scenario's)")
+    r.add_argument("--no-gif", action="store_true", help="skip the animation")
+
+    p = sub.add_parser("plot", help="summary.json + plots + animation of any result.csv / bench log")
+    p.add_argument("csv")
+    p.add_argument("--out", required=True)
+    p.add_argument("--params", help="robot parameter file (default: fivebar_params/fivebar.toml)")
+    p.add_argument("--tau-max", type=float, help="drive limit drawn on the torque plot (N.m)")
+    p.add_argument("--controller", default="unknown")
+    p.add_argument("--trajectory", default="unknown")
+    p.add_argument("--max-tracking-error-mm", type=float, default=2.0)
+    p.add_argument("--final-error-mm", type=float, default=1.0)
+
+    m = sub.add_parser("montecarlo", help="Monte Carlo over model errors (Dask; resumable)")
+    m.add_argument("scenarios", nargs="+")
+    m.add_argument("--out", required=True)
+    m.add_argument("--samples", type=int, help="samples per scenario (default: [montecarlo] samples)")
+    m.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
+    m.add_argument("--scheduler", help="address of a running Dask scheduler instead of a LocalCluster")
+    m.add_argument("--no-progress", action="store_true")
+    m.add_argument("--log-samples", action="store_true", help="print one line per finished sample")
+
+    s = sub.add_parser("ssp", help="package plant + controller FMUs as an SSP")
+    s.add_argument("--out", required=True, help="the .ssp file to write")
+    s.add_argument("--trajectory", help="trajectory CSV embedded for the controller FMU")
+
+    d = sub.add_parser("demo", help="experiments 1-3 and 5 (+ a small Monte Carlo) into a report")
+    d.add_argument("--out", default="results")
+    d.add_argument("--montecarlo-samples", type=int, default=0)
+
+    a = ap.parse_args(argv)
+    from .fmu import FmuError
+    from .log import LogError
+    from .master import CoSimError
+    from .montecarlo import SweepError
+    from .scenario import ScenarioError
+    from .trajectory_file import TrajectoryFileError
+    try:
+        if a.cmd == "run":
+            return _run(a)
+        if a.cmd == "plot":
+            from .outputs import plot_csv
+            summary = plot_csv(a.csv, a.out, a.params, a.tau_max, a.controller, a.trajectory,
+                               {"max_tracking_error_mm": a.max_tracking_error_mm,
+                                "final_error_mm": a.final_error_mm})
+            print(f"{a.out}: crossed={summary['crossed']} success={summary['success']}")
+            return 0
+        if a.cmd == "montecarlo":
+            from .montecarlo import sweep, table_markdown
+            on = (lambda n, i: print(f"sample done {n} {i}", flush=True)) if a.log_samples else None
+            agg = sweep(a.scenarios, a.out, a.samples, a.workers, a.scheduler,
+                        progress=not a.no_progress, on_sample=on)
+            print(table_markdown(agg))
+            return 0
+        if a.cmd == "ssp":
+            from .ssp import build_ssp
+            print(build_ssp(Path(a.out), a.trajectory))
+            return 0
+        if a.cmd == "demo":
+            from .report import demo
+            print(demo(Path(a.out), a.montecarlo_samples))
+            return 0
+    except (ScenarioError, CoSimError, FmuError, LogError, SweepError, TrajectoryFileError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 1
+
+
+def _run(a: argparse.Namespace) -> int:
+    from . import scenario as sc
+    from .master import plant_params, simulate, tau_max
+    from .outputs import write_outputs
+
+    s = sc.load(a.scenario)
+    if a.fmi_version:
+        s = s.with_changes("plant", fmi_version=a.fmi_version)
+    res = simulate(s, implementation=a.implementation)
+    write_outputs(res.log, res.summary, a.out, plant_params(s), tau_max(s), gif=not a.no_gif)
+    sm = res.summary
+    print(f"{a.out}: crossed={sm['crossed']} success={sm['success']} "
+          f"max_err={sm['max_tracking_error_mm']} mm peak_demand={sm['max_abs_torque_Nm']} N.m "
+          f"saturated={sm['saturated_fraction']:.3f} rtf={sm['real_time_factor']:.1f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

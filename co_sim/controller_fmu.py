@@ -1,0 +1,60 @@
+"""The FiveBarController FMU (FMI 2.0 CS) as a controller of the master loop.
+
+Same C library as the binding; it reads its trajectory from resources/trajectory.csv,
+so the FMU is extracted with the scenario's trajectory put there. One doStep from t
+to t + period = one control step at t with the measurement set before it.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from fivebar_params import Params
+
+from .fmu import Fmu
+
+INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
+# in the order of master.STEP_FIELDS
+OUTPUTS = ("tauDemand[1]", "tauDemand[2]", "qRef[1]", "qRef[2]", "qdRef[1]", "qdRef[2]",
+           "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode")
+VARIANTS = {"full": 0, "simplified": 1, "multimodel": 2}
+MODEL_PARAMETERS = {
+    "d": "model.geometry.d", "l1": "model.geometry.l1", "l2": "model.geometry.l2",
+    "I1": "model.inertia.I1", "m1": "model.inertia.m1", "s1": "model.inertia.s1",
+    "m2": "model.inertia.m2", "s2": "model.inertia.s2", "I2": "model.inertia.I2",
+    "mp": "model.payload.mp", "fv": "model.friction.fv", "fc": "model.friction.fc",
+    "v_smooth": "model.friction.vSmooth", "g": "model.gravity.g", "tilt": "model.gravity.tilt",
+}
+
+
+def fmu_parameters(model: Params, settings: dict[str, Any]) -> dict[str, Any]:
+    """Start values of the controller FMU for a model and the scenario's settings."""
+    wn, zeta = settings["wn"], settings["zeta"]
+    start: dict[str, Any] = {name: getattr(model, f) for f, name in MODEL_PARAMETERS.items()}
+    start.update({
+        "model.workingMode[1]": model.working_mode[0], "model.workingMode[2]": model.working_mode[1],
+        "variant": VARIANTS[settings["variant"]], "kappaOn": settings["kappa_on"],
+        "kappaOff": settings["kappa_off"], "blend": bool(settings["blend"]),
+        "ffAdvance": settings["ff_advance"],
+    })
+    for i in (1, 2):
+        start.update({f"kp[{i}]": wn * wn, f"kd[{i}]": 2 * zeta * wn, f"tauMax[{i}]": settings["tau_max"]})
+    return start
+
+
+class FmuController:
+    """Controller adapter over the FiveBarController FMU."""
+
+    name = "fmu"
+
+    def __init__(self, fmu: Path, model: Params, settings: dict[str, Any], trajectory: Path,
+                 period: float, start_time: float) -> None:
+        self.period = period
+        self.fmu = Fmu(fmu, INPUTS, OUTPUTS, fmu_parameters(model, settings), "controller",
+                       start_time=start_time, resources={"trajectory.csv": Path(trajectory)})
+
+    def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
+        return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2)))
+
+    def close(self) -> None:
+        self.fmu.free()

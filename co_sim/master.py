@@ -1,0 +1,219 @@
+"""The co-simulation master: plant FMU + sensors + controller + actuators at the control period.
+
+At each sample t_k: measure the plant (encoder model), run the controller
+(the FiveBarController FMU or the Python binding of the same C library), push
+the demanded torque into the actuator delay line, saturate, and advance the
+plant FMU from t_k to t_k + period with the torque that comes out.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from fmpy.fmi1 import FMICallException
+
+import fivebar_params
+from fivebar_params import Params
+
+from . import trajectory_file
+from .fmu import Fmu, FmuError
+from .log import COLUMNS, EXTRA_COLUMNS, Log, summarize
+from .model_error import controller_params
+from .scenario import REPO_ROOT, Scenario
+from .sensors import Actuator, Encoder
+
+FMU_DIR = REPO_ROOT / "build" / "fmu"
+PLANT_FMU = {2: FMU_DIR / "FiveBar.fmu", 3: FMU_DIR / "FiveBar-fmi3.fmu"}
+CONTROLLER_FMU = FMU_DIR / "FiveBarController.fmu"
+PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual")
+PLANT_INPUTS = ("tau[1]", "tau[2]")
+# What every controller adapter returns from step(), in this order.
+STEP_FIELDS = ("tau1_demand", "tau2_demand", "q1_ref", "q2_ref", "qd1_ref", "qd2_ref",
+               "x_ref", "y_ref", "kappa_ref", "model_weight", "fault_code")
+# Robot parameter -> plant FMU parameter (plant_fmu/model/variables.toml): all are set
+# explicitly from the scenario's parameter file, so the FMU's start values never matter.
+PLANT_PARAMETERS = {
+    "d": "geometry.d", "l1": "geometry.l1", "l2": "geometry.l2", "I1": "inertia.I1",
+    "m1": "inertia.m1", "s1": "inertia.s1", "m2": "inertia.m2", "s2": "inertia.s2",
+    "I2": "inertia.I2", "mp": "payload.mp", "fv": "friction.fv", "fc": "friction.fc",
+    "v_smooth": "friction.vSmooth", "tau_max": "drive.tauMax", "g": "gravity.g",
+    "tilt": "gravity.tilt",
+}
+FAULT_PLANT = 101  # co_sim's own fault code: the plant FMU failed a step (run stops)
+
+
+class CoSimError(RuntimeError):
+    """A run that cannot start (missing FMU or library, inconsistent inputs)."""
+
+
+class ControllerAdapter(Protocol):
+    name: str
+
+    def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple: ...
+
+    def close(self) -> None: ...
+
+
+def controller_settings(s: Scenario) -> dict[str, Any]:
+    """The controller's configuration from a scenario: variant, gains, thresholds, limit."""
+    c = s.controller
+    return {"variant": c["variant"], "wn": c["wn"], "zeta": c["zeta"], "kappa_on": c["kappa_on"],
+            "kappa_off": c["kappa_off"], "blend": c["blend"], "ff_advance": c["ff_advance"],
+            "tau_max": tau_max(s)}
+
+
+def tau_max(s: Scenario) -> float:
+    """Drive limit: the scenario's [actuator] tau_max, else the plant parameter file's."""
+    t = s.actuator.get("tau_max")
+    return float(t) if t is not None else plant_params(s).tau_max
+
+
+def plant_params(s: Scenario) -> Params:
+    return fivebar_params.load(s.plant["params"])
+
+
+class BindingController:
+    """The C controller through its ctypes binding (controller.binding)."""
+
+    name = "binding"
+
+    def __init__(self, model: Params, settings: dict[str, Any], trajectory: Path) -> None:
+        try:
+            from controller import binding
+        except ImportError as e:  # the package is part of the repository
+            raise CoSimError(f"controller binding not importable: {e}") from None
+        cfg = binding.Config.default(model).with_gains(settings["wn"], settings["zeta"])
+        cfg = cfg.with_changes(variant=settings["variant"], kappa_on=settings["kappa_on"],
+                               kappa_off=settings["kappa_off"], blend=settings["blend"],
+                               ff_advance=settings["ff_advance"],
+                               tau_max=(settings["tau_max"],) * 2)
+        self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)
+        self.ctrl = binding.Controller(cfg, self.traj)
+
+    def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
+        o = self.ctrl.step_raw(t, (q1, q2), (qd1, qd2))
+        td, qr, qdr = o.tau_demand, o.q_ref, o.qd_ref
+        return (td[0], td[1], qr[0], qr[1], qdr[0], qdr[1], o.x_ref, o.y_ref, o.kappa_ref,
+                o.blend_weight, o.fault)
+
+    def close(self) -> None:
+        self.ctrl = None  # type: ignore[assignment]
+
+
+def make_controller(implementation: str, model: Params, settings: dict[str, Any],
+                    trajectory: Path, period: float, start_time: float) -> ControllerAdapter:
+    """The controller adapter for 'binding' or 'fmu'."""
+    if implementation == "binding":
+        return BindingController(model, settings, trajectory)
+    if implementation == "fmu":
+        from .controller_fmu import FmuController
+        return FmuController(CONTROLLER_FMU, model, settings, trajectory, period, start_time)
+    raise CoSimError(f"[controller] implementation = {implementation!r}: must be binding or fmu")
+
+
+@dataclass
+class RunResult:
+    log: Log
+    summary: dict[str, Any]
+
+
+def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | None = None) -> RunResult:
+    """Run one scenario in closed loop; returns the log and its summary (nothing written)."""
+    wall0 = time.perf_counter()
+    impl = implementation or s.controller["implementation"]
+    params = plant_params(s)
+    model = controller_params(params, s.model_error)
+    traj = trajectory_file.read(s.trajectory_file)
+    h = s.simulation["period"]
+    t0 = traj.t_first
+    n_steps = int(round((traj.t_last + s.simulation["settle_time"] - t0) / h))
+    q0 = (float(traj.col("q1")[0]), float(traj.col("q2")[0]))
+    qd0 = (float(traj.col("qd1")[0]), float(traj.col("qd2")[0]))
+    kappa0 = float(traj.col("kappa")[0])
+    if kappa0 == 0.0:
+        raise CoSimError(f"{s.trajectory_file}: starts on a Type 2 singularity (kappa = 0)")
+    fmu_path = Path(plant_fmu) if plant_fmu else PLANT_FMU[s.plant["fmi_version"]]
+    start = {"q0[1]": q0[0], "q0[2]": q0[1], "qd0[1]": qd0[0], "qd0[2]": qd0[1],
+             "assemblyMode0": 1 if kappa0 > 0 else -1,
+             "encoder.countsPerRev": 0}  # quantization is the master's (same for both controllers)
+    start.update({fmu_name: getattr(params, f) for f, fmu_name in PLANT_PARAMETERS.items()})
+    settings = controller_settings(s)
+    start["drive.tauMax"] = settings["tau_max"]  # the drive limit may differ from the file's
+    for key, name in (("rtol", "solver.rtol"), ("atol", "solver.atol")):
+        if s.plant[key] is not None:
+            start[name] = s.plant[key]
+    try:
+        ctrl = make_controller(impl, model, settings, s.trajectory_file, h, t0)
+    except FmuError as e:
+        raise CoSimError(str(e)) from None
+    try:
+        plant = Fmu(fmu_path, PLANT_INPUTS, PLANT_OUTPUTS, start, instance_name="plant",
+                    start_time=t0)
+    except FmuError as e:
+        ctrl.close()
+        raise CoSimError(str(e)) from None
+    sen = s.sensor
+    enc = Encoder(sen["encoder_counts"], sen["noise_std"], sen["seed"], h, sen["velocity"])
+    act = Actuator(sen["delay_steps"], settings["tau_max"])
+    rows: list[tuple] = []
+    y = plant.outputs()
+    plant_error = ""
+    try:
+        t = t0
+        for k in range(n_steps + 1):
+            if k:
+                t += h  # accumulated as an FMU does (t + h), so every part sees the same t
+            q1, q2, qd1, qd2, x, yy, kappa, resid = y
+            m1, m2, v1, v2 = enc.measure(q1, q2, qd1, qd2)
+            c = ctrl.step(t, m1, m2, v1, v2)
+            fault = c[10]
+            if fault:
+                tau1, tau2, sat = act.apply(0.0, 0.0)  # the controller outputs zero on a fault
+            else:
+                tau1, tau2, sat = act.apply(c[0], c[1])
+            rows.append((t, q1, q2, qd1, qd2, c[2], c[3], c[4], c[5], x, yy, c[6], c[7], kappa,
+                         c[8], c[0], c[1], tau1, tau2, c[9], sat, fault, m1, m2, resid))
+            if k == n_steps:
+                break
+            try:
+                y = plant.step(t, h, (tau1, tau2))
+            except (FMICallException, FmuError) as e:
+                # the plant cannot go on (solver failure): record it as a fault and stop
+                last = list(rows[-1])
+                last[COLUMNS.index("fault_code")] = FAULT_PLANT
+                rows[-1] = tuple(last)
+                plant_error = f"{e}: {plant.last_messages()}"
+                break
+    finally:
+        plant.free()
+        ctrl.close()
+    data = np.array(rows, dtype=float)
+    log = {c: data[:, i] for i, c in enumerate(COLUMNS + EXTRA_COLUMNS)}
+    wall = time.perf_counter() - wall0
+    summary = summarize(log, controller=f"{s.controller['variant']} ({impl})",
+                        trajectory=s.trajectory_name, bounds=s.bounds, wall_time_s=wall,
+                        extra=_run_extra(s, impl, fmu_path, model, plant_error, wall, log))
+    return RunResult(log=log, summary=summary)
+
+
+def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, plant_error: str,
+               wall: float, log: Log) -> dict[str, Any]:
+    sim = float(log["t"][-1] - log["t"][0])
+    return {
+        "scenario": s.name,
+        "implementation": impl,
+        "plant_fmu": str(fmu_path),
+        "fmi_version": s.plant["fmi_version"],
+        "model_error": {"inertia": s.model_error.inertia, "payload": s.model_error.payload,
+                        "friction": s.model_error.friction},
+        "controller_settings": controller_settings(s),
+        "sensor": dict(s.sensor),
+        "period_s": s.simulation["period"],
+        "plant_error": plant_error,
+        "real_time_factor": sim / wall if wall > 0 else math.inf,
+        "max_constraint_residual_m": float(np.max(log["constraint_residual"])),
+    }

@@ -1,0 +1,203 @@
+"""Monte Carlo over the controller's model errors, in parallel with Dask.
+
+Sample i of a sweep draws its model error from (seed, i) alone, so every
+scenario of the sweep sees the same errors and any sample can be redone on its
+own. Each finished sample is one JSON file DIR/<scenario>/sample_<i>.json,
+written atomically: an interrupted sweep, run again, skips the files present
+and runs only what is missing.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import scenario as scenario_mod  # noqa: E402
+from .model_error import draw  # noqa: E402
+
+RANGE_KEYS = ("inertia", "payload", "friction")
+
+
+class SweepError(ValueError):
+    """A sweep that cannot be run as asked."""
+
+
+def sample_file(out_dir: Path, name: str, index: int) -> Path:
+    return out_dir / name / f"sample_{index:05d}.json"
+
+
+def run_sample(scenario_path: str, index: int, ranges: dict[str, float], seed: int,
+               out_file: str) -> dict[str, Any]:
+    """Run sample `index` of a scenario and write its summary atomically (a Dask task)."""
+    from .master import simulate  # imported in the worker
+
+    s = scenario_mod.load(scenario_path)
+    err = draw(ranges, seed, index)
+    summary = simulate(s.with_model_error(err)).summary
+    summary["sample"] = index
+    summary["seed"] = seed
+    out = Path(out_file)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(f".tmp{os.getpid()}")
+    tmp.write_text(json.dumps(summary, sort_keys=True) + "\n")
+    os.replace(tmp, out)
+    return summary
+
+
+def _done(path: Path) -> bool:
+    """A finished sample: its file exists and parses (a torn file is redone)."""
+    try:
+        json.loads(path.read_text())
+        return True
+    except (OSError, ValueError):
+        return False
+
+
+def plan(scenario_paths: Sequence[str | Path], out_dir: Path, samples: int | None
+         ) -> tuple[list[scenario_mod.Scenario], dict[str, float], int, int]:
+    """Validate the scenarios (all before any run) and agree on ranges, seed and count."""
+    scens = [scenario_mod.load(p) for p in scenario_paths]
+    if not scens:
+        raise SweepError("a sweep needs at least one scenario")
+    names = [s.name for s in scens]
+    if len(set(names)) != len(names):
+        raise SweepError(f"scenario names must differ (they name the result folders): {names}")
+    mc0 = scens[0].montecarlo
+    for s in scens[1:]:
+        for k in (*RANGE_KEYS, "seed"):
+            if s.montecarlo[k] != mc0[k]:
+                raise SweepError(f"{s.source}: [montecarlo] {k} = {s.montecarlo[k]} differs from "
+                                 f"{scens[0].source} ({mc0[k]}): the samples would not share errors")
+    n = samples if samples is not None else int(mc0["samples"])
+    if n < 1:
+        raise SweepError(f"--samples = {n} must be >= 1")
+    return scens, {k: mc0[k] for k in RANGE_KEYS}, int(mc0["seed"]), n
+
+
+def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: int | None = None,
+          workers: int = 2, scheduler: str | None = None, progress: bool = True,
+          on_sample: Callable[[str, int], None] | None = None) -> dict[str, Any]:
+    """Run (or finish) a sweep; returns the aggregate written to DIR/montecarlo.json."""
+    from distributed import Client, LocalCluster, as_completed
+
+    out = Path(out_dir)
+    scens, ranges, seed, n = plan(scenario_paths, out, samples)
+    todo = [(s, i) for s in scens for i in range(n) if not _done(sample_file(out, s.name, i))]
+    skipped = len(scens) * n - len(todo)
+    print(f"montecarlo: {len(scens)} scenario(s) x {n} samples: {skipped} already done, "
+          f"{len(todo)} to run", flush=True)
+    if todo:
+        cluster = None
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        try:
+            futures = {client.submit(run_sample, str(Path(s.source).resolve()), i, ranges, seed,
+                                     str(sample_file(out, s.name, i)), pure=False): (s.name, i)
+                       for s, i in todo}
+            bar = None
+            if progress:
+                from tqdm import tqdm
+                bar = tqdm(total=len(futures), desc="montecarlo", unit="run", file=sys.stderr)
+            for fut in as_completed(futures):
+                fut.result()  # a failed sample raises here, naming its scenario in the trace
+                name, i = futures[fut]
+                if on_sample:
+                    on_sample(name, i)
+                if bar:
+                    bar.update(1)
+            if bar:
+                bar.close()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return aggregate(out, [s.name for s in scens], n)
+
+
+def load_samples(out_dir: Path, name: str, n: int) -> list[dict[str, Any]]:
+    files = [sample_file(out_dir, name, i) for i in range(n)]
+    missing = [f for f in files if not _done(f)]
+    if missing:
+        raise SweepError(f"{len(missing)} sample(s) of {name} missing in {out_dir}, e.g. {missing[0]}")
+    return [json.loads(f.read_text()) for f in files]
+
+
+def _stats(values: np.ndarray) -> dict[str, float]:
+    v = values[np.isfinite(values)]
+    if len(v) == 0:
+        return {"median": float("nan"), "p95": float("nan"), "max": float("nan")}
+    return {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)), "max": float(np.max(v))}
+
+
+def aggregate(out_dir: str | Path, names: Sequence[str], n: int) -> dict[str, Any]:
+    """Success rates and distributions per scenario; writes montecarlo.{json,md,png}."""
+    out = Path(out_dir)
+    agg: dict[str, Any] = {"samples": n, "scenarios": {}}
+    series: dict[str, dict[str, np.ndarray]] = {}
+    for name in names:
+        ss = load_samples(out, name, n)
+        num = lambda key: np.array([np.nan if s[key] is None else s[key] for s in ss], float)  # noqa: E731
+        torque, err = num("max_abs_torque_Nm"), num("max_tracking_error_mm")
+        series[name] = {"torque": torque, "error": err}
+        agg["scenarios"][name] = {
+            "success_rate": float(np.mean([s["success"] for s in ss])),
+            "crossed_rate": float(np.mean([s["crossed"] for s in ss])),
+            "saturated_rate": float(np.mean([s["saturated_fraction"] > 0 for s in ss])),
+            "fault_rate": float(np.mean([s["first_fault_code"] != 0 for s in ss])),
+            "peak_torque_Nm": _stats(torque),
+            "max_tracking_error_mm": _stats(err),
+            "controller": ss[0]["controller"],
+            "trajectory": ss[0]["trajectory"],
+        }
+    (out / "montecarlo.json").write_text(json.dumps(agg, indent=2, sort_keys=True) + "\n")
+    (out / "montecarlo.md").write_text(table_markdown(agg))
+    _plot(series, out / "montecarlo.png", n)
+    return agg
+
+
+def table_markdown(agg: dict[str, Any]) -> str:
+    """The sweep's table (markdown)."""
+    lines = [f"Monte Carlo over model errors, {agg['samples']} samples per scenario.", "",
+             "| scenario | controller | trajectory | success | crossed | saturated | fault | "
+             "peak torque median / p95 / max (N.m) | max tracking error median / p95 / max (mm) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name, a in agg["scenarios"].items():
+        t, e = a["peak_torque_Nm"], a["max_tracking_error_mm"]
+        lines.append(f"| {name} | {a['controller']} | {a['trajectory']} | {a['success_rate']:.1%} | "
+                     f"{a['crossed_rate']:.1%} | {a['saturated_rate']:.1%} | {a['fault_rate']:.1%} | "
+                     f"{t['median']:.3g} / {t['p95']:.3g} / {t['max']:.3g} | "
+                     f"{e['median']:.3g} / {e['p95']:.3g} / {e['max']:.3g} |")
+    return "\n".join(lines) + "\n"
+
+
+def _plot(series: dict[str, dict[str, np.ndarray]], path: Path, n: int) -> None:
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for name, s in series.items():
+        for ax, key in ((ax1, "torque"), (ax2, "error")):
+            v = np.sort(s[key][np.isfinite(s[key])])
+            if len(v):
+                ax.step(v, np.arange(1, len(v) + 1) / n, where="post", label=name)
+    ax1.set_xscale("log")
+    ax1.set_xlabel("peak demanded torque (N.m)")
+    ax2.set_xscale("log")
+    ax2.set_xlabel("max tracking error (mm)")
+    for ax in (ax1, ax2):
+        ax.set_ylabel("fraction of samples <= x")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best")
+    fig.suptitle(f"Monte Carlo over model errors ({n} samples)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -1,0 +1,148 @@
+"""`make demo`: experiments 1-3 and 5 (and a small Monte Carlo) into one markdown report."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import fivebar_params  # noqa: E402
+
+from . import scenario as sc  # noqa: E402
+from . import trajectory_file  # noqa: E402
+from .master import plant_params, simulate, tau_max  # noqa: E402
+from .outputs import write_outputs  # noqa: E402
+
+SCEN_DIR = Path(__file__).resolve().parent / "scenarios"
+EXPERIMENTS = (("1", "naive"), ("2", "criterion-full"), ("3", "robust-multimodel"))
+BAND_STUDY = (0.05, 0.1, 0.15, 0.2, 0.3)  # kappa_off values (kappa_on = kappa_off + 0.05)
+
+
+def ideal_torques(path: Path, params: fivebar_params.Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, tau (n, 2), kappa) of the exact full inverse dynamics along a trajectory file;
+    NaN where the model is singular (kappa = 0 exactly)."""
+    from controller import binding
+
+    tr = trajectory_file.read(path)
+    tau = np.full((len(tr.data), 2), np.nan)
+    for i, row in enumerate(tr.data):
+        p, pd, pdd = binding.state_from_cartesian(row[1:3], row[3:5], row[5:7], params)
+        try:
+            tau[i] = binding.tau_full(p, pd, pdd, params)
+        except binding.ControllerError:
+            pass
+    return tr.col("t"), tau, tr.col("kappa")
+
+
+def plot_ideal_torques(traj_dir: Path, params: fivebar_params.Params, out: Path) -> dict[str, float]:
+    """Experiment 1's figure: |ideal torque| along the planner's three trajectories."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    peaks = {}
+    for v in ("naive", "criterion", "robust"):
+        t, tau, kappa = ideal_torques(traj_dir / f"{v}.csv", params)
+        mag = np.nanmax(np.abs(tau), axis=1)
+        peaks[v] = float(np.nanmax(mag))
+        ax1.semilogy(t, mag, label=f"{v} (peak {peaks[v]:.3g} N.m)")
+        ax2.plot(t, kappa, label=v)
+    ax1.axhline(params.tau_max, color="r", ls=":", label="drive limit")
+    ax1.set_ylabel("max_i |tau_i| ideal (N.m)")
+    ax1.legend(loc="best")
+    ax2.axhline(0, color="grey", lw=0.5)
+    ax2.set_ylabel("kappa")
+    ax2.set_xlabel("t (s)")
+    ax2.legend(loc="best")
+    fig.suptitle("Ideal torques (exact full inverse dynamics) along the planned trajectories")
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    return peaks
+
+
+def band_study(out: Path) -> list[dict[str, Any]]:
+    """Robust trajectory + multi-model CTC for several band widths, same model error."""
+    base = sc.load(SCEN_DIR / "robust-multimodel.toml")
+    rows = []
+    for k_off in BAND_STUDY:
+        s = base.with_changes("controller", kappa_off=k_off, kappa_on=k_off + 0.05)
+        sm = simulate(s).summary
+        rows.append({"kappa_off": k_off, "kappa_on": k_off + 0.05, **{k: sm[k] for k in (
+            "success", "crossed", "max_tracking_error_mm", "max_abs_torque_Nm", "saturated_fraction")}})
+    (out / "band_study.json").write_text(json.dumps(rows, indent=2) + "\n")
+    return rows
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return str(v)
+
+
+def demo(out: Path, montecarlo_samples: int = 0) -> Path:
+    """Run the experiments, write their folders and out/REPORT.md; returns the report path."""
+    out.mkdir(parents=True, exist_ok=True)
+    scens = {name: sc.load(SCEN_DIR / f"{name}.toml") for _, name in EXPERIMENTS}  # all checked first
+    params = fivebar_params.load()
+    lines = ["# Co-simulation report: crossing a Type 2 singularity", "",
+             "Plant FMU (SUNDIALS IDA) driven by fmpy at 1 kHz, controller = the C library "
+             "through its binding; controller model off by the scenario's relative errors, "
+             "17-bit encoders, one sample of delay. Produced by `make demo` "
+             "(`python -m co_sim demo`).", ""]
+
+    peaks = plot_ideal_torques(sc.TRAJECTORY_DIR, params, out / "ideal_torques.png")
+    lines += ["## Experiment 1: ideal torques along the planned trajectories", "",
+              "| trajectory | peak ideal torque (N.m) |", "|---|---|"]
+    lines += [f"| {v} | {p:.4g} |" for v, p in peaks.items()]
+    lines += ["", "![ideal torques](ideal_torques.png)", ""]
+
+    keys = ("crossed", "success", "max_tracking_error_mm", "final_error_mm", "max_abs_torque_Nm",
+            "saturated_fraction", "first_fault_code", "real_time_factor")
+    lines += ["## Experiments 1-3 in closed loop", "",
+              "| exp | scenario | controller | trajectory | " + " | ".join(keys) + " |",
+              "|---|---|---|---|" + "---|" * len(keys)]
+    for exp, name in EXPERIMENTS:
+        s = scens[name]
+        res = simulate(s)
+        write_outputs(res.log, res.summary, out / name, plant_params(s), tau_max(s))
+        sm = res.summary
+        lines.append(f"| {exp} | {name} | {sm['controller']} | {sm['trajectory']} | "
+                     + " | ".join(_fmt(sm[k]) for k in keys) + " |")
+    lines.append("")
+    for _, name in EXPERIMENTS:
+        lines += [f"### {name}", "", f"![torques]({name}/torques.png) ![kappa]({name}/kappa.png)",
+                  f"![cartesian]({name}/cartesian_tracking.png) ![crossing]({name}/crossing.gif)", ""]
+
+    rows = band_study(out)
+    lines += ["## Band width of the multi-model law (robust trajectory, same model error)", "",
+              "| kappa_off | kappa_on | success | crossed | max tracking error (mm) | "
+              "peak demanded torque (N.m) | saturated fraction |", "|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['kappa_off']:.2f} | {r['kappa_on']:.2f} | {r['success']} | {r['crossed']} | "
+              f"{_fmt(r['max_tracking_error_mm'])} | {_fmt(r['max_abs_torque_Nm'])} | "
+              f"{r['saturated_fraction']:.3f} |" for r in rows]
+    lines.append("")
+
+    lines += workspace_section(out)
+
+    if montecarlo_samples > 0:
+        from .montecarlo import sweep, table_markdown
+        agg = sweep([SCEN_DIR / "criterion-full.toml", SCEN_DIR / "robust-multimodel.toml"],
+                    out / "montecarlo", montecarlo_samples, progress=False)
+        lines += ["## Experiment 4: Monte Carlo over model errors (small; `make montecarlo` "
+                  "runs the full one)", "", table_markdown(agg), "",
+                  "![montecarlo](montecarlo/montecarlo.png)", ""]
+    report = out / "REPORT.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def workspace_section(out: Path) -> list[str]:
+    """Experiment 5: the planner's workspace map (area with one assembly mode vs both)."""
+    from .workspace import workspace_figure
+    fig, text = workspace_figure(out / "workspace.png")
+    return ["## Experiment 5: workspace gain", "", text, "", f"![workspace]({fig.name})", ""]

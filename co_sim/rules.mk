@@ -1,0 +1,31 @@
+# co_sim: co-simulation, experiments, Monte Carlo, SSP (included by the top-level Makefile).
+COSIM_SCEN := $(ROOT)/co_sim/scenarios
+COSIM_SSP := $(BUILD)/ssp/FiveBarSystem.ssp
+COSIM_MC_SAMPLES ?= 200
+COSIM_DEMO_MC_SAMPLES ?= 50
+
+.PHONY: cosim-prereqs demo-cosim montecarlo ssp-cosim bench-cosim
+BENCH_TARGETS += bench-cosim
+DEMO_TARGETS += demo-cosim
+
+# FMUs and controller library come from `build`; the planner's trajectories from its rule.
+cosim-prereqs: build trajectories-default
+
+# the co_sim tests need the planner's trajectories
+test-py: cosim-prereqs
+
+# experiments 1-3 and 5 (+ a small Monte Carlo) -> results/cosim/REPORT.md
+demo-cosim: cosim-prereqs
+	$(PY) -m co_sim demo --out $(ROOT)/results/cosim --montecarlo-samples $(COSIM_DEMO_MC_SAMPLES)
+
+# experiment 4: criterion + full CTC vs robust + multi-model CTC over model errors
+montecarlo: cosim-prereqs
+	$(PY) -m co_sim montecarlo $(COSIM_SCEN)/criterion-full.toml $(COSIM_SCEN)/robust-multimodel.toml \
+	  --samples $(COSIM_MC_SAMPLES) --out $(ROOT)/results/montecarlo
+
+# plant + controller FMUs as one SSP (co_sim/ssp/SystemStructure.ssd), runnable with fmpy.ssp
+ssp-cosim: cosim-prereqs
+	$(PY) -m co_sim ssp --out $(COSIM_SSP) --trajectory $(BUILD)/trajectories/robust.csv
+
+bench-cosim: cosim-prereqs
+	$(PY) -m co_sim.bench

@@ -1,0 +1,85 @@
+"""The fmpy master on a planner-independent trajectory: outputs, sensors in the loop,
+FMI 2.0 vs FMI 3.0 plant, binding vs FMU controller."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from co_sim import log as lg
+from co_sim import scenario as sc
+from co_sim.__main__ import main
+from co_sim.master import CONTROLLER_FMU, CoSimError, simulate
+
+
+def line_scenario(d: Path, traj: Path, **sections: dict) -> sc.Scenario:
+    raw = {"name": "line", "trajectory": {"file": str(traj)},
+           "controller": {"variant": "multimodel"},
+           "sensor": {"encoder_counts": 131072, "delay_steps": 1}, "simulation": {"settle_time": 0.05}}
+    for k, v in sections.items():
+        raw.setdefault(k, {}).update(v)
+    return sc.parse(raw, str(d / "line.toml"))
+
+
+def test_run_cli_writes_contract_outputs(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
+    p = tmp_path / "s.toml"
+    p.write_text(f'name = "cli"\n[trajectory]\nfile = "{line_traj}"\n[controller]\nvariant = "multimodel"\n'
+                 '[sensor]\nencoder_counts = 0\nvelocity = "plant"\n')
+    out = tmp_path / "out"
+    assert main(["run", str(p), "--out", str(out)]) == 0
+    header = (out / "result.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header[: len(lg.COLUMNS)]) == lg.COLUMNS
+    s = json.loads((out / "summary.json").read_text())
+    assert set(lg.SUMMARY_KEYS) <= set(s)
+    assert s["trajectory"] == "line" and s["controller"] == "multimodel (binding)"
+    assert s["sim_time_s"] == pytest.approx(0.35 + 0.2)
+    assert s["max_constraint_residual_m"] < 1e-8
+    for f in ("joint_tracking.png", "cartesian_tracking.png", "torques.png", "kappa.png", "crossing.gif"):
+        assert (out / f).stat().st_size > 1000
+
+
+def test_sensor_and_actuator_models_in_the_loop(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
+    counts = 4096
+    s = line_scenario(tmp_path, line_traj, sensor={"encoder_counts": counts, "delay_steps": 2},
+                      actuator={"tau_max": 0.05}, controller={"variant": "simplified"})
+    L = simulate(s).log
+    res = 2 * math.pi / counts
+    np.testing.assert_allclose(L["q1_meas"] / res, np.round(L["q1_meas"] / res), atol=1e-6)
+    assert np.max(np.abs(L["q1_meas"] - L["q1"])) <= res / 2 + 1e-12
+    clip = np.clip(L["tau1_demand"], -0.05, 0.05)
+    np.testing.assert_array_equal(L["tau1"][2:], clip[:-2])     # two samples of delay
+    assert np.all(L["tau1"][:2] == 0.0)
+    assert np.array_equal(L["saturated"][2:] != 0,
+                          (np.abs(L["tau1_demand"][:-2]) > 0.05) | (np.abs(L["tau2_demand"][:-2]) > 0.05))
+    assert L["saturated"].any()
+
+
+def test_fmi2_and_fmi3_plants_agree(tmp_path: Path, line_traj: Path, plant_fmu2: Path,
+                                    plant_fmu3: Path) -> None:
+    s = line_scenario(tmp_path, line_traj)
+    a = simulate(s.with_changes("plant", fmi_version=2))
+    b = simulate(s.with_changes("plant", fmi_version=3))
+    assert a.summary["fmi_version"] == 2 and b.summary["fmi_version"] == 3
+    for c in lg.COLUMNS:
+        np.testing.assert_allclose(b.log[c], a.log[c], rtol=0, atol=1e-9, err_msg=c)
+
+
+def test_binding_and_fmu_controller_agree(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
+    if not CONTROLLER_FMU.exists():
+        pytest.fail(f"{CONTROLLER_FMU} is missing: run `make build`")
+    for variant in ("multimodel", "full"):
+        s = line_scenario(tmp_path, line_traj, controller={"variant": variant},
+                          model_error={"inertia": 0.2, "payload": -0.15, "friction": 0.3})
+        a = simulate(s, implementation="binding")
+        b = simulate(s, implementation="fmu")
+        assert b.summary["implementation"] == "fmu"
+        for c in lg.COLUMNS + ("q1_meas", "q2_meas"):
+            np.testing.assert_allclose(b.log[c], a.log[c], rtol=0, atol=1e-9, err_msg=f"{variant}: {c}")
+
+
+def test_missing_plant_fmu_is_named(tmp_path: Path, line_traj: Path) -> None:
+    with pytest.raises(CoSimError, match="nope.fmu"):
+        simulate(line_scenario(tmp_path, line_traj), plant_fmu=tmp_path / "nope.fmu")

@@ -1,0 +1,94 @@
+"""Monte Carlo machinery: Dask, one file per sample, resume after an interruption."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from co_sim import model_error, montecarlo
+from co_sim.scenario import REPO_ROOT
+
+N = 14
+
+
+def scenario(d: Path, traj: Path, name: str, variant: str, seed: int = 7) -> Path:
+    p = d / f"{name}.toml"
+    p.write_text(f"""name = "{name}"
+[trajectory]
+file = "{traj}"
+[controller]
+variant = "{variant}"
+[sensor]
+encoder_counts = 0
+velocity = "plant"
+[simulation]
+settle_time = 0.05
+[montecarlo]
+samples = {N}
+seed = {seed}
+""")
+    return p
+
+
+def test_draws_are_reproducible_and_shared() -> None:
+    r = {"inertia": 0.3, "payload": 0.2, "friction": 0.5}
+    a, b = model_error.draw(r, 1, 5), model_error.draw(r, 1, 5)
+    assert a == b and a != model_error.draw(r, 1, 6) and a != model_error.draw(r, 2, 5)
+    errs = [model_error.draw(r, 1, i) for i in range(200)]
+    assert max(abs(e.inertia) for e in errs) <= 0.3 and max(abs(e.friction) for e in errs) <= 0.5
+    assert max(e.inertia for e in errs) > 0.25 and min(e.inertia for e in errs) < -0.25
+
+
+def test_scenarios_must_agree_on_draws(tmp_path: Path, line_traj: Path) -> None:
+    a = scenario(tmp_path, line_traj, "a", "multimodel")
+    b = scenario(tmp_path, line_traj, "b", "full", seed=8)
+    with pytest.raises(montecarlo.SweepError, match=r"\[montecarlo\] seed"):
+        montecarlo.plan([a, b], tmp_path, None)
+
+
+def test_sweep_resumes_after_interruption(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
+    scen = scenario(tmp_path, line_traj, "line-mm", "multimodel")
+    out = tmp_path / "mc"
+    cmd = [sys.executable, "-m", "co_sim", "montecarlo", str(scen), "--out", str(out),
+           "--workers", "2", "--no-progress", "--log-samples"]
+    proc = subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            text=True, start_new_session=True)
+    done_lines = 0
+    assert proc.stdout is not None
+    for line in proc.stdout:          # blocks on the sweep's own progress, no sleeping
+        if line.startswith("sample done"):
+            done_lines += 1
+            if done_lines == 2:
+                os.killpg(proc.pid, signal.SIGKILL)  # the hardest interruption: no cleanup at all
+                break
+    proc.wait(timeout=60)
+    finished = sorted((out / "line-mm").glob("sample_*.json"))
+    assert 2 <= len(finished) < N, "the interruption came too late to test a resume"
+    before = {f.name: f.stat().st_mtime_ns for f in finished}
+    (out / "line-mm" / "sample_00013.json").write_text('{"torn')   # a half-written file is redone
+
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        lines: list[tuple[str, int]] = []
+        agg = montecarlo.sweep([scen], out, scheduler=c.scheduler_address, progress=False,
+                               on_sample=lambda n, i: lines.append((n, i)))
+    redone = {i for _, i in lines}
+    assert redone == set(range(N)) - {int(f.stem.split("_")[1]) for f in finished} | {13}
+    for f in finished:                # finished samples were not run again
+        if f.name != "sample_00013.json":
+            assert f.stat().st_mtime_ns == before[f.name]
+    files = sorted((out / "line-mm").glob("sample_*.json"))
+    assert len(files) == N
+    samples = [json.loads(f.read_text()) for f in files]
+    assert [s["sample"] for s in samples] == list(range(N))
+    assert len({s["model_error"]["inertia"] for s in samples}) == N
+    a = agg["scenarios"]["line-mm"]
+    assert a["success_rate"] == pytest.approx(sum(s["success"] for s in samples) / N)
+    assert a["peak_torque_Nm"]["max"] == pytest.approx(max(s["max_abs_torque_Nm"] for s in samples))
+    for f in ("montecarlo.json", "montecarlo.md", "montecarlo.png"):
+        assert (out / f).stat().st_size > 100

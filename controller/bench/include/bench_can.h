@@ -1,0 +1,49 @@
+/* CAN frame transport: a small interface with two implementations,
+ * SocketCAN (raw CAN socket, for real buses) and a loopback transport that
+ * carries each frame in one UDP datagram on 127.0.0.1 (for tests: no vcan here).
+ * UDP wire format, 16 bytes: CAN id (uint32 little-endian, 11-bit ids), length
+ * (uint8, 0..8), 3 zero bytes, 8 data bytes. */
+#ifndef BENCH_CAN_H
+#define BENCH_CAN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** One classic CAN frame. */
+typedef struct {
+    uint32_t id;
+    uint8_t len;
+    uint8_t data[8];
+} bench_can_frame;
+
+typedef struct bench_can bench_can;
+
+/** A transport: send, receive with a timeout, close. */
+struct bench_can {
+    int (*send)(bench_can *bus, const bench_can_frame *f);                 /* 0, or -1 */
+    int (*recv)(bench_can *bus, bench_can_frame *f, int64_t timeout_ns);  /* 1 frame, 0 timeout, -1 error */
+    void (*close)(bench_can *bus);                                         /* frees bus */
+    int fd;
+    char error[128];   /* last error text */
+};
+
+/** Loopback transport: bind 127.0.0.1:port, send to 127.0.0.1:peer_port. NULL + msg on error. */
+bench_can *bench_can_udp_open(int port, int peer_port, char *msg, size_t msg_len);
+
+/** SocketCAN raw socket on interface ifname (e.g. "can0"). NULL + msg on error. */
+bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_len);
+
+/** Encode a frame to the 16-byte UDP wire format. */
+void bench_can_encode(const bench_can_frame *f, uint8_t out[16]);
+
+/** Decode the UDP wire format; 0, or -1 when n != 16 or the length is above 8. */
+int bench_can_decode(const uint8_t *in, size_t n, bench_can_frame *f);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

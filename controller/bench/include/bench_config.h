@@ -1,0 +1,94 @@
+/* Bench runtime configuration: the TOML file parsed into a plain C struct.
+ *
+ * Quantities are numbers in the key's SI unit or strings "<number> <unit>"
+ * ("1 ms", "60 rad/s", "0.5 deg"), as in co_sim's scenarios. Unknown keys,
+ * missing required keys (gains), units of the wrong kind and values out of
+ * range are rejected with a message naming the file and the key, before
+ * anything is opened or enabled.
+ */
+#ifndef BENCH_CONFIG_H
+#define BENCH_CONFIG_H
+
+#include <stddef.h>
+
+#include "fivebar_controller.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define BENCH_PATH_LEN 1024
+
+/** Which drive backend the runtime talks to. */
+typedef enum { BENCH_BACKEND_FMU = 0, BENCH_BACKEND_CIA402 = 1 } bench_backend_kind;
+
+/** Real-time (absolute deadlines) or free-running (no sleeping) cycle timing. */
+typedef enum { BENCH_TIMING_REALTIME = 0, BENCH_TIMING_FREE = 1 } bench_timing;
+
+/** Bus transport of the cia402 backend. */
+typedef enum { BENCH_TRANSPORT_UDP = 0, BENCH_TRANSPORT_SOCKETCAN = 1 } bench_transport_kind;
+
+/** [fmu] section: the plant FMU loaded in-process. */
+typedef struct {
+    char path[BENCH_PATH_LEN];  /* FMI 2.0 CS .fmu (relative paths: from the config's folder) */
+    int delay_steps;            /* control periods between a torque's computation and its use */
+    double encoder_counts;      /* quantization of q per revolution (0 = exact), as co_sim's encoder */
+    int velocity_difference;    /* 1: qd by backward difference of the measured q; 0: the plant's */
+    int has_q0;                 /* 1: start the plant at q0/assembly_mode0, not at the trajectory start */
+    double q0[2];
+    int assembly_mode0;         /* 0 = from the trajectory */
+    int n_params;               /* extra real parameters set before initialization */
+    char param_name[16][64];
+    double param_value[16];
+} bench_fmu_config;
+
+/** [cia402] section: two CiA 402 drives in cyclic synchronous torque mode. */
+typedef struct {
+    bench_transport_kind transport;
+    char interface[32];          /* SocketCAN interface name */
+    int udp_port, udp_peer_port; /* loopback transport: our port, the drives' port (127.0.0.1) */
+    int node_id[2];
+    double counts_per_rev[2];    /* encoder counts per motor revolution */
+    double gear_ratio[2];        /* motor revolutions per joint revolution */
+    double position_offset[2];   /* joint angle (rad) at encoder count 0 */
+    double max_torque[2];        /* joint-side torque limit written to 0x6072 (N.m) */
+    double heartbeat_period;     /* producer time written to 0x1017 (s) */
+    double heartbeat_timeout;    /* consumer: fault when no heartbeat for this long (s) */
+    double boot_timeout;         /* waiting for the drives' boot-up after NMT reset (s) */
+    double sdo_timeout;          /* per SDO transfer (s) */
+    double enable_timeout;       /* reaching Operation Enabled (s) */
+    double tpdo_timeout;         /* free-running: wait per cycle for the TPDOs (s) */
+    double tpdo_window;          /* real-time: share of the period to wait for TPDOs, (0, 1) */
+    int tpdo_max_missed;         /* consecutive cycles without fresh TPDOs before a fault */
+    int fault_reset;             /* 1: a drive found in Fault at start-up is reset (0x80) once */
+} bench_cia402_config;
+
+/** The whole runtime configuration. */
+typedef struct {
+    char source[BENCH_PATH_LEN];   /* the config file, for messages */
+    bench_backend_kind backend;
+    bench_timing timing;
+    double period;                 /* control period (s) */
+    int rt_priority;               /* SCHED_FIFO priority when permitted (1..99) */
+    double stats_interval;         /* cycle statistics printed every this (s) */
+    double settle;                 /* hold the final pose this long after the trajectory (s) */
+    double ramp_down;              /* torque ramp to zero on stop (s) */
+    int log_capacity;              /* ring buffer records (power of two) */
+    double start_position_tol;     /* |q_meas - q_traj(0)| allowed before enabling (rad) */
+    int start_assembly_mode;       /* 0 = take it from the trajectory's first kappa */
+    fbc_config ctrl;               /* control law + supervisor */
+    bench_fmu_config fmu;
+    bench_cia402_config cia402;
+} bench_config;
+
+/** Parse a TOML config file; 0, or -1 with "file: [section] key = value: reason" in msg. */
+int bench_config_load(const char *path, bench_config *cfg, char *msg, size_t msg_len);
+
+/** Parse TOML text ('origin' names it in messages, relative paths resolve from base_dir). */
+int bench_config_parse(const char *text, const char *origin, const char *base_dir,
+                       bench_config *cfg, char *msg, size_t msg_len);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,13 @@
+# Bench runtime (controller/bench): included from the top-level Makefile.
+# Its tests run in `make test` (ctest bench_units, pytest controller/bench/tests).
+.PHONY: bench-runtime test-bench
+BENCH_TARGETS += bench-runtime
+# the top-level `bench` rule is read before this file: name the prerequisite explicitly
+bench: bench-runtime
+
+bench-runtime: build
+	$(PY) $(ROOT)/controller/bench/tools/bench_runtime.py --out $(BUILD)/bench-runtime
+
+test-bench: build
+	$(CTEST) --test-dir $(BUILD) --output-on-failure -R bench_units
+	$(PY) -m pytest -q $(ROOT)/controller/bench/tests

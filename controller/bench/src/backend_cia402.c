@@ -1,0 +1,174 @@
+/* The CiA 402 backend: two drives, SYNC-driven cyclic synchronous torque (see bench_backend.h). */
+#define _GNU_SOURCE
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench_backend.h"
+#include "bench_cia402.h"
+#include "bench_rt.h"
+
+typedef struct {
+    bench_backend base;
+    cia402_master m;
+    bench_can *bus;
+    int free_running;
+    int64_t period_ns;
+    int enabled;
+} cia_backend;
+
+/* Convert the last TPDOs; a drive's invalid marker (INT32_MIN) is a bad measurement. */
+static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
+    memset(me, 0, sizeof *me);
+    for (int i = 0; i < 2; ++i) {
+        const cia402_drive *d = &c->m.d[i];
+        if (d->position == INT32_MIN || d->velocity == INT32_MIN) {
+            snprintf(msg, msg_len, "node %d: %s = %d is the drive's invalid-value marker (sensor NaN)",
+                     d->node, d->position == INT32_MIN ? "position actual 0x6064" : "velocity actual 0x606C",
+                     (int)INT32_MIN);
+            return BENCH_FAULT_BAD_MEASUREMENT;
+        }
+        me->q[i] = cia402_position_rad(&c->m.cfg, i, d->position);
+        me->qd[i] = cia402_velocity_rad_s(&c->m.cfg, i, d->velocity);
+        me->tau_actual[i] = cia402_torque_nm(&c->m.cfg, i, d->rated_mNm, d->torque);
+    }
+    me->has_pose = 0;
+    me->x = me->y = me->kappa = me->phi[0] = me->phi[1] = NAN;
+    return 0;
+}
+
+/* One bus cycle: SYNC now, TPDOs until the deadline. */
+static int cycle(cia_backend *c, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len) {
+    int rc = cia402_sync(&c->m, msg, msg_len);
+    if (rc) return rc;
+    int64_t start = deadline_ns ? deadline_ns : bench_now_ns();
+    int64_t wait = c->free_running ? (int64_t)(c->m.cfg.tpdo_timeout * 1e9)
+                                   : (int64_t)(c->m.cfg.tpdo_window * (double)c->period_ns);
+    return cia402_collect(&c->m, start + wait, require_enabled, msg, msg_len);
+}
+
+static int cia_read_initial(bench_backend *b, bench_meas *me, char *msg, size_t msg_len) {
+    cia_backend *c = (cia_backend *)b;
+    const double zero[2] = {0, 0};
+    /* a few cycles at zero torque, disabled: until both drives answered */
+    for (int k = 0; k < 10 * c->m.cfg.tpdo_max_missed; ++k) {
+        int64_t t = bench_now_ns();
+        int rc = cycle(c, 0, 0, msg, msg_len);
+        if (rc) return rc;
+        if (c->m.d[0].fresh == 3u && c->m.d[1].fresh == 3u) return convert(c, me, msg, msg_len);
+        if ((rc = cia402_send_rpdo(&c->m, zero, msg, msg_len))) return rc;
+        if (!c->free_running) bench_sleep_until(t + c->period_ns);
+    }
+    snprintf(msg, msg_len, "no TPDOs from the drives after start-up");
+    return BENCH_FAULT_PDO_LOST;
+}
+
+static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
+    cia_backend *c = (cia_backend *)b;
+    const double zero[2] = {0, 0};
+    int64_t t0 = bench_now_ns(), deadline = t0 + (int64_t)(c->m.cfg.enable_timeout * 1e9);
+    int64_t next = t0;
+    for (;;) {
+        if (!c->free_running) bench_sleep_until(next);
+        int rc = cycle(c, c->free_running ? 0 : next, 0, msg, msg_len);
+        if (rc) return rc;
+        int ready = 1;
+        for (int i = 0; i < 2; ++i) {
+            cia402_drive *d = &c->m.d[i];
+            cia402_state s = cia402_decode(d->statusword);
+            if (s == CIA402_FAULT) {
+                /* one reset only, on request: a rising edge of bit 7 (0x00 was sent before),
+                 * held for up to 10 cycles for the drive to leave Fault */
+                if (!c->m.cfg.fault_reset || d->reset_sent > 10) {
+                    snprintf(msg, msg_len, "node %d: drive in Fault (statusword 0x%04X)%s", d->node,
+                             d->statusword, c->m.cfg.fault_reset ? " after a fault reset"
+                                                                 : "; fault_reset = false: not resetting");
+                    return BENCH_FAULT_DRIVE_FAULT;
+                }
+                d->controlword = CIA402_CW_FAULT_RESET;
+                d->reset_sent++;
+            } else {
+                d->controlword = cia402_controlword_towards_enabled(s, 0);
+            }
+            ready &= s == CIA402_OPERATION_ENABLED;
+        }
+        if (ready) {
+            c->m.d[0].emcy = c->m.d[1].emcy = 0; /* start-up EMCYs were answered by the reset */
+            c->enabled = 1;
+            return 0;
+        }
+        if ((rc = cia402_send_rpdo(&c->m, zero, msg, msg_len))) return rc;
+        if (bench_now_ns() > deadline) {
+            int i = cia402_decode(c->m.d[0].statusword) == CIA402_OPERATION_ENABLED ? 1 : 0;
+            snprintf(msg, msg_len, "node %d: not Operation Enabled within enable_timeout = %g s (%s, "
+                     "statusword 0x%04X)", c->m.d[i].node, c->m.cfg.enable_timeout,
+                     cia402_state_name(cia402_decode(c->m.d[i].statusword)), c->m.d[i].statusword);
+            return BENCH_FAULT_ENABLE;
+        }
+        next += c->period_ns;
+    }
+}
+
+static int cia_measure(bench_backend *b, int64_t deadline_ns, bench_meas *me, char *msg, size_t msg_len) {
+    cia_backend *c = (cia_backend *)b;
+    int rc = cycle(c, deadline_ns, c->enabled, msg, msg_len);
+    if (rc) return rc;
+    return convert(c, me, msg, msg_len);
+}
+
+static int cia_apply(bench_backend *b, const double tau[2], double dt, char *msg, size_t msg_len) {
+    (void)dt; /* the drives hold the torque until the next RPDO */
+    cia_backend *c = (cia_backend *)b;
+    return cia402_send_rpdo(&c->m, tau, msg, msg_len);
+}
+
+static void cia_disable(bench_backend *b) {
+    cia_backend *c = (cia_backend *)b;
+    const double zero[2] = {0, 0};
+    char msg[256];
+    /* zero torque with voltage disabled, repeated over a few SYNC cycles (a lost frame is survivable) */
+    for (int i = 0; i < 2; ++i) c->m.d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
+    for (int k = 0; k < 5; ++k) {
+        int64_t t = bench_now_ns();
+        cia402_send_rpdo(&c->m, zero, msg, sizeof msg);
+        cia402_sync(&c->m, msg, sizeof msg);
+        cia402_collect(&c->m, t + (c->free_running ? (int64_t)(c->m.cfg.tpdo_timeout * 1e9) : c->period_ns),
+                       0, msg, sizeof msg);
+        if (!c->free_running) bench_sleep_until(t + c->period_ns);
+    }
+    c->enabled = 0;
+}
+
+static void cia_close(bench_backend *b) {
+    cia_backend *c = (cia_backend *)b;
+    cia402_nmt(&c->m, 0x80, 0); /* back to pre-operational: PDOs stop */
+    c->bus->close(c->bus);
+    free(c);
+}
+
+bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, size_t msg_len) {
+    const bench_cia402_config *cc = &cfg->cia402;
+    bench_can *bus = cc->transport == BENCH_TRANSPORT_UDP
+                         ? bench_can_udp_open(cc->udp_port, cc->udp_peer_port, msg, msg_len)
+                         : bench_can_socketcan_open(cc->interface, msg, msg_len);
+    if (!bus) return NULL;
+    cia_backend *c = calloc(1, sizeof *c);
+    if (!c) {
+        bus->close(bus);
+        snprintf(msg, msg_len, "cia402 backend: out of memory");
+        return NULL;
+    }
+    c->bus = bus;
+    c->free_running = cfg->timing == BENCH_TIMING_FREE;
+    c->period_ns = (int64_t)llround(cfg->period * 1e9);
+    if (cia402_start(&c->m, bus, cc, cfg->period, msg, msg_len) != 0) {
+        bus->close(bus);
+        free(c);
+        return NULL;
+    }
+    c->base = (bench_backend){.name = "cia402", .read_initial = cia_read_initial, .enable = cia_enable,
+                              .measure = cia_measure, .apply = cia_apply, .disable = cia_disable,
+                              .close = cia_close};
+    return &c->base;
+}

@@ -1,0 +1,418 @@
+// TOML config -> bench_config (the only C++ of the runtime: Debian has no C TOML library).
+// Every key is declared here with its kind, unit and range; anything else is rejected.
+#include "bench_config.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <set>
+#include <sstream>
+#include <cerrno>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace {
+
+struct ConfigError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// unit text -> factor to SI, per kind (same spelling as co_sim/scenario.py)
+const std::map<std::string, std::map<std::string, double>> kUnits = {
+    {"time", {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}},
+    {"angle", {{"rad", 1.0}, {"mrad", 1e-3}, {"urad", 1e-6}, {"deg", M_PI / 180.0}}},
+    {"rate", {{"rad/s", 1.0}, {"1/s", 1.0}, {"Hz", 2.0 * M_PI}}},
+    {"torque", {{"N.m", 1.0}, {"Nm", 1.0}, {"N m", 1.0}, {"mN.m", 1e-3}}},
+    {"length", {{"m", 1.0}, {"mm", 1e-3}, {"um", 1e-6}}},
+    {"mass", {{"kg", 1.0}, {"g", 1e-3}}},
+    {"ratio", {{"", 1.0}, {"%", 1e-2}}},
+    {"any", {{"", 1.0}}},  // plain SI number only
+};
+
+std::string fmt_node(const toml::node &n) {
+    std::ostringstream s;
+    if (auto str = n.as_string()) s << '"' << str->get() << '"';
+    else n.visit([&](auto &&el) { s << el; });
+    return s.str();
+}
+
+// One TOML table being read: remembers the keys used so the rest can be rejected.
+class Section {
+  public:
+    Section(const toml::table *t, std::string name, std::string where)
+        : t_(t), name_(std::move(name)), where_(std::move(where)) {}
+
+    bool has(const std::string &key) const { return t_ && t_->contains(key); }
+
+    [[noreturn]] void fail(const std::string &key, const std::string &why) const {
+        std::string loc = where_;
+        if (t_ && t_->contains(key)) {
+            const auto &src = t_->get(key)->source();
+            loc += ":" + std::to_string(src.begin.line);
+        }
+        throw ConfigError(loc + ": [" + name_ + "] " + key + why);
+    }
+
+    const toml::node *get(const std::string &key, bool required) {
+        used_.insert(key);
+        const toml::node *n = t_ ? t_->get(key) : nullptr;
+        if (!n && required) fail(key, ": missing (required)");
+        return n;
+    }
+
+    // A quantity: number in SI, or "<number> <unit>" of the given kind; range [lo, hi].
+    double quantity_of(const toml::node &n, const std::string &key, const std::string &kind,
+                       double lo, double hi, bool lo_open) {
+        double x;
+        if (auto v = n.value_exact<double>()) x = *v;
+        else if (auto i = n.value_exact<int64_t>()) x = double(*i);
+        else if (auto s = n.as_string()) {
+            std::string text = s->get();
+            size_t b = text.find_first_not_of(' '), e = text.find_last_not_of(' ');
+            text = b == std::string::npos ? "" : text.substr(b, e - b + 1);
+            std::string num = text, unit;
+            size_t sp = text.find(' ');
+            if (sp != std::string::npos) {
+                num = text.substr(0, sp);
+                unit = text.substr(sp + 1);
+                size_t ub = unit.find_first_not_of(' ');
+                unit = ub == std::string::npos ? "" : unit.substr(ub);
+            } else if (!text.empty() && text.back() == '%') {
+                num = text.substr(0, text.size() - 1);
+                unit = "%";
+            }
+            char *end = nullptr;
+            x = std::strtod(num.c_str(), &end);
+            if (num.empty() || *end != '\0')
+                fail(key, " = " + fmt_node(n) + ": not '<number> <unit>'");
+            const auto &units = kUnits.at(kind);
+            auto it = units.find(unit);
+            if (it == units.end()) {
+                std::string allowed;
+                for (const auto &u : units)
+                    if (!u.first.empty()) allowed += (allowed.empty() ? "'" : ", '") + u.first + "'";
+                fail(key, " = " + fmt_node(n) + ": unit '" + unit + "' is wrong here" +
+                              (allowed.empty() ? ", give a plain number" : ", use one of " + allowed));
+            }
+            x *= it->second;
+        } else {
+            fail(key, " = " + fmt_node(n) + ": must be a number or '<number> <unit>'");
+        }
+        if (!std::isfinite(x) || x < lo || x > hi || (lo_open && x == lo)) {
+            char r[128];
+            std::snprintf(r, sizeof r, ": out of range %s%g, %g]", lo_open ? "(" : "[", lo, hi);
+            fail(key, " = " + fmt_node(n) + r);
+        }
+        return x;
+    }
+
+    double num(const std::string &key, const std::string &kind, double lo, double hi,
+               bool lo_open = false, const double *def = nullptr) {
+        const toml::node *n = get(key, def == nullptr);
+        if (!n) return *def;
+        return quantity_of(*n, key, kind, lo, hi, lo_open);
+    }
+    double num_d(const std::string &key, const std::string &kind, double lo, double hi, double def,
+                 bool lo_open = false) {
+        return num(key, kind, lo, hi, lo_open, &def);
+    }
+
+    // Two values (one per axis): a 2-array, or one scalar for both when allow_scalar.
+    void pair(const std::string &key, const std::string &kind, double lo, double hi, bool lo_open,
+              double out[2], bool required, bool allow_scalar = true) {
+        const toml::node *n = get(key, required);
+        if (!n) return;
+        if (auto a = n->as_array()) {
+            if (a->size() != 2) fail(key, " = " + fmt_node(*n) + ": needs 2 values (one per axis)");
+            for (int i = 0; i < 2; ++i) out[i] = quantity_of(*a->get(i), key, kind, lo, hi, lo_open);
+        } else if (allow_scalar) {
+            out[0] = out[1] = quantity_of(*n, key, kind, lo, hi, lo_open);
+        } else {
+            fail(key, " = " + fmt_node(*n) + ": needs an array of 2 values (one per axis)");
+        }
+    }
+
+    int64_t integer(const std::string &key, int64_t lo, int64_t hi, const int64_t *def) {
+        const toml::node *n = get(key, def == nullptr);
+        if (!n) return *def;
+        return integer_of(*n, key, lo, hi);
+    }
+    int64_t integer_d(const std::string &key, int64_t lo, int64_t hi, int64_t def) {
+        return integer(key, lo, hi, &def);
+    }
+    int64_t integer_of(const toml::node &n, const std::string &key, int64_t lo, int64_t hi) {
+        auto v = n.value_exact<int64_t>();
+        if (!v) fail(key, " = " + fmt_node(n) + ": must be an integer");
+        if (*v < lo || *v > hi)
+            fail(key, " = " + fmt_node(n) + ": out of range [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "]");
+        return *v;
+    }
+
+    bool boolean(const std::string &key, bool def) {
+        const toml::node *n = get(key, false);
+        if (!n) return def;
+        auto v = n->value_exact<bool>();
+        if (!v) fail(key, " = " + fmt_node(*n) + ": must be true or false");
+        return *v;
+    }
+
+    std::string str(const std::string &key, const std::vector<std::string> &choices,
+                    const char *def) {
+        const toml::node *n = get(key, def == nullptr);
+        if (!n) return def;
+        auto s = n->as_string();
+        if (!s) fail(key, " = " + fmt_node(*n) + ": must be a string");
+        std::string v = s->get();
+        if (!choices.empty()) {
+            bool ok = false;
+            std::string all;
+            for (const auto &c : choices) {
+                ok |= c == v;
+                all += (all.empty() ? "" : ", ") + c;
+            }
+            if (!ok) fail(key, " = \"" + v + "\": must be one of " + all);
+        }
+        return v;
+    }
+
+    int mode(const std::string &key) {  // +1 / -1, 0 when absent
+        const toml::node *n = get(key, false);
+        if (!n) return 0;
+        int64_t m = integer_of(*n, key, -1, 1);
+        if (m == 0) fail(key, " = 0: must be +1 or -1");
+        return int(m);
+    }
+
+    const toml::table *subtable(const std::string &key) {
+        const toml::node *n = get(key, false);
+        if (!n) return nullptr;
+        if (!n->is_table()) fail(key, " must be a table [" + name_ + "." + key + "]");
+        return n->as_table();
+    }
+
+    // Everything not read is unknown: name it.
+    void finish() const {
+        if (!t_) return;
+        for (const auto &[k, v] : *t_) {
+            std::string key(k.str());
+            if (!used_.count(key)) {
+                std::string known;
+                for (const auto &u : used_) known += (known.empty() ? "" : ", ") + u;
+                fail(key, ": unknown key (known: " + known + ")");
+            }
+        }
+    }
+
+  private:
+    const toml::table *t_;
+    std::string name_, where_;
+    std::set<std::string> used_;
+};
+
+void copy_str(char *dst, size_t n, const std::string &s, Section &sec, const std::string &key) {
+    if (s.size() >= n) sec.fail(key, " = \"" + s + "\": longer than " + std::to_string(n - 1) + " characters");
+    std::memcpy(dst, s.c_str(), s.size() + 1);
+}
+
+void parse_model(Section &m, fb_params &p) {
+    // Overrides of the controller's own robot parameters (defaults: fivebar.toml).
+    p.d = m.num_d("d", "length", 0, 10, p.d, true);
+    p.l1 = m.num_d("l1", "length", 0, 10, p.l1, true);
+    p.l2 = m.num_d("l2", "length", 0, 10, p.l2, true);
+    p.I1 = m.num_d("I1", "any", 0, 1e3, p.I1, true);
+    p.m1 = m.num_d("m1", "mass", 0, 1e3, p.m1);
+    p.s1 = m.num_d("s1", "length", 0, 10, p.s1);
+    p.m2 = m.num_d("m2", "mass", 0, 1e3, p.m2);
+    p.s2 = m.num_d("s2", "length", 0, 10, p.s2);
+    p.I2 = m.num_d("I2", "any", 0, 1e3, p.I2);
+    p.mp = m.num_d("mp", "mass", 0, 1e3, p.mp);
+    p.fv = m.num_d("fv", "any", 0, 1e3, p.fv);
+    p.fc = m.num_d("fc", "torque", 0, 1e3, p.fc);
+    p.v_smooth = m.num_d("v_smooth", "rate", 0, 1e3, p.v_smooth, true);
+    p.g = m.num_d("g", "any", 0, 100, p.g);
+    p.tilt = m.num_d("tilt", "angle", -M_PI, M_PI, p.tilt);
+    m.finish();
+}
+
+void parse_controller(Section &c, fbc_config &k, const std::string &where) {
+    std::string v = c.str("variant", {"full", "simplified", "multimodel"}, nullptr);
+    k.variant = v == "full" ? FBC_VARIANT_FULL
+              : v == "simplified" ? FBC_VARIANT_SIMPLIFIED : FBC_VARIANT_MULTIMODEL;
+    // Gains: (wn, zeta) or (kp, kd); never defaulted, a bench must say what it runs.
+    bool by_wn = c.has("wn") || c.has("zeta"), by_k = c.has("kp") || c.has("kd");
+    if (by_wn && by_k) c.fail(c.has("kp") ? "kp" : "kd", ": give the gains either as wn/zeta or as kp/kd, not both");
+    if (by_k) {
+        c.pair("kp", "any", 0, 1e9, true, k.kp, true);
+        c.pair("kd", "rate", 0, 1e6, true, k.kd, true);
+    } else {
+        double wn = c.num("wn", "rate", 0, 1e5, true);
+        double zeta = c.num("zeta", "ratio", 0, 100, true);
+        char msg[256];
+        if (fbc_config_set_gains(&k, wn, zeta, msg, sizeof msg) != 0) c.fail("wn", std::string(": ") + msg);
+    }
+    k.kappa_on = c.num_d("kappa_on", "ratio", 0, 1, k.kappa_on);
+    k.kappa_off = c.num_d("kappa_off", "ratio", 0, 1, k.kappa_off);
+    k.blend = c.boolean("blend", k.blend != 0) ? 1 : 0;
+    c.pair("tau_max", "torque", 0, 1e4, true, k.tau_max, false);
+    c.pair("q_min", "angle", -20, 20, false, k.q_min, false, false);
+    c.pair("q_max", "angle", -20, 20, false, k.q_max, false, false);
+    c.pair("qd_max", "rate", 0, 1e4, true, k.qd_max, false);
+    k.following_error_max = c.num_d("following_error_max", "angle", 0, 10, k.following_error_max, true);
+    k.type1_min = c.num_d("type1_min", "ratio", 0, 1, k.type1_min);
+    k.b1b2_min = c.num_d("b1b2_min", "length", 0, 1, k.b1b2_min);
+    k.traj_tol = c.num_d("traj_tol", "angle", 0, 1, k.traj_tol, true);
+    const toml::table *mt = c.subtable("model");
+    Section m(mt, "controller.model", where);
+    parse_model(m, k.model);
+    c.finish();
+    char msg[256];
+    if (fbc_config_check(&k, msg, sizeof msg) != 0)
+        throw ConfigError(where + ": [controller] " + msg);
+}
+
+void parse_fmu(Section &f, bench_fmu_config &fmu, const std::string &base_dir) {
+    std::string path = f.str("path", {}, nullptr);
+    if (!path.empty() && path[0] != '/' && !base_dir.empty()) path = base_dir + "/" + path;
+    copy_str(fmu.path, sizeof fmu.path, path, f, "path");
+    fmu.delay_steps = int(f.integer_d("delay_steps", 0, 100, 1));
+    fmu.encoder_counts = double(f.integer_d("encoder_counts", 0, int64_t(1) << 40, 0));
+    fmu.velocity_difference = f.str("velocity", {"plant", "difference"}, "plant") == "difference";
+    if (f.has("q0")) {
+        f.pair("q0", "angle", -20, 20, false, fmu.q0, true, false);
+        fmu.has_q0 = 1;
+    }
+    fmu.assembly_mode0 = f.mode("assembly_mode0");
+    if (const toml::table *pt = f.subtable("parameters")) {
+        Section p(pt, "fmu.parameters", "");
+        for (const auto &[k, v] : *pt) {
+            std::string key(k.str());
+            if (fmu.n_params >= 16) f.fail("parameters", ": more than 16 entries");
+            copy_str(fmu.param_name[fmu.n_params], sizeof fmu.param_name[0], key, f, "parameters." + key);
+            fmu.param_value[fmu.n_params] = p.quantity_of(v, key, "any", -1e300, 1e300, false);
+            fmu.n_params++;
+        }
+    }
+    f.finish();
+}
+
+void parse_cia402(Section &c, bench_cia402_config &d, double period) {
+    std::string tr = c.str("transport", {"udp", "socketcan"}, nullptr);
+    d.transport = tr == "udp" ? BENCH_TRANSPORT_UDP : BENCH_TRANSPORT_SOCKETCAN;
+    copy_str(d.interface, sizeof d.interface, c.str("interface", {}, "can0"), c, "interface");
+    bool udp = d.transport == BENCH_TRANSPORT_UDP;
+    const int64_t *req = nullptr, zero = 0;
+    d.udp_port = int(c.integer("udp_port", udp ? 1024 : 0, 65535, udp ? req : &zero));
+    d.udp_peer_port = int(c.integer("udp_peer_port", udp ? 1024 : 0, 65535, udp ? req : &zero));
+    if (udp && d.udp_port == d.udp_peer_port) c.fail("udp_peer_port", " = " + std::to_string(d.udp_port) + ": equals udp_port");
+    const toml::node *ids = c.get("node_ids", true);
+    auto a = ids->as_array();
+    if (!a || a->size() != 2) c.fail("node_ids", ": needs an array of 2 node ids");
+    for (int i = 0; i < 2; ++i) d.node_id[i] = int(c.integer_of(*a->get(i), "node_ids", 1, 127));
+    if (d.node_id[0] == d.node_id[1]) c.fail("node_ids", ": the two drives need different node ids");
+    c.pair("counts_per_rev", "any", 1, 1e12, false, d.counts_per_rev, true);
+    d.gear_ratio[0] = d.gear_ratio[1] = 1.0;
+    c.pair("gear_ratio", "ratio", 1e-3, 1e4, false, d.gear_ratio, false);
+    c.pair("position_offset", "angle", -20, 20, false, d.position_offset, false);
+    c.pair("max_torque", "torque", 0, 1e4, true, d.max_torque, true);
+    d.heartbeat_period = c.num_d("heartbeat_period", "time", 1e-3, 65.535, 0.02);
+    d.heartbeat_timeout = c.num_d("heartbeat_timeout", "time", 1e-3, 600, 3 * d.heartbeat_period);
+    if (d.heartbeat_timeout <= d.heartbeat_period)
+        c.fail("heartbeat_timeout", ": must exceed heartbeat_period");
+    d.boot_timeout = c.num_d("boot_timeout", "time", 1e-3, 600, 5.0);
+    d.sdo_timeout = c.num_d("sdo_timeout", "time", 1e-3, 60, 0.2);
+    d.enable_timeout = c.num_d("enable_timeout", "time", 1e-3, 60, 1.0);
+    d.tpdo_timeout = c.num_d("tpdo_timeout", "time", 1e-5, 10, 0.1);
+    d.tpdo_window = c.num_d("tpdo_window", "ratio", 0, 1, 0.5, true);
+    if (d.tpdo_window >= 1) c.fail("tpdo_window", ": must be below 1 (a share of the period)");
+    d.tpdo_max_missed = int(c.integer_d("tpdo_max_missed", 1, 1000, 3));
+    d.fault_reset = c.boolean("fault_reset", false) ? 1 : 0;
+    (void)period;
+    c.finish();
+}
+
+void parse_all(const toml::table &root, const std::string &where, const std::string &base_dir,
+               bench_config &cfg) {
+    static const std::set<std::string> sections = {"run", "start", "controller", "fmu", "cia402"};
+    for (const auto &[k, v] : root) {
+        std::string key(k.str());
+        if (!sections.count(key))
+            throw ConfigError(where + ":" + std::to_string(v.source().begin.line) + ": unknown section [" +
+                              key + "] (known: run, start, controller, fmu, cia402)");
+        if (!v.is_table()) throw ConfigError(where + ": " + key + " must be a table [" + key + "]");
+    }
+    Section run(root["run"].as_table(), "run", where);
+    std::string be = run.str("backend", {"fmu", "cia402"}, nullptr);
+    cfg.backend = be == "fmu" ? BENCH_BACKEND_FMU : BENCH_BACKEND_CIA402;
+    cfg.timing = run.str("timing", {"realtime", "free"}, "realtime") == "free" ? BENCH_TIMING_FREE
+                                                                               : BENCH_TIMING_REALTIME;
+    cfg.period = run.num_d("period", "time", 5e-5, 0.1, 1e-3);
+    cfg.rt_priority = int(run.integer_d("rt_priority", 1, 99, 80));
+    cfg.stats_interval = run.num_d("stats_interval", "time", 1e-2, 3600, 1.0);
+    cfg.settle = run.num_d("settle", "time", 0, 60, 0.1);
+    cfg.ramp_down = run.num_d("ramp_down", "time", 0, 10, 0.02);
+    cfg.log_capacity = int(run.integer_d("log_capacity", 1024, 1 << 24, 1 << 16));
+    if (cfg.log_capacity & (cfg.log_capacity - 1))
+        run.fail("log_capacity", " = " + std::to_string(cfg.log_capacity) + ": must be a power of two");
+    run.finish();
+
+    Section start(root["start"].as_table(), "start", where);
+    cfg.start_position_tol = start.num_d("position_tolerance", "angle", 0, 1, 0.01, true);
+    cfg.start_assembly_mode = start.mode("assembly_mode");
+    start.finish();
+
+    Section ctrl(root["controller"].as_table(), "controller", where);
+    if (!root["controller"]) ctrl.fail("variant", ": missing (required), and so is the whole [controller] section");
+    parse_controller(ctrl, cfg.ctrl, where);
+
+    if (root["fmu"] || cfg.backend == BENCH_BACKEND_FMU) {
+        Section fmu(root["fmu"].as_table(), "fmu", where);
+        parse_fmu(fmu, cfg.fmu, base_dir);
+    }
+    if (root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402) {
+        Section c(root["cia402"].as_table(), "cia402", where);
+        parse_cia402(c, cfg.cia402, cfg.period);
+    }
+}
+
+}  // namespace
+
+extern "C" int bench_config_parse(const char *text, const char *origin, const char *base_dir,
+                                  bench_config *cfg, char *msg, size_t msg_len) {
+    std::memset(cfg, 0, sizeof *cfg);
+    cfg->ctrl = fbc_config_default();
+    std::snprintf(cfg->source, sizeof cfg->source, "%s", origin);
+    try {
+        toml::table root = toml::parse(std::string_view(text), std::string_view(origin));
+        parse_all(root, origin, base_dir ? base_dir : "", *cfg);
+    } catch (const toml::parse_error &e) {
+        std::snprintf(msg, msg_len, "%s:%u: TOML syntax: %s", origin, unsigned(e.source().begin.line),
+                      std::string(e.description()).c_str());
+        return -1;
+    } catch (const std::exception &e) {
+        std::snprintf(msg, msg_len, "%s", e.what());
+        return -1;
+    }
+    return 0;
+}
+
+extern "C" int bench_config_load(const char *path, bench_config *cfg, char *msg, size_t msg_len) {
+    std::FILE *f = std::fopen(path, "rb");
+    if (!f) {
+        std::snprintf(msg, msg_len, "%s: cannot open config: %s", path, std::strerror(errno));
+        return -1;
+    }
+    std::string text;
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    std::fclose(f);
+    std::string dir(path);
+    size_t slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? "." : dir.substr(0, slash);
+    return bench_config_parse(text.c_str(), path, dir.c_str(), cfg, msg, msg_len);
+}

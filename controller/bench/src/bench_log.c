@@ -1,0 +1,154 @@
+/* SPSC ring-buffer logger (see bench_log.h). */
+#define _GNU_SOURCE
+#include "bench_log.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+const char *const bench_log_header =
+    "t,q1,q2,qd1,qd2,q1_ref,q2_ref,qd1_ref,qd2_ref,x,y,x_ref,y_ref,kappa,kappa_ref,"
+    "tau1_demand,tau2_demand,tau1,tau2,model_weight,saturated,fault_code";
+
+struct bench_logger {
+    bench_record *ring;
+    size_t mask;
+    _Atomic size_t head;  /* next slot the producer writes (producer-owned) */
+    _Atomic size_t tail;  /* next slot the consumer reads (consumer-owned) */
+    _Atomic uint64_t dropped;
+    _Atomic int stop;
+    char notes[8][256];        /* text lines for stderr, SPSC like the records */
+    _Atomic size_t note_head, note_tail;
+    int io_error;
+    FILE *f;
+    pthread_t thread;
+};
+
+int bench_log_format(const bench_record *r, char *buf, size_t len) {
+    return snprintf(buf, len,
+                    "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                    "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n",
+                    r->t, r->q[0], r->q[1], r->qd[0], r->qd[1], r->q_ref[0], r->q_ref[1], r->qd_ref[0],
+                    r->qd_ref[1], r->x, r->y, r->x_ref, r->y_ref, r->kappa, r->kappa_ref,
+                    r->tau_demand[0], r->tau_demand[1], r->tau[0], r->tau[1], r->model_weight,
+                    r->saturated, r->fault_code);
+}
+
+/* Write every record available; returns how many. */
+static size_t drain(bench_logger *lg) {
+    size_t tail = atomic_load_explicit(&lg->tail, memory_order_relaxed);
+    size_t head = atomic_load_explicit(&lg->head, memory_order_acquire);
+    size_t n = head - tail;
+    char line[1024];
+    for (; tail != head; ++tail) {
+        int len = bench_log_format(&lg->ring[tail & lg->mask], line, sizeof line);
+        if (fwrite(line, 1, (size_t)len, lg->f) != (size_t)len) lg->io_error = errno ? errno : EIO;
+    }
+    atomic_store_explicit(&lg->tail, tail, memory_order_release);
+    return n;
+}
+
+static void print_notes(bench_logger *lg) {
+    size_t tail = atomic_load_explicit(&lg->note_tail, memory_order_relaxed);
+    size_t head = atomic_load_explicit(&lg->note_head, memory_order_acquire);
+    for (; tail != head; ++tail) fprintf(stderr, "%s\n", lg->notes[tail & 7]);
+    atomic_store_explicit(&lg->note_tail, tail, memory_order_release);
+}
+
+void bench_log_note(bench_logger *lg, const char *text) {
+    size_t head = atomic_load_explicit(&lg->note_head, memory_order_relaxed);
+    size_t tail = atomic_load_explicit(&lg->note_tail, memory_order_acquire);
+    if (head - tail >= 8) return;
+    snprintf(lg->notes[head & 7], sizeof lg->notes[0], "%s", text);
+    atomic_store_explicit(&lg->note_head, head + 1, memory_order_release);
+}
+
+static void *writer(void *arg) {
+    bench_logger *lg = arg;
+    const struct timespec nap = {.tv_sec = 0, .tv_nsec = 2000000};
+    for (;;) {
+        /* read stop first: a record pushed before stop was set is drained below */
+        int stop = atomic_load_explicit(&lg->stop, memory_order_acquire);
+        size_t n = drain(lg);
+        print_notes(lg);
+        if (stop) break;
+        if (n == 0) nanosleep(&nap, NULL);
+    }
+    return NULL;
+}
+
+bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_t msg_len) {
+    if (capacity == 0 || (capacity & (capacity - 1))) {
+        snprintf(msg, msg_len, "log capacity %zu: not a power of two", capacity);
+        return NULL;
+    }
+    bench_logger *lg = calloc(1, sizeof *lg);
+    if (lg) lg->ring = calloc(capacity, sizeof *lg->ring);
+    if (!lg || !lg->ring) {
+        snprintf(msg, msg_len, "log %s: cannot allocate %zu records", path, capacity);
+        if (lg) free(lg);
+        return NULL;
+    }
+    lg->mask = capacity - 1;
+    lg->f = fopen(path, "w");
+    if (!lg->f) {
+        snprintf(msg, msg_len, "log %s: cannot open for writing: %s", path, strerror(errno));
+        free(lg->ring);
+        free(lg);
+        return NULL;
+    }
+    fprintf(lg->f, "%s\n", bench_log_header);
+    /* touch every page now so the real-time thread never page-faults on the ring */
+    memset(lg->ring, 0, capacity * sizeof *lg->ring);
+    int err = pthread_create(&lg->thread, NULL, writer, lg);
+    if (err) {
+        snprintf(msg, msg_len, "log %s: cannot start the writer thread: %s", path, strerror(err));
+        fclose(lg->f);
+        free(lg->ring);
+        free(lg);
+        return NULL;
+    }
+    return lg;
+}
+
+int bench_log_push(bench_logger *lg, const bench_record *r) {
+    size_t head = atomic_load_explicit(&lg->head, memory_order_relaxed);
+    size_t tail = atomic_load_explicit(&lg->tail, memory_order_acquire);
+    if (head - tail > lg->mask) {
+        atomic_fetch_add_explicit(&lg->dropped, 1, memory_order_relaxed);
+        return -1;
+    }
+    lg->ring[head & lg->mask] = *r;
+    atomic_store_explicit(&lg->head, head + 1, memory_order_release);
+    return 0;
+}
+
+uint64_t bench_log_dropped(const bench_logger *lg) {
+    return atomic_load_explicit(&lg->dropped, memory_order_relaxed);
+}
+
+int bench_log_close(bench_logger *lg, const char *trailer) {
+    atomic_store_explicit(&lg->stop, 1, memory_order_release);
+    pthread_join(lg->thread, NULL);
+    drain(lg); /* nothing left normally; harmless */
+    if (trailer) {
+        const char *p = trailer;
+        while (*p) {
+            const char *e = strchr(p, '\n');
+            size_t n = e ? (size_t)(e - p) : strlen(p);
+            fprintf(lg->f, "# %.*s\n", (int)n, p);
+            p += n + (e ? 1 : 0);
+        }
+    }
+    int rc = lg->io_error ? -1 : 0;
+    if (fflush(lg->f) != 0 || fsync(fileno(lg->f)) != 0) rc = -1;
+    if (fclose(lg->f) != 0) rc = -1;
+    free(lg->ring);
+    free(lg);
+    return rc;
+}

@@ -1,0 +1,3 @@
+add_executable(test_bench_units test_bench_units.c)
+target_link_libraries(test_bench_units PRIVATE fivebar_bench_core)
+add_test(NAME bench_units COMMAND test_bench_units)

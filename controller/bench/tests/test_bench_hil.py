@@ -1,0 +1,133 @@
+"""fivebar-bench with the cia402 backend against the virtual drives (canopen LocalNode
+on the UDP loopback bus, 127.0.0.1 only): crossing, agreement with the fmu backend,
+and the drive faults, each ending at zero torque with the drives disabled, the fault
+code latched and the log complete. The master runs free (lockstep with the drives'
+answers) so the runs are deterministic on a loaded machine."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .harness import (base_config, check_log_complete, crossed, drives_for, run_bench, write_toml)
+
+COUNT = 2 * np.pi / 131072  # one encoder count (rad)
+
+
+def _disabled_at_end(events: list[dict]) -> None:
+    end = events[-1]
+    assert end["event"] == "exit", end
+    assert all(s != "Operation Enabled" for s in end["states"]), end
+    assert end["torque"] == [0.0, 0.0], end
+
+
+def _hil(tmp: Path, traj: Path, cfg: dict, extra: list[str] | None = None,
+         q_offset: tuple[float, float] = (0.0, 0.0)):
+    with drives_for(tmp, cfg, traj, extra, q_offset) as d:
+        path = write_toml(tmp / "hil.toml", cfg)
+        run = run_bench(path, traj, tmp / "hil.csv")
+        events = d.stop()
+    return run, events
+
+
+def test_hil_crosses_and_agrees_with_fmu_backend(crossing: Path, tmp_path: Path) -> None:
+    run, events = _hil(tmp_path, crossing, base_config("cia402", "free"))
+    assert run.returncode == 0, run.stderr
+    hil = check_log_complete(run)
+    assert crossed(hil), "assembly mode did not change through the drives"
+    assert hil["tau1"][-1] == 0.0 and hil["tau2"][-1] == 0.0
+    _disabled_at_end(events)
+    enabled = [e for e in events if e["event"] == "state" and e["new"] == "Operation Enabled"]
+    assert len(enabled) == 2, "each drive enabled once"
+
+    # the same scenario through the fmu backend: the one-period bus delay is modelled there
+    # (delay_steps = 1), encoders quantize alike, velocity as the drives report it (the plant's)
+    sil_cfg = base_config("fmu", "free")
+    sil_cfg["fmu"]["velocity"] = "plant"
+    sil = run_bench(write_toml(tmp_path / "sil.toml", sil_cfg), crossing, tmp_path / "sil.csv")
+    assert sil.returncode == 0, sil.stderr
+    s = sil.log()
+    assert len(s["t"]) == len(hil["t"])
+    # what remains is the bus's quantization: torque in per-mille of the rated torque
+    # (1.5 mN.m) and velocity in counts/s; it moves the joints by at most a count or two
+    for c in ("q1", "q2"):
+        assert np.max(np.abs(s[c] - hil[c])) <= 2.5 * COUNT, c
+    peak = max(np.abs(s["tau1"]).max(), np.abs(s["tau2"]).max())
+    for c in ("tau1", "tau2"):
+        assert np.max(np.abs(s[c] - hil[c])) <= 0.05 * peak, c
+    assert np.sign(s["kappa"][-1]) == np.sign(hil["kappa"][-1])
+
+
+FAULTS = {
+    # injection, code, words in the message
+    "drive fault": (["--fault", "fault@0.25:2"], 102, ["node 2", "Fault", "EMCY 0x2310"]),
+    "lost TPDOs": (["--fault", "tpdo-loss@0.25:1"], 103, ["node 1", "missing or late for 3"]),
+    # 50 ms late = more than tpdo_max_missed windows of tpdo_timeout = 10 ms. (TPDOs carry no
+    # cycle counter: a TPDO late by less than that lands in a later window and passes as fresh.)
+    "late TPDOs": (["--fault", "tpdo-late@0.25:2x6"], 103, ["node 2", "missing or late for 3"]),
+    "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),
+    "heartbeat loss": (["--fault", "heartbeat-loss@0.005:2"], 104, ["node 2", "heartbeat lost"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FAULTS))
+def test_hil_fault_stops_safely(crossing: Path, tmp_path: Path, name: str) -> None:
+    extra, code, words = FAULTS[name]
+    cfg = base_config("cia402", "free")
+    cfg["cia402"]["tpdo_timeout"] = "10 ms"  # the TPDO window when running free
+    if name == "heartbeat loss":  # wall-clock supervision: short, the run takes > 0.15 s
+        cfg["cia402"].update(heartbeat_period="10 ms", heartbeat_timeout="30 ms")
+    run, events = _hil(tmp_path, crossing, cfg, extra)
+    assert run.returncode == 1, run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    log = check_log_complete(run)
+    first = int(np.argmax(log["fault_code"] != 0))
+    assert log["fault_code"][first] == code, log["fault_code"][first]
+    assert np.all(log["fault_code"][first:] == code), "fault code not latched"
+    assert log["t"][-1] < 0.6, "the fault did not stop the run"
+    assert log["tau1"][-1] == 0.0 and log["tau2"][-1] == 0.0, "no zero torque at the fault"
+    _disabled_at_end(events)
+    assert any(ln.startswith(f"result fault fault_code={code}") for ln in run.trailer())
+
+
+def test_hil_start_pose_mismatch_never_enables(crossing: Path, tmp_path: Path) -> None:
+    run, events = _hil(tmp_path, crossing, base_config("cia402", "free"),
+                       q_offset=(0.0, np.radians(3.0)))
+    assert run.returncode == 4, run.stderr
+    assert "q2" in run.stderr and "not enabled" in run.stderr
+    assert run.data_lines() == []
+    moved = [e for e in events if e["event"] == "state" and e["new"] != "Switch On Disabled"]
+    assert moved == [], f"a drive left Switch On Disabled: {moved}"
+    _disabled_at_end(events)
+
+
+def test_hil_bad_config_never_touches_the_bus(crossing: Path, tmp_path: Path) -> None:
+    cfg = base_config("cia402", "free")
+    cfg["controller"]["tau_max"] = "2 N.m"  # above the drives' max_torque = 1.5 N.m
+    run, events = _hil(tmp_path, crossing, cfg)
+    assert run.returncode == 2 and "[cia402] max_torque" in run.stderr, run.stderr
+    assert [e for e in events if e["event"] == "nmt"] == [], "the master spoke on the bus"
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(node_ids=[1, 1], udp_port=40000, udp_peer_port=40001)
+    run = run_bench(write_toml(tmp_path / "ids.toml", cfg), crossing, tmp_path / "ids.csv")
+    assert run.returncode == 2 and "[cia402] node_ids" in run.stderr, run.stderr
+
+
+def test_hil_fault_reset_only_on_request(crossing: Path, tmp_path: Path) -> None:
+    """A drive found in Fault before enabling: refused unless fault_reset = true."""
+    for reset in (False, True):
+        cfg = base_config("cia402", "free")
+        cfg["cia402"]["fault_reset"] = reset
+        sub = tmp_path / f"reset-{reset}"
+        sub.mkdir()
+        run, events = _hil(sub, crossing, cfg, ["--fault", "fault@0:1"])
+        resets = [e for e in events if e["event"] == "state" and e["why"] == "controlword 0x0080"]
+        if reset:
+            assert run.returncode == 0, run.stderr
+            assert len(resets) == 1
+        else:
+            assert run.returncode == 1 and "fault_reset = false" in run.stderr, run.stderr
+            assert resets == []
+            assert [e for e in events if e["event"] == "state" and e["new"] == "Operation Enabled"] == []

@@ -1,0 +1,200 @@
+"""fivebar-bench with the fmu backend (software in the loop): crossing, timing modes,
+signals, start check, and input validation before anything is enabled."""
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .harness import (BENCH, BENCH_DIR, RUN_TIMEOUT, Run, base_config, check_log_complete, crossed,
+                      run_bench, start_row, tracking_error_mm, write_toml)
+
+
+def test_shipped_sil_config_crosses_in_real_time(crossing: Path, tmp_path: Path) -> None:
+    run = run_bench(BENCH_DIR / "sil.toml", crossing, tmp_path / "sil.csv")
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log), "assembly mode did not change"
+    err = tracking_error_mm(log)
+    assert err.max() < 5.0 and err[-1] < 0.5, (err.max(), err[-1])
+    assert log["saturated"].sum() == 0 and np.all(log["fault_code"] == 0)
+    assert log["tau1"][-1] == 0.0 and log["tau2"][-1] == 0.0, "did not end at zero torque"
+    assert "trajectory completed" in run.stderr
+    # cycle statistics once a second on stderr and in the log trailer
+    assert "period" in run.stderr and "overruns" in run.stderr
+    assert any(ln.startswith("result completed") for ln in run.trailer())
+
+
+def test_planner_robust_trajectory_crosses(robust: Path, tmp_path: Path) -> None:
+    cfg = write_toml(tmp_path / "sil.toml", base_config("fmu", "free"))
+    run = run_bench(cfg, robust, tmp_path / "robust.csv")
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run, float(np.diff(run.log()["t"][:2])[0]))
+    assert crossed(log)
+
+
+def test_free_running_log_equals_real_time_log(crossing: Path, tmp_path: Path) -> None:
+    runs = []
+    for timing in ("realtime", "free"):
+        cfg = write_toml(tmp_path / f"{timing}.toml", base_config("fmu", timing))
+        run = run_bench(cfg, crossing, tmp_path / f"{timing}.csv")
+        assert run.returncode == 0, run.stderr
+        runs.append(run)
+    rt, free = (r.data_lines() for r in runs)
+    assert len(rt) > 500
+    assert rt == free, "free-running log differs from the real-time one"
+    assert "timing=realtime" in " ".join(runs[0].trailer())
+    assert "timing=free" in " ".join(runs[1].trailer())
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signal_mid_trajectory_ramps_to_zero(crossing: Path, tmp_path: Path, sig: int) -> None:
+    cfg = write_toml(tmp_path / "rt.toml", base_config("fmu", "realtime"))
+    log_path = tmp_path / "sig.csv"
+    p = subprocess.Popen([str(BENCH), "--config", str(cfg), "--trajectory", str(crossing),
+                          "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
+    # wait (bounded) until ~150 control periods are in the log, then signal
+    deadline = time.monotonic() + RUN_TIMEOUT
+    while time.monotonic() < deadline and p.poll() is None:
+        if log_path.exists() and log_path.read_text().count("\n") > 150:
+            break
+        time.sleep(0.01)
+    assert p.poll() is None, "the run ended before the signal"
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=RUN_TIMEOUT)
+    run = Run(p.returncode, err, log_path)
+    assert run.returncode == 1, err
+    name = "SIGTERM" if sig == signal.SIGTERM else "SIGINT"
+    assert name in err and "stopped by signal" in err
+    log = check_log_complete(run)
+    assert log["t"][-1] < 0.6, "not mid-trajectory"
+    assert log["fault_code"][-1] == 107
+    first = int(np.argmax(log["fault_code"] != 0))
+    assert np.all(log["fault_code"][first:] == 107), "fault code not latched"
+    # ramp: |tau| non-increasing from the signal on, ending at exactly zero
+    for c in ("tau1", "tau2"):
+        tail = np.abs(log[c][first:])
+        assert np.all(np.diff(tail) <= 1e-15) and tail[-1] == 0.0, (c, tail)
+    assert len(log["t"]) - first == 20, "ramp_down = 20 ms is 20 periods"
+
+
+@pytest.mark.parametrize("what, words", [
+    ("position", ["q1", "position_tolerance", "not enabled"]),
+    ("assembly mode", ["assembly mode", "not enabled"]),
+])
+def test_start_pose_mismatch_refuses_to_enable(crossing: Path, tmp_path: Path, what: str,
+                                               words: list[str]) -> None:
+    cfg = base_config("fmu", "free")
+    r = start_row(crossing)
+    if what == "position":  # the plant 2 degrees off the trajectory start on q1
+        cfg["fmu"]["q0"] = [float(r[7]) + np.radians(2.0), float(r[8])]
+    else:                   # the right angles, the other assembly mode
+        cfg["fmu"]["assembly_mode0"] = 1 if r[13] < 0 else -1
+    run = run_bench(write_toml(tmp_path / "c.toml", cfg), crossing, tmp_path / "m.csv")
+    assert run.returncode == 4, run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    assert run.data_lines() == [], "a control cycle ran although the start check failed"
+    assert any("start pose mismatch" in ln for ln in run.trailer())
+
+
+GOOD = base_config("fmu", "free")
+
+
+def _without(section: str, key: str) -> dict:
+    cfg = base_config("fmu", "free")
+    del cfg[section][key]
+    return cfg
+
+
+def _with(section: str, key: str, value: object) -> dict:
+    cfg = base_config("fmu", "free")
+    cfg[section][key] = value
+    return cfg
+
+
+BAD_CONFIGS = {
+    "unknown key": (_with("controller", "wn_typo", 3.0), ["[controller] wn_typo", "unknown key"]),
+    "unknown section": ({**base_config("fmu", "free"), "extra": {"a": 1}}, ["unknown section [extra]"]),
+    "missing gains": (_without("controller", "wn"), ["[controller] wn", "missing"]),
+    "missing zeta": (_without("controller", "zeta"), ["[controller] zeta", "missing"]),
+    "missing variant": (_without("controller", "variant"), ["[controller] variant", "missing"]),
+    "missing backend": (_without("run", "backend"), ["[run] backend", "missing"]),
+    "wrong unit": (_with("run", "period", "1 m"), ["[run] period", "unit 'm' is wrong"]),
+    "wrong unit gain": (_with("controller", "wn", "60 N.m"), ["[controller] wn", "unit 'N.m'"]),
+    "out of range": (_with("controller", "zeta", -1.0), ["[controller] zeta", "out of range"]),
+    "period range": (_with("run", "period", "1 s"), ["[run] period", "out of range"]),
+    "bad choice": (_with("run", "timing", "fast"), ["[run] timing", "realtime, free"]),
+    "bad type": (_with("run", "settle", True), ["[run] settle", "number"]),
+    "hysteresis": (_with("controller", "kappa_off", 0.3), ["kappa_off"]),
+    "both gain forms": (_with("controller", "kp", 3600.0), ["kp", "not both"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CONFIGS))
+def test_bad_config_rejected_naming_the_key(crossing: Path, tmp_path: Path, name: str) -> None:
+    cfg, words = BAD_CONFIGS[name]
+    path = write_toml(tmp_path / "bad.toml", cfg)
+    log = tmp_path / "never.csv"
+    run = run_bench(path, crossing, log)
+    assert run.returncode == 2, run.stderr
+    assert str(path) in run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    assert not log.exists(), "the log was opened: validation came too late"
+
+
+def test_toml_syntax_error_names_the_line(crossing: Path, tmp_path: Path) -> None:
+    path = tmp_path / "syntax.toml"
+    path.write_text('[run]\nbackend = "fmu"\nperiod = = 1\n')
+    run = run_bench(path, crossing, tmp_path / "never.csv")
+    assert run.returncode == 2 and f"{path}:3" in run.stderr, run.stderr
+
+
+def _corrupt(crossing: Path, tmp: Path, how: str) -> tuple[Path, str]:
+    lines = crossing.read_text().splitlines()
+    hdr = next(i for i, ln in enumerate(lines) if ln.startswith("t,"))
+    row = hdr + 10  # a data line; file lines count from 1
+    if how == "header":
+        lines[hdr] = lines[hdr].replace("kappa", "kapa")
+        where = f":{hdr + 1}"
+    elif how == "not a number":
+        cells = lines[row].split(",")
+        cells[2] = "abc"
+        lines[row] = ",".join(cells)
+        where = f":{row + 1}"
+    elif how == "period":
+        cells = lines[row].split(",")
+        cells[0] = repr(float(cells[0]) + 0.0004)
+        lines[row] = ",".join(cells)
+        where = f":{row + 1}"
+    else:  # q not the IGM of (x, y)
+        cells = lines[row].split(",")
+        cells[7] = repr(float(cells[7]) + 0.05)
+        lines[row] = ",".join(cells)
+        where = f":{row + 1}"
+    p = tmp / f"bad-{how.replace(' ', '-')}.csv"
+    p.write_text("\n".join(lines) + "\n")
+    return p, where
+
+
+@pytest.mark.parametrize("how", ["header", "not a number", "period", "igm"])
+def test_bad_trajectory_rejected_naming_the_line(crossing: Path, tmp_path: Path, how: str) -> None:
+    traj, where = _corrupt(crossing, tmp_path, how)
+    cfg = write_toml(tmp_path / "c.toml", base_config("fmu", "free"))
+    log = tmp_path / "never.csv"
+    run = run_bench(cfg, traj, log)
+    assert run.returncode == 2, run.stderr
+    assert f"{traj}{where}" in run.stderr, run.stderr
+    assert not log.exists()
+
+
+def test_command_line_is_checked(tmp_path: Path) -> None:
+    p = subprocess.run([str(BENCH), "--config", "x.toml"], capture_output=True, text=True, timeout=10)
+    assert p.returncode == 2 and "required" in p.stderr
+    p = subprocess.run([str(BENCH), "--frobnicate"], capture_output=True, text=True, timeout=10)
+    assert p.returncode == 2 and "--frobnicate" in p.stderr

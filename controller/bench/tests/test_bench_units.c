@@ -1,0 +1,197 @@
+/* Unit tests of the bench runtime's parts: config parsing, cycle statistics and deadlines,
+ * the log ring, CAN frame codec and UDP loopback, CiA 402 decoding and scaling. */
+#define _GNU_SOURCE
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bench_can.h"
+#include "bench_cia402.h"
+#include "bench_config.h"
+#include "bench_log.h"
+#include "bench_rt.h"
+
+static int checks, failures;
+#define CHECK(cond, ...)                                                   \
+    do {                                                                   \
+        checks++;                                                          \
+        if (!(cond)) {                                                     \
+            failures++;                                                    \
+            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond); \
+            fprintf(stderr, __VA_ARGS__);                                  \
+            fputc('\n', stderr);                                           \
+        }                                                                  \
+    } while (0)
+
+static const char *GOOD =
+    "[run]\nbackend = \"cia402\"\nperiod = \"250 us\"\n"
+    "[controller]\nvariant = \"full\"\nwn = \"10 Hz\"\nzeta = 0.7\ntau_max = [\"1 N.m\", \"1200 mN.m\"]\n"
+    "[controller.model]\nmp = \"150 g\"\n"
+    "[cia402]\ntransport = \"udp\"\nudp_port = 40000\nudp_peer_port = 40001\nnode_ids = [3, 4]\n"
+    "counts_per_rev = 4096\ngear_ratio = [2.0, 3.0]\nmax_torque = \"1.5 N.m\"\n";
+
+static void test_config(void) {
+    bench_config c;
+    char msg[512];
+    int rc = bench_config_parse(GOOD, "good.toml", "/base", &c, msg, sizeof msg);
+    CHECK(rc == 0, "good config rejected: %s", msg);
+    CHECK(c.backend == BENCH_BACKEND_CIA402 && c.timing == BENCH_TIMING_REALTIME, "backend/timing");
+    CHECK(fabs(c.period - 250e-6) < 1e-15, "period %g", c.period);
+    const double wn = 2 * M_PI * 10;
+    CHECK(fabs(c.ctrl.kp[0] - wn * wn) < 1e-9 && fabs(c.ctrl.kd[1] - 2 * 0.7 * wn) < 1e-12, "gains");
+    CHECK(c.ctrl.tau_max[0] == 1.0 && fabs(c.ctrl.tau_max[1] - 1.2) < 1e-15, "tau_max pair");
+    CHECK(fabs(c.ctrl.model.mp - 0.15) < 1e-15, "model override mp = %g", c.ctrl.model.mp);
+    CHECK(c.cia402.node_id[0] == 3 && c.cia402.gear_ratio[1] == 3.0 && c.cia402.counts_per_rev[0] == 4096,
+          "cia402 values");
+    CHECK(fabs(c.cia402.heartbeat_timeout - 3 * c.cia402.heartbeat_period) < 1e-15, "heartbeat default");
+
+    struct { const char *edit, *with, *expect; } bad[] = {
+        {"zeta = 0.7", "zeta = 0.7\nzetta = 1", "good.toml:8: [controller] zetta: unknown key"},
+        {"wn = \"10 Hz\"\n", "", "[controller] wn: missing (required)"},
+        {"\"250 us\"", "\"250 kg\"", "[run] period = \"250 kg\": unit 'kg' is wrong here"},
+        {"\"250 us\"", "\"2 s\"", "[run] period = \"2 s\": out of range"},
+        {"node_ids = [3, 4]", "node_ids = [3, 300]", "[cia402] node_ids = 300: out of range [1, 127]"},
+        {"mp = \"150 g\"", "mp = \"150 m\"", "[controller.model] mp = \"150 m\": unit 'm'"},
+        {"[run]", "[runn]\n[run]", "unknown section [runn]"},
+        {"zeta = 0.7", "zeta = 0.7\nkd = 5.0", "not both"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        char text[2048];
+        const char *p = strstr(GOOD, bad[i].edit);
+        CHECK(p != NULL, "case %zu: edit not found", i);
+        if (!p) continue;
+        snprintf(text, sizeof text, "%.*s%s%s", (int)(p - GOOD), GOOD, bad[i].with, p + strlen(bad[i].edit));
+        rc = bench_config_parse(text, "good.toml", "/base", &c, msg, sizeof msg);
+        CHECK(rc != 0 && strstr(msg, bad[i].expect), "case %zu: rc %d, message '%s', expected '%s'", i, rc,
+              msg, bad[i].expect);
+    }
+}
+
+static void test_rt(void) {
+    bench_cycle_stats *c = calloc(1, sizeof *c);
+    bench_cycle_stats_reset(c);
+    int64_t next;
+    /* on time: next deadline one period on */
+    CHECK(bench_next_deadline(c, 1000, 100, 1050, &next) == 0 && next == 1100, "on time: %lld", (long long)next);
+    /* ended at 1350: deadlines 1100, 1200, 1300 passed -> skip 3, next 1400, one overrun */
+    CHECK(bench_next_deadline(c, 1000, 100, 1350, &next) == 3 && next == 1400, "overrun: %lld", (long long)next);
+    CHECK(c->overruns == 1 && c->skipped == 3, "counts %llu %llu", (unsigned long long)c->overruns,
+          (unsigned long long)c->skipped);
+    for (int i = 1; i <= 1000; ++i) bench_stat_add(&c->exec, i * 1e-6); /* 1..1000 us */
+    CHECK(fabs(bench_stat_p99(&c->exec) - 991e-6) < 1.5e-6, "p99 %g", bench_stat_p99(&c->exec));
+    CHECK(fabs(bench_stat_mean(&c->exec) - 500.5e-6) < 1e-9 && c->exec.max == 1000e-6, "mean/max");
+    free(c);
+}
+
+static void test_log(void) {
+    char path[] = "/tmp/bench-log-XXXXXX";
+    int fd = mkstemp(path);
+    close(fd);
+    char msg[256];
+    bench_logger *lg = bench_log_open(path, 1024, msg, sizeof msg);
+    CHECK(lg != NULL, "open: %s", msg);
+    if (!lg) return;
+    bench_record r;
+    memset(&r, 0, sizeof r);
+    int pushed = 0;
+    for (int i = 0; i < 3000; ++i) { /* more than the ring: the writer drains meanwhile */
+        r.t = i * 1e-3;
+        r.fault_code = i % 7;
+        while (bench_log_push(lg, &r) != 0) usleep(100);
+        pushed++;
+    }
+    CHECK(bench_log_close(lg, "line one\nline two") == 0, "close");
+    FILE *f = fopen(path, "r");
+    char line[1024];
+    int rows = 0, comments = 0, header = 0, ordered = 1;
+    double last = -1;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#') comments++;
+        else if (!header) header = strncmp(line, bench_log_header, strlen(bench_log_header)) == 0;
+        else {
+            double t = atof(line);
+            ordered &= t > last;
+            last = t;
+            rows++;
+        }
+    }
+    fclose(f);
+    unlink(path);
+    CHECK(header && rows == pushed && comments == 2 && ordered, "rows %d/%d comments %d ordered %d", rows,
+          pushed, comments, ordered);
+    /* a round trip of the CSV text keeps every double exactly */
+    r.q[0] = 0.1 + 0.2;
+    r.tau[1] = -1.0 / 3.0;
+    bench_log_format(&r, line, sizeof line);
+    double v[22];
+    char *p = line;
+    for (int i = 0; i < 22; ++i) {
+        v[i] = strtod(p, &p);
+        p++;
+    }
+    CHECK(v[1] == 0.1 + 0.2 && v[18] == -1.0 / 3.0, "round trip %.17g %.17g", v[1], v[18]);
+}
+
+static void test_can(void) {
+    bench_can_frame f = {.id = 0x281, .len = 6, .data = {1, 2, 3, 4, 5, 6, 0, 0}}, g;
+    uint8_t w[16];
+    bench_can_encode(&f, w);
+    CHECK(w[0] == 0x81 && w[1] == 0x02 && w[4] == 6 && w[8] == 1 && w[13] == 6, "wire layout");
+    CHECK(bench_can_decode(w, 16, &g) == 0 && g.id == f.id && g.len == 6 && memcmp(g.data, f.data, 6) == 0,
+          "decode");
+    w[4] = 9;
+    CHECK(bench_can_decode(w, 16, &g) != 0 && bench_can_decode(w, 15, &g) != 0, "bad datagrams accepted");
+    /* two endpoints on 127.0.0.1 (ports chosen high; a clash only skips this part) */
+    char msg[256];
+    bench_can *a = bench_can_udp_open(46913, 46914, msg, sizeof msg);
+    bench_can *b = a ? bench_can_udp_open(46914, 46913, msg, sizeof msg) : NULL;
+    if (!a || !b) {
+        fprintf(stderr, "udp loopback part skipped: %s\n", msg);
+        if (a) a->close(a);
+        return;
+    }
+    CHECK(b->recv(b, &g, 0) == 0, "nothing sent yet");
+    CHECK(a->send(a, &f) == 0, "send: %s", a->error);
+    CHECK(b->recv(b, &g, 1000000000LL) == 1 && g.id == 0x281 && g.data[5] == 6, "loopback frame");
+    a->close(a);
+    b->close(b);
+}
+
+static void test_cia402(void) {
+    CHECK(cia402_decode(0x0240) == CIA402_SWITCH_ON_DISABLED, "SOD");
+    CHECK(cia402_decode(0x0221) == CIA402_READY_TO_SWITCH_ON, "RTSO");
+    CHECK(cia402_decode(0x0233) == CIA402_SWITCHED_ON, "SO");
+    CHECK(cia402_decode(0x1637) == CIA402_OPERATION_ENABLED, "OE with other bits");
+    CHECK(cia402_decode(0x0217) == CIA402_QUICK_STOP_ACTIVE, "QS");
+    CHECK(cia402_decode(0x0208) == CIA402_FAULT && cia402_decode(0x021F) == CIA402_FAULT_REACTION, "fault");
+    CHECK(cia402_controlword_towards_enabled(CIA402_SWITCH_ON_DISABLED, 0) == 0x06, "shutdown");
+    CHECK(cia402_controlword_towards_enabled(CIA402_READY_TO_SWITCH_ON, 0) == 0x07, "switch on");
+    CHECK(cia402_controlword_towards_enabled(CIA402_SWITCHED_ON, 0) == 0x0F, "enable");
+    CHECK(cia402_controlword_towards_enabled(CIA402_FAULT, 0) == 0x00, "no reset unless asked");
+    CHECK(cia402_controlword_towards_enabled(CIA402_FAULT, 1) == 0x80, "reset when asked");
+    bench_cia402_config cc;
+    memset(&cc, 0, sizeof cc);
+    cc.counts_per_rev[0] = 4096;
+    cc.gear_ratio[0] = 2.0;
+    cc.position_offset[0] = 0.5;
+    /* 8192 counts = one motor turn x 2 = one joint turn... at gear 2: half a joint turn */
+    CHECK(fabs(cia402_position_rad(&cc, 0, 4096) - (0.5 + M_PI)) < 1e-12, "position scaling");
+    CHECK(fabs(cia402_velocity_rad_s(&cc, 0, -8192) + 2 * M_PI) < 1e-12, "velocity scaling");
+    /* 0.3 N.m at the joint = 0.15 N.m at the motor = 100 per-mille of 1500 mN.m */
+    CHECK(cia402_torque_permille(&cc, 0, 1500, 1000, 0.3) == 100, "torque per-mille");
+    CHECK(fabs(cia402_torque_nm(&cc, 0, 1500, 100) - 0.3) < 1e-12, "torque back");
+    CHECK(cia402_torque_permille(&cc, 0, 1500, 500, 10.0) == 500 &&
+          cia402_torque_permille(&cc, 0, 1500, 500, -10.0) == -500, "clamped at 0x6072");
+}
+
+int main(void) {
+    test_config();
+    test_rt();
+    test_log();
+    test_can();
+    test_cia402();
+    printf("bench units: %d checks, %d failed\n", checks, failures);
+    return failures ? 1 : 0;
+}

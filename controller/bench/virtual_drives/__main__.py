@@ -1,0 +1,59 @@
+"""python -m controller.bench.virtual_drives: two CiA 402 drives on the UDP loopback bus.
+
+Prints 'ready' once listening; runs until SIGTERM/SIGINT or --max-time seconds.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from .drives import Injection, VirtualDrives
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m controller.bench.virtual_drives")
+    ap.add_argument("--port", type=int, required=True, help="our UDP port on 127.0.0.1")
+    ap.add_argument("--peer-port", type=int, required=True, help="the master's UDP port")
+    ap.add_argument("--fmu", type=Path, required=True, help="plant FMU (FMI 2.0 CS)")
+    ap.add_argument("--q0", type=float, nargs=2, required=True, help="initial joint angles (rad)")
+    ap.add_argument("--assembly-mode", type=int, choices=(-1, 1), required=True)
+    ap.add_argument("--node-ids", type=int, nargs=2, default=(1, 2))
+    ap.add_argument("--rated-torque-mNm", type=int, default=1500)
+    ap.add_argument("--counts", type=int, default=131072, help="encoder counts per motor revolution")
+    ap.add_argument("--gear", type=float, default=1.0, help="motor revolutions per joint revolution")
+    ap.add_argument("--offsets", type=float, nargs=2, default=(0.0, 0.0),
+                    help="joint angle (rad) at encoder count 0")
+    ap.add_argument("--period", type=float, default=1e-3, help="cycle if 0x1006 is not written (s)")
+    ap.add_argument("--fault", action="append", default=[],
+                    help="inject KIND@TIME[:NODE][xCYCLES] (fault, tpdo-loss, tpdo-late, "
+                         "heartbeat-loss, nan)")
+    ap.add_argument("--events", type=Path, help="write JSON lines of drive events here")
+    ap.add_argument("--max-time", type=float, default=60.0, help="exit after this long (s)")
+    a = ap.parse_args(argv)
+    nodes = (a.node_ids[0], a.node_ids[1])
+    try:
+        injections = [Injection.parse(f, nodes) for f in a.fault]
+    except ValueError as e:
+        ap.error(str(e))
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    events = open(a.events, "w") if a.events else None
+    vd = VirtualDrives(a.port, a.peer_port, a.fmu, (a.q0[0], a.q0[1]), a.assembly_mode, nodes,
+                       a.rated_torque_mNm, a.counts, a.gear, (a.offsets[0], a.offsets[1]), a.period,
+                       injections, events)
+    print("ready", flush=True)
+    try:
+        stop.wait(a.max_time)
+    finally:
+        vd.close()
+        if events:
+            events.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,274 @@
+/* Five-bar multi-model computed-torque controller (C11, libc + libm only).
+ *
+ * Built on mechanics/include/fivebar_mechanics.h (same coordinates and
+ * conventions: p = (q1, q2, phi1, phi2), absolute angles from the x axis).
+ * Three parts:
+ *   - models: kinematics (IGM/DGM/A/B/t_s/clearances), the full reduced
+ *     inverse dynamic model (degenerate at kappa = 0), the simplified model
+ *     (never degenerate) and the crossing criterion z^T (W_phi - Q_phi);
+ *   - a trajectory object read from the CSV contract of ARCHITECTURE.md
+ *     (allocation and I/O at load only);
+ *   - the controller: CTC with the full, the simplified or the multi-model law
+ *     plus a safety supervisor, in one step with no allocation and no I/O.
+ * The controller uses its OWN identified parameters (fbc_config.model), not
+ * the plant's. Every function that can fail returns a code and, where a
+ * message buffer is given, writes "what = value: why" into it.
+ */
+#ifndef FIVEBAR_CONTROLLER_H
+#define FIVEBAR_CONTROLLER_H
+
+#include <stddef.h>
+
+#include "fivebar_mechanics.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Version of this API; bumped on every compatible extension. */
+#define FBC_API_VERSION 1
+
+/** Length of the message buffers embedded in the controller. */
+#define FBC_MSG_LEN 256
+
+/* ------------------------------------------------------------------------- */
+/* Models                                                                    */
+/* ------------------------------------------------------------------------- */
+
+/** Full coordinates (p, pd, pdd) of a motion given in the actuated joints.
+ *  Passive angles from the DGM with assembly mode a; passive rates from the
+ *  loop closure: fails with FB_ERR_SINGULAR at a Type 2 singularity. */
+fb_status fbc_state_from_joints(const fb_params *par, const double q[2], const double qd[2],
+                                const double qdd[2], int assembly_mode, double p[4],
+                                double pd[4], double pdd[4]);
+
+/** Full coordinates (p, pd, pdd) of a motion of C (position, velocity, acceleration),
+ *  via the IGM with working modes w: regular at Type 2, fails only at Type 1
+ *  (FB_ERR_SINGULAR) or outside the workspace (FB_ERR_UNREACHABLE). */
+fb_status fbc_state_from_cartesian(const fb_params *par, const double C[2], const double Cd[2],
+                                   const double Cdd[2], const int working_mode[2], double p[4],
+                                   double pd[4], double pdd[4]);
+
+/** First-order model A t = B qd: A = [(C-B1)^T; (C-B2)^T] (row-major),
+ *  B = diag(l1 l2 sin(phi_i - q_i)) returned as its diagonal b[2]. */
+void fbc_first_order(const fb_params *par, const double p[4], double A[2][2], double b[2]);
+
+/** Unit singular direction t_s = ez x u1 (u1 the unit vector of distal link 1). */
+void fbc_singular_direction(const double p[4], double ts[2]);
+
+/** Distance to Type 1 singularities: min_i |sin(phi_i - q_i)| (0 = a leg stretched/folded). */
+double fbc_type1_clearance(const double p[4]);
+
+/** Distance |B2 - B1| (m) to the degenerate configuration B1 = B2. */
+double fbc_b1b2_distance(const fb_params *par, const double q[2]);
+
+/** Unit vector z of Phi_phi for its smallest singular value (its null vector at
+ *  Type 2), sign fixed so that z[0] - z[1] >= 0 (continuous through kappa = 0). */
+void fbc_null_vector(const fb_params *par, const double p[4], double z[2]);
+
+/** Crossing criterion z^T (W_phi - Q_phi) (N.m) for a motion (p, pd, pdd),
+ *  W = M pdd + h, Q_phi = 0 (passive joints frictionless); 0 = met. */
+double fbc_criterion(const fb_params *par, const double p[4], const double pd[4],
+                     const double pdd[4]);
+
+/** Full reduced inverse dynamic model: tau for the motion (p, pd, pdd) on the
+ *  manifold, friction included (= fb_inverse_dynamics). Degenerates like
+ *  1/kappa near Type 2 unless the criterion holds; FB_ERR_SINGULAR at kappa = 0. */
+fb_status fbc_tau_full(const fb_params *par, const double p[4], const double pd[4],
+                       const double pdd[4], double tau[2]);
+
+/** Simplified model, never degenerate: proximal links + rotors, the share
+ *  m2 (1 - s2/l2) of each distal mass lumped at its elbow, gravity, friction;
+ *  the platform side (payload, distal share at C, distal rotation) is dropped. */
+void fbc_tau_simplified(const fb_params *par, const double q[2], const double qd[2],
+                        const double qdd[2], double tau[2]);
+
+/** Forward dynamics of the plant model (regular at Type 2): pdd from p, pd and motor
+ *  torques, solving [M Phi_p^T; Phi_p 0] [pdd; lambda] = [Q - h; -gamma], friction in Q.
+ *  lambda may be NULL; FB_ERR_SINGULAR only if the constraint Jacobian loses rank. */
+fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const double pd[4],
+                               const double tau[2], double pdd[4], double lambda[2]);
+
+/* ------------------------------------------------------------------------- */
+/* Trajectory (CSV contract of ARCHITECTURE.md)                              */
+/* ------------------------------------------------------------------------- */
+
+/** Number of columns of a trajectory row, in the order of the header
+ *  t,x,y,xd,yd,xdd,ydd,q1,q2,qd1,qd2,qdd1,qdd2,kappa. */
+#define FBC_TRAJ_COLS 14
+
+/** Opaque trajectory: samples at a fixed period, validated at load. */
+typedef struct fbc_trajectory fbc_trajectory;
+
+/** Reference at one instant, interpolated: q and x,y by cubic Hermite with their
+ *  rates, qd and xd,yd by cubic Hermite with the accelerations, qdd and kappa linear.
+ *  Before the first sample: first pose at rest; after the last: last pose at rest. */
+typedef struct {
+    double q[2], qd[2], qdd[2];
+    double x, y, xd, yd, xdd, ydd;
+    double kappa;
+} fbc_reference;
+
+/** Read and validate a trajectory CSV (see README): '#' metadata lines, the exact
+ *  header, then rows at a fixed period; q must equal IGM(x, y) of par (working
+ *  modes par->working_mode) within tol_q rad, kappa within 1e-6 + tol_q.
+ *  Returns NULL and writes "path:line:column: reason" to msg on any error. */
+fbc_trajectory *fbc_trajectory_load(const char *path, const fb_params *par, double tol_q,
+                                    char *msg, size_t msg_len);
+
+/** Same validation as fbc_trajectory_load for the text of a CSV held in memory;
+ *  'origin' names it in error messages. */
+fbc_trajectory *fbc_trajectory_parse(const char *text, const char *origin, const fb_params *par,
+                                     double tol_q, char *msg, size_t msg_len);
+
+/** Same validation for n rows of FBC_TRAJ_COLS doubles (row-major), copied. */
+fbc_trajectory *fbc_trajectory_from_rows(const double *rows, size_t n_rows, const fb_params *par,
+                                         double tol_q, char *msg, size_t msg_len);
+
+/** Free a trajectory (NULL is fine). */
+void fbc_trajectory_free(fbc_trajectory *traj);
+
+/** Number of samples. */
+size_t fbc_trajectory_length(const fbc_trajectory *traj);
+
+/** Sample period (s). */
+double fbc_trajectory_period(const fbc_trajectory *traj);
+
+/** Time of the first and of the last sample (s). */
+void fbc_trajectory_span(const fbc_trajectory *traj, double *t_first, double *t_last);
+
+/** Copy row i (FBC_TRAJ_COLS doubles) into row; -1 if i is out of range. */
+int fbc_trajectory_row(const fbc_trajectory *traj, size_t i, double *row);
+
+/** Value of a '# key = value' metadata line, or NULL when absent. */
+const char *fbc_trajectory_meta(const fbc_trajectory *traj, const char *key);
+
+/** Interpolated reference at time t (no allocation); -1 if t is not finite. */
+int fbc_trajectory_eval(const fbc_trajectory *traj, double t, fbc_reference *ref);
+
+/* ------------------------------------------------------------------------- */
+/* Controller                                                                */
+/* ------------------------------------------------------------------------- */
+
+/** Which inverse dynamic model the CTC uses. */
+typedef enum {
+    FBC_VARIANT_FULL = 0,        /* full reduced model everywhere */
+    FBC_VARIANT_SIMPLIFIED = 1,  /* simplified model everywhere */
+    FBC_VARIANT_MULTIMODEL = 2   /* full for |kappa| > kappa_on, simplified below kappa_off */
+} fbc_variant;
+
+/** Model that produced this step's torque (fbc_output.active_model). */
+typedef enum {
+    FBC_MODEL_NONE = -1,        /* no torque computed (fault) */
+    FBC_MODEL_FULL = 0,
+    FBC_MODEL_SIMPLIFIED = 1,
+    FBC_MODEL_BLEND = 2         /* 0 < blend weight < 1 */
+} fbc_model;
+
+/** Latched supervisor faults (0 = none). Any fault gives zero torque until reset. */
+typedef enum {
+    FBC_FAULT_NONE = 0,
+    FBC_FAULT_NONFINITE_MEAS = 1,   /* NaN/inf in t, q_meas or qd_meas */
+    FBC_FAULT_NONFINITE_REF = 2,    /* NaN/inf in the reference */
+    FBC_FAULT_POSITION_LIMIT = 3,   /* q outside [q_min, q_max] */
+    FBC_FAULT_VELOCITY_LIMIT = 4,   /* |qd| > qd_max */
+    FBC_FAULT_FOLLOWING_ERROR = 5,  /* |q_ref - q| > following_error_max */
+    FBC_FAULT_UNREACHABLE = 6,      /* measured q has no assembly (legs cannot close) */
+    FBC_FAULT_TYPE1 = 7,            /* measured pose too close to a Type 1 singularity */
+    FBC_FAULT_B1B2 = 8,             /* measured elbows closer than b1b2_min */
+    FBC_FAULT_MODEL = 9,            /* model singular or non-finite torque demand */
+    FBC_FAULT_NOT_STARTED = 10      /* reserved: step on a controller that failed init */
+} fbc_fault;
+
+/** Controller configuration. Start from fbc_config_default() and change fields. */
+typedef struct {
+    fb_params model;            /* controller's own identified robot parameters */
+    fbc_variant variant;
+    double kp[2], kd[2];        /* outer loop per axis, 1/s^2 and 1/s, both > 0 */
+    double kappa_on, kappa_off; /* |kappa| thresholds, 0 <= kappa_off < kappa_on < 1 */
+    int blend;                  /* 1: smooth blend of the models between the thresholds */
+    double tau_max[2];          /* saturation per axis (N.m), > 0 */
+    double q_min[2], q_max[2];  /* joint position limits (rad) */
+    double qd_max[2];           /* joint velocity limits (rad/s), > 0 */
+    double following_error_max; /* trip on |q_ref_i - q_i| (rad), > 0 */
+    double type1_min;           /* trip when min_i |sin(phi_i - q_i)| < this, >= 0 */
+    double b1b2_min;            /* trip when |B2 - B1| < this (m), >= 0 */
+    double traj_tol;            /* tolerance of q vs IGM(x, y) at trajectory load (rad) */
+    double ff_advance;          /* the feedforward qdd_ref is read at t + ff_advance (s, >= 0):
+                                   (delay + 1/2) periods centres it on the torque's hold interval */
+} fbc_config;
+
+/** Output of one control step. */
+typedef struct {
+    double tau[2];              /* applied torque, after saturation (0 on fault) */
+    double tau_demand[2];       /* torque the law demanded, before saturation */
+    double q_ref[2], qd_ref[2], qdd_ref[2]; /* qdd_ref: the feedforward used (t + ff_advance) */
+    double x_ref, y_ref, kappa_ref;
+    double x, y, kappa;         /* measured, from the DGM (branch closest to the reference) */
+    double error[2];            /* q_ref - q_meas */
+    int active_model;           /* fbc_model */
+    double blend_weight;        /* 1 = full model, 0 = simplified */
+    int saturated[2];           /* 1 when tau was clipped this step */
+    unsigned long saturation_count[2]; /* steps clipped since init/reset */
+    unsigned long steps;        /* steps since init/reset */
+    int fault;                  /* fbc_fault, latched */
+    const char *fault_message;  /* "" when fault == 0; owned by the controller */
+} fbc_output;
+
+/** Opaque controller state. */
+typedef struct fbc_controller fbc_controller;
+
+/** Configuration with the project parameters (fb_params_default()) as the model,
+ *  the multi-model variant and gains for wn = 60 rad/s, zeta = 1. */
+fbc_config fbc_config_default(void);
+
+/** Kp = wn^2, Kd = 2 zeta wn on both axes of cfg; -1 and a message if wn or zeta <= 0. */
+int fbc_config_set_gains(fbc_config *cfg, double wn, double zeta, char *msg, size_t msg_len);
+
+/** Validate a configuration; 0, or -1 and "field = value: reason" in msg. */
+int fbc_config_check(const fbc_config *cfg, char *msg, size_t msg_len);
+
+/** Create a controller for cfg following traj (borrowed: it must outlive the controller).
+ *  Validates cfg and checks the whole reference against the supervisor limits.
+ *  Returns NULL and writes the reason to msg on error. */
+fbc_controller *fbc_create(const fbc_config *cfg, const fbc_trajectory *traj, char *msg,
+                           size_t msg_len);
+
+/** Free a controller (NULL is fine). */
+void fbc_destroy(fbc_controller *ctrl);
+
+/** Clear the latched fault, counters and switching state. */
+void fbc_reset(fbc_controller *ctrl);
+
+/** One control step at time t (trajectory time) with the measured q and qd:
+ *  reference, supervisor, model selection, CTC, saturation. No allocation, no I/O.
+ *  Returns out->fault (0 = none); tau is always finite and zero on a fault. */
+int fbc_step(fbc_controller *ctrl, double t, const double q_meas[2], const double qd_meas[2],
+             fbc_output *out);
+
+/** Latched fault code (0 = none). */
+int fbc_fault_code(const fbc_controller *ctrl);
+
+/** Latched fault message ("" when none). */
+const char *fbc_fault_message(const fbc_controller *ctrl);
+
+/** Short name of a fault code ("none", "position limit", ...). */
+const char *fbc_fault_name(int code);
+
+/** The configuration the controller runs with. */
+const fbc_config *fbc_get_config(const fbc_controller *ctrl);
+
+/** Size in bytes of a saved controller state (fault, counters, switching state). */
+size_t fbc_state_size(void);
+
+/** Copy the controller's state into buf (fbc_state_size() bytes). */
+void fbc_state_save(const fbc_controller *ctrl, void *buf);
+
+/** Restore a saved state (configuration included; the trajectory stays ctrl's own);
+ *  -1 and nothing changed if buf does not hold a valid configuration. */
+int fbc_state_restore(fbc_controller *ctrl, const void *buf);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

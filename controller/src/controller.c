@@ -1,0 +1,393 @@
+/* Multi-model computed-torque control law and safety supervisor (fivebar_controller.h). */
+#include <math.h>
+#ifndef M_PI
+#define M_PI 3.14159265358979323846 /* not in strict C11 */
+#endif
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fivebar_controller.h"
+
+struct fbc_controller {
+    fbc_config cfg;
+    const fbc_trajectory *traj;
+    int fault;
+    char fault_msg[FBC_MSG_LEN];
+    int use_full;      /* hysteresis state of the switching law; -1 = not yet decided */
+    unsigned long sat_count[2], steps;
+};
+
+fbc_config fbc_config_default(void)
+{
+    fbc_config c;
+    memset(&c, 0, sizeof c);
+    c.model = fb_params_default();
+    c.variant = FBC_VARIANT_MULTIMODEL;
+    fbc_config_set_gains(&c, 60.0, 1.0, NULL, 0);
+    c.kappa_off = 0.2;
+    c.kappa_on = 0.25;
+    c.blend = 1;
+    for (int i = 0; i < 2; i++) {
+        c.tau_max[i] = c.model.tau_max;
+        c.q_min[i] = -2.0 * M_PI;
+        c.q_max[i] = 2.0 * M_PI;
+        c.qd_max[i] = 50.0;
+    }
+    c.following_error_max = 0.1;
+    c.type1_min = 0.02;
+    c.b1b2_min = 0.005;
+    c.traj_tol = 1e-6;
+    c.ff_advance = 0.0; /* textbook CTC; 1.5e-3 centres it for 1 kHz + one sample of delay */
+    return c;
+}
+
+int fbc_config_set_gains(fbc_config *cfg, double wn, double zeta, char *msg, size_t n)
+{
+    if (!(wn > 0.0) || !(zeta > 0.0) || !isfinite(wn) || !isfinite(zeta)) {
+        if (msg) snprintf(msg, n, "gains: wn = %g, zeta = %g: both must be finite and > 0", wn, zeta);
+        return -1;
+    }
+    for (int i = 0; i < 2; i++) {
+        cfg->kp[i] = wn * wn;
+        cfg->kd[i] = 2.0 * zeta * wn;
+    }
+    return 0;
+}
+
+/* v must be finite and > 0 (strict) or >= 0. */
+static int check_pos(const char *name, double v, int strict, char *msg, size_t n)
+{
+    if (!isfinite(v) || (strict ? !(v > 0.0) : !(v >= 0.0))) {
+        snprintf(msg, n, "%s = %g: must be a finite number %s 0", name, v, strict ? ">" : ">=");
+        return -1;
+    }
+    return 0;
+}
+
+int fbc_config_check(const fbc_config *c, char *msg, size_t n)
+{
+    char name[32];
+    if (fb_params_check(&c->model, msg, n) != 0) {
+        char inner[FBC_MSG_LEN];
+        snprintf(inner, sizeof inner, "%s", msg);
+        snprintf(msg, n, "model.%s", inner);
+        return -1;
+    }
+    if (c->variant != FBC_VARIANT_FULL && c->variant != FBC_VARIANT_SIMPLIFIED &&
+        c->variant != FBC_VARIANT_MULTIMODEL) {
+        snprintf(msg, n, "variant = %d: must be 0 (full), 1 (simplified) or 2 (multimodel)",
+                 (int)c->variant);
+        return -1;
+    }
+    for (int i = 0; i < 2; i++) {
+        struct { const char *f; double v; int strict; } a[] = {
+            {"kp", c->kp[i], 1}, {"kd", c->kd[i], 1}, {"tau_max", c->tau_max[i], 1},
+            {"qd_max", c->qd_max[i], 1}};
+        for (size_t j = 0; j < sizeof a / sizeof a[0]; j++) {
+            snprintf(name, sizeof name, "%s[%d]", a[j].f, i + 1);
+            if (check_pos(name, a[j].v, a[j].strict, msg, n) != 0) return -1;
+        }
+        if (!isfinite(c->q_min[i]) || !isfinite(c->q_max[i]) || !(c->q_min[i] < c->q_max[i])) {
+            snprintf(msg, n, "q_min[%d] = %g, q_max[%d] = %g: must be finite with q_min < q_max",
+                     i + 1, c->q_min[i], i + 1, c->q_max[i]);
+            return -1;
+        }
+    }
+    if (check_pos("following_error_max", c->following_error_max, 1, msg, n) ||
+        check_pos("type1_min", c->type1_min, 0, msg, n) ||
+        check_pos("b1b2_min", c->b1b2_min, 0, msg, n) ||
+        check_pos("traj_tol", c->traj_tol, 1, msg, n) ||
+        check_pos("ff_advance", c->ff_advance, 0, msg, n) ||
+        check_pos("kappa_off", c->kappa_off, 0, msg, n))
+        return -1;
+    if (!isfinite(c->kappa_on) || !(c->kappa_on > c->kappa_off) || !(c->kappa_on < 1.0)) {
+        snprintf(msg, n, "kappa_on = %g: must be finite with kappa_off = %g < kappa_on < 1",
+                 c->kappa_on, c->kappa_off);
+        return -1;
+    }
+    if (c->blend != 0 && c->blend != 1) {
+        snprintf(msg, n, "blend = %d: must be 0 or 1", c->blend);
+        return -1;
+    }
+    if (c->type1_min >= 1.0) {
+        snprintf(msg, n, "type1_min = %g: must be < 1 (it bounds |sin(phi_i - q_i)|)", c->type1_min);
+        return -1;
+    }
+    return 0;
+}
+
+/* Check the whole reference against the supervisor limits, once, at creation. */
+static int check_reference(const fbc_config *c, const fbc_trajectory *tr, char *msg, size_t n)
+{
+    double r[FBC_TRAJ_COLS];
+    for (size_t k = 0; fbc_trajectory_row(tr, k, r) == 0; k++) {
+        const double C[2] = {r[1], r[2]}, q[2] = {r[7], r[8]}, qd[2] = {r[9], r[10]};
+        double qi[2], phi[2];
+        if (fb_igm(&c->model, C, c->model.working_mode, qi, phi) != FB_OK) {
+            snprintf(msg, n, "reference row %zu (t = %g): C = (%g, %g) outside the workspace of the "
+                     "controller's model", k + 1, r[0], C[0], C[1]);
+            return -1;
+        }
+        const double p[4] = {qi[0], qi[1], phi[0], phi[1]};
+        for (int i = 0; i < 2; i++) {
+            if (q[i] < c->q_min[i] || q[i] > c->q_max[i]) {
+                snprintf(msg, n, "reference row %zu (t = %g): q%d = %g outside [q_min, q_max] = "
+                         "[%g, %g]", k + 1, r[0], i + 1, q[i], c->q_min[i], c->q_max[i]);
+                return -1;
+            }
+            if (fabs(qd[i]) > c->qd_max[i]) {
+                snprintf(msg, n, "reference row %zu (t = %g): qd%d = %g exceeds qd_max = %g", k + 1,
+                         r[0], i + 1, qd[i], c->qd_max[i]);
+                return -1;
+            }
+        }
+        if (fbc_type1_clearance(p) < c->type1_min) {
+            snprintf(msg, n, "reference row %zu (t = %g): Type 1 clearance %g below type1_min = %g",
+                     k + 1, r[0], fbc_type1_clearance(p), c->type1_min);
+            return -1;
+        }
+        if (fbc_b1b2_distance(&c->model, q) < c->b1b2_min) {
+            snprintf(msg, n, "reference row %zu (t = %g): |B1B2| = %g m below b1b2_min = %g", k + 1,
+                     r[0], fbc_b1b2_distance(&c->model, q), c->b1b2_min);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+fbc_controller *fbc_create(const fbc_config *cfg, const fbc_trajectory *traj, char *msg,
+                           size_t msg_len)
+{
+    if (!cfg || !traj) {
+        snprintf(msg, msg_len, "fbc_create: %s is NULL", cfg ? "trajectory" : "config");
+        return NULL;
+    }
+    if (fbc_config_check(cfg, msg, msg_len) != 0) return NULL;
+    if (check_reference(cfg, traj, msg, msg_len) != 0) return NULL;
+    fbc_controller *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(msg, msg_len, "fbc_create: out of memory");
+        return NULL;
+    }
+    c->cfg = *cfg;
+    c->traj = traj;
+    fbc_reset(c);
+    return c;
+}
+
+void fbc_destroy(fbc_controller *c) { free(c); }
+
+void fbc_reset(fbc_controller *c)
+{
+    c->fault = FBC_FAULT_NONE;
+    c->fault_msg[0] = '\0';
+    c->use_full = -1;
+    c->sat_count[0] = c->sat_count[1] = 0;
+    c->steps = 0;
+}
+
+int fbc_fault_code(const fbc_controller *c) { return c->fault; }
+
+const char *fbc_fault_message(const fbc_controller *c) { return c->fault_msg; }
+
+const fbc_config *fbc_get_config(const fbc_controller *c) { return &c->cfg; }
+
+size_t fbc_state_size(void) { return sizeof(fbc_controller); }
+
+void fbc_state_save(const fbc_controller *c, void *buf) { memcpy(buf, c, sizeof *c); }
+
+int fbc_state_restore(fbc_controller *c, const void *buf)
+{
+    const fbc_controller *s = buf;
+    char msg[FBC_MSG_LEN];
+    if (fbc_config_check(&s->cfg, msg, sizeof msg) != 0) return -1;
+    const fbc_trajectory *tr = c->traj; /* the trajectory stays this controller's own */
+    memcpy(c, s, sizeof *c);
+    c->traj = tr;
+    return 0;
+}
+
+const char *fbc_fault_name(int code)
+{
+    switch (code) {
+    case FBC_FAULT_NONE: return "none";
+    case FBC_FAULT_NONFINITE_MEAS: return "non-finite measurement";
+    case FBC_FAULT_NONFINITE_REF: return "non-finite reference";
+    case FBC_FAULT_POSITION_LIMIT: return "position limit";
+    case FBC_FAULT_VELOCITY_LIMIT: return "velocity limit";
+    case FBC_FAULT_FOLLOWING_ERROR: return "following error";
+    case FBC_FAULT_UNREACHABLE: return "measured pose unreachable";
+    case FBC_FAULT_TYPE1: return "Type 1 proximity";
+    case FBC_FAULT_B1B2: return "B1 = B2 proximity";
+    case FBC_FAULT_MODEL: return "model failure";
+    case FBC_FAULT_NOT_STARTED: return "not started";
+    }
+    return "unknown fault";
+}
+
+/* Latch a fault (the first one wins) with "name: detail". */
+#define TRIP(c, code, ...) do { \
+    (c)->fault = (code); \
+    int k_ = snprintf((c)->fault_msg, FBC_MSG_LEN, "%s: ", fbc_fault_name(code)); \
+    snprintf((c)->fault_msg + k_, FBC_MSG_LEN - (size_t)k_, __VA_ARGS__); \
+} while (0)
+
+/* Weight of the full model for the multi-model law: hysteresis switch, or a C1
+ * smoothstep of |kappa| between kappa_off and kappa_on when blending. */
+static double full_weight(fbc_controller *c, double akap)
+{
+    const fbc_config *g = &c->cfg;
+    if (g->variant == FBC_VARIANT_FULL) return 1.0;
+    if (g->variant == FBC_VARIANT_SIMPLIFIED) return 0.0;
+    if (g->blend) {
+        double s = (akap - g->kappa_off) / (g->kappa_on - g->kappa_off);
+        s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+        return s * s * (3.0 - 2.0 * s);
+    }
+    if (c->use_full < 0) c->use_full = akap >= g->kappa_on;
+    else if (c->use_full && akap < g->kappa_off) c->use_full = 0;
+    else if (!c->use_full && akap > g->kappa_on) c->use_full = 1;
+    return c->use_full ? 1.0 : 0.0;
+}
+
+static void zero_torque(fbc_output *o)
+{
+    o->tau[0] = o->tau[1] = 0.0;
+    o->tau_demand[0] = o->tau_demand[1] = 0.0;
+    o->saturated[0] = o->saturated[1] = 0;
+    o->active_model = FBC_MODEL_NONE;
+}
+
+static int finish(fbc_controller *c, fbc_output *o)
+{
+    if (c->fault) zero_torque(o);
+    o->saturation_count[0] = c->sat_count[0];
+    o->saturation_count[1] = c->sat_count[1];
+    o->steps = c->steps;
+    o->fault = c->fault;
+    o->fault_message = c->fault_msg;
+    return c->fault;
+}
+
+static int all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2], fbc_output *o)
+{
+    const fbc_config *g = &c->cfg;
+    const fb_params *par = &g->model;
+    memset(o, 0, sizeof *o);
+    o->x = o->y = o->kappa = NAN; /* not measured until the DGM has run */
+    c->steps++;
+    zero_torque(o);
+
+    fbc_reference r;
+    if (fbc_trajectory_eval(c->traj, t, &r) == 0) {
+        for (int i = 0; i < 2; i++) {
+            o->q_ref[i] = r.q[i]; o->qd_ref[i] = r.qd[i]; o->qdd_ref[i] = r.qdd[i];
+        }
+        o->x_ref = r.x; o->y_ref = r.y; o->kappa_ref = r.kappa;
+        if (g->ff_advance > 0.0) {
+            fbc_reference ra;
+            fbc_trajectory_eval(c->traj, t + g->ff_advance, &ra);
+            r.qdd[0] = o->qdd_ref[0] = ra.qdd[0];
+            r.qdd[1] = o->qdd_ref[1] = ra.qdd[1];
+        }
+    }
+    if (c->fault) return finish(c, o);
+
+    /* --- supervisor: measurements and reference -------------------------------------- */
+    if (!isfinite(t) || !all_finite(q, 2) || !all_finite(qd, 2)) {
+        TRIP(c, FBC_FAULT_NONFINITE_MEAS, "t = %g, q = (%g, %g), qd = (%g, %g)", t, q[0], q[1],
+             qd[0], qd[1]);
+        return finish(c, o);
+    }
+    const double rv[] = {r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1], r.x, r.y};
+    if (!all_finite(rv, 8)) {
+        TRIP(c, FBC_FAULT_NONFINITE_REF, "at t = %g: q_ref = (%g, %g), qd_ref = (%g, %g), "
+             "qdd_ref = (%g, %g)", t, r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1]);
+        return finish(c, o);
+    }
+    for (int i = 0; i < 2; i++) {
+        o->error[i] = r.q[i] - q[i];
+        if (q[i] < g->q_min[i] || q[i] > g->q_max[i]) {
+            TRIP(c, FBC_FAULT_POSITION_LIMIT, "t = %g: q%d = %g outside [%g, %g]", t, i + 1, q[i],
+                 g->q_min[i], g->q_max[i]);
+            return finish(c, o);
+        }
+        if (fabs(qd[i]) > g->qd_max[i]) {
+            TRIP(c, FBC_FAULT_VELOCITY_LIMIT, "t = %g: |qd%d| = %g exceeds %g", t, i + 1,
+                 fabs(qd[i]), g->qd_max[i]);
+            return finish(c, o);
+        }
+        if (fabs(o->error[i]) > g->following_error_max) {
+            TRIP(c, FBC_FAULT_FOLLOWING_ERROR, "t = %g: |q%d_ref - q%d| = %g exceeds %g", t, i + 1,
+                 i + 1, fabs(o->error[i]), g->following_error_max);
+            return finish(c, o);
+        }
+    }
+    const double b1b2 = fbc_b1b2_distance(par, q);
+    if (b1b2 < g->b1b2_min) {
+        TRIP(c, FBC_FAULT_B1B2, "t = %g: |B1B2| = %g m below %g m", t, b1b2, g->b1b2_min);
+        return finish(c, o);
+    }
+    /* Measured pose: the DGM branch closest to the reference C (q alone cannot
+     * tell the assembly mode; both branches have the same |kappa|). */
+    double Cp[2], Cm[2], php[2], phm[2];
+    fb_status sp = fb_dgm(par, q, 1, Cp, php), sm = fb_dgm(par, q, -1, Cm, phm);
+    if (sp != FB_OK || sm != FB_OK) {
+        TRIP(c, sp == FB_ERR_DEGENERATE ? FBC_FAULT_B1B2 : FBC_FAULT_UNREACHABLE,
+             "t = %g: DGM of q = (%g, %g): %s", t, q[0], q[1], fb_status_text(sp));
+        return finish(c, o);
+    }
+    const double dp = hypot(Cp[0] - r.x, Cp[1] - r.y), dm = hypot(Cm[0] - r.x, Cm[1] - r.y);
+    const double *Cmeas = dp <= dm ? Cp : Cm, *phi = dp <= dm ? php : phm;
+    const double p[4] = {q[0], q[1], phi[0], phi[1]};
+    o->x = Cmeas[0]; o->y = Cmeas[1]; o->kappa = fb_kappa(phi);
+    if (fbc_type1_clearance(p) < g->type1_min) {
+        TRIP(c, FBC_FAULT_TYPE1, "t = %g: min |sin(phi_i - q_i)| = %g below %g", t,
+             fbc_type1_clearance(p), g->type1_min);
+        return finish(c, o);
+    }
+
+    /* --- control law: CTC on the weighted models ------------------------------------- */
+    double v[2];
+    for (int i = 0; i < 2; i++)
+        v[i] = r.qdd[i] + g->kd[i] * (r.qd[i] - qd[i]) + g->kp[i] * o->error[i];
+    const double w = full_weight(c, fabs(o->kappa));
+    double tf[2] = {0.0, 0.0}, ts[2] = {0.0, 0.0};
+    if (w > 0.0) {
+        double phid[2], phidd[2];
+        fb_status st = fb_passive_velocity(par, p, qd, phid);
+        const double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
+        if (st == FB_OK) st = fb_passive_acceleration(par, p, pd, v, phidd);
+        const double pdd[4] = {v[0], v[1], phidd[0], phidd[1]};
+        if (st == FB_OK) st = fbc_tau_full(par, p, pd, pdd, tf);
+        if (st != FB_OK) {
+            TRIP(c, FBC_FAULT_MODEL, "t = %g: full model at kappa = %g: %s", t, o->kappa,
+                 fb_status_text(st));
+            return finish(c, o);
+        }
+    }
+    if (w < 1.0) fbc_tau_simplified(par, q, qd, v, ts);
+    o->blend_weight = w;
+    o->active_model = w >= 1.0 ? FBC_MODEL_FULL : (w <= 0.0 ? FBC_MODEL_SIMPLIFIED : FBC_MODEL_BLEND);
+    for (int i = 0; i < 2; i++) {
+        const double td = w * tf[i] + (1.0 - w) * ts[i];
+        if (!isfinite(td)) {
+            TRIP(c, FBC_FAULT_MODEL, "t = %g: non-finite torque demand on axis %d (kappa = %g)", t,
+                 i + 1, o->kappa);
+            return finish(c, o);
+        }
+        o->tau_demand[i] = td;
+        o->saturated[i] = fabs(td) > g->tau_max[i];
+        o->tau[i] = o->saturated[i] ? copysign(g->tau_max[i], td) : td;
+        c->sat_count[i] += (unsigned long)o->saturated[i];
+    }
+    return finish(c, o);
+}

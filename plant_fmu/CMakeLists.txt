@@ -1,0 +1,73 @@
+# Plant FMU: one model (model/fivebar_model.c) on SUNDIALS IDA, two FMUs
+# (build/fmu/FiveBar.fmu FMI 2.0 CS, build/fmu/FiveBar-fmi3.fmu FMI 3.0 CS).
+add_subdirectory(fmi)
+include(fmi/FmuHelpers.cmake)
+
+# SUNDIALS IDA, static (it holds core, serial N_Vector, dense matrix and solver)
+find_library(SUNDIALS_IDA_STATIC NAMES libsundials_ida.a REQUIRED)
+find_path(SUNDIALS_INCLUDE_DIR ida/ida.h REQUIRED)
+
+set(FB_GEN ${CMAKE_BINARY_DIR}/generated/plant_fmu)
+fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NAME FiveBar
+  HEADER fivebar_variables.h OUTDIR ${FB_GEN} VAR FB)
+
+add_library(fivebar_plant_model STATIC model/fivebar_model.c)
+add_dependencies(fivebar_plant_model FiveBar_variables)
+target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN} PRIVATE ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} m)
+set_target_properties(fivebar_plant_model PROPERTIES C_VISIBILITY_PRESET hidden)
+
+# what goes into sources/ of both FMUs (builds with SUNDIALS IDA 6 or 7 installed)
+set(FB_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.c ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.h
+  ${FB_HEADER}
+  ${CMAKE_SOURCE_DIR}/mechanics/src/fivebar_mechanics.c
+  ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
+  ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_model.h ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.c ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/LICENSE.txt)
+set(FB_DOCS ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+
+fmu_add_fmu(NAME FiveBar FMI 2 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI2}
+  OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar.fmu
+  SOURCES ${FB_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi2.c
+          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2Functions.h
+          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2FunctionTypes.h
+          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2TypesPlatform.h
+  DOCS ${FB_DOCS})
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c)
+  fmu_add_fmu(NAME FiveBar FMI 3 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI3}
+    OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar-fmi3.fmu
+    SOURCES ${FB_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c
+            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3Functions.h
+            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3FunctionTypes.h
+            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3PlatformTypes.h
+    DOCS ${FB_DOCS})
+endif()
+
+# ---- benchmark drivers and C tests ----------------------------------------------------
+add_executable(fivebar_fmu_driver bench/fmu_driver.c)
+add_dependencies(fivebar_fmu_driver FiveBar_variables)
+target_include_directories(fivebar_fmu_driver PRIVATE ${FB_GEN} fmi fmi/headers)
+target_link_libraries(fivebar_fmu_driver PRIVATE ${CMAKE_DL_LIBS} m)
+
+add_executable(fmu_stress tests/fmu_stress.c)
+add_dependencies(fmu_stress FiveBar_variables)
+target_include_directories(fmu_stress PRIVATE ${FB_GEN} fmi fmi/headers)
+find_package(Threads REQUIRED)
+target_link_libraries(fmu_stress PRIVATE ${CMAKE_DL_LIBS} Threads::Threads m)
+set(FB_SO2 ${CMAKE_BINARY_DIR}/fmu/FiveBar_fmi2/FiveBar.so)
+add_test(NAME plant_fmu_threads COMMAND fmu_stress ${FB_SO2} threads)
+find_program(VALGRIND valgrind)
+if(VALGRIND)
+  # 1000 instantiate/free cycles (with error paths) and no leak, no invalid access
+  add_test(NAME plant_fmu_cycles_valgrind COMMAND ${VALGRIND} --quiet --leak-check=full
+    --errors-for-leak-kinds=definite,indirect,possible --error-exitcode=1
+    $<TARGET_FILE:fmu_stress> ${FB_SO2} cycles 1000)
+else()
+  message(WARNING "valgrind not found: plant_fmu_cycles_valgrind runs without leak checking")
+  add_test(NAME plant_fmu_cycles_valgrind COMMAND fmu_stress ${FB_SO2} cycles 1000)
+endif()
+
+add_executable(fivebar_residual_bench bench/residual_bench.c)
+target_link_libraries(fivebar_residual_bench PRIVATE fivebar_plant_model fmu_fmi2)

@@ -1,0 +1,161 @@
+"""bench-plant: speed of the FiveBar plant FMU, with MuJoCo beside it on the same robot.
+
+Scenario: the free (coasting) crossing of a Type 2 singularity, 2 s at a 1 ms
+communication step, no friction, zero torque (FMU and MuJoCo alike), plus a
+co-simulation-like run whose torque changes at every step (the FMU restarts IDA then).
+
+    .venv/bin/python plant_fmu/bench/bench_plant.py [--build build] [--out results/plant/bench.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+import fivebar_params  # noqa: E402
+from plant_fmu.tests.conftest import FREE_CROSSING, make_plant, run  # noqa: E402
+
+STOP, H = 2.0, 1e-3
+
+
+def c_driver(build: Path, *args: str) -> dict[str, str]:
+    out = subprocess.run([str(build / "plant_fmu" / "fivebar_fmu_driver"),
+                          str(build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), *args],
+                         capture_output=True, text=True, check=True).stdout
+    return dict(re.findall(r"(\w+)=(\S+)", out))
+
+
+def residual_cost(build: Path) -> dict[str, str]:
+    out = subprocess.run([str(build / "plant_fmu" / "fivebar_residual_bench")], capture_output=True,
+                         text=True, check=True).stdout
+    return dict(re.findall(r"(\w+)=([\d.]+)", out))
+
+
+def fmpy_loop(fmu_dir: Path, rtol: float, tau=None, repeat: int = 3) -> tuple[float, np.ndarray]:  # noqa: ANN001
+    """Low-level FMU2Slave master loop (set tau, doStep, get outputs); best wall time."""
+    best, out = np.inf, None
+    for _ in range(repeat):
+        p = make_plant(fmu_dir, 2)
+        p.init({**FREE_CROSSING, "solver.rtol": rtol, "solver.atol": rtol * 1e-2})
+        t0 = time.perf_counter()
+        _, o = run(p, STOP, H, ["qTrue[1]", "qTrue[2]", "kappa"],
+                   tau=tau if tau is not None else (lambda t: (0.0, 0.0)))
+        best = min(best, time.perf_counter() - t0)
+        out = o
+        p.free()
+    return best, out
+
+
+def mjcf(par: fivebar_params.Params, integrator: str) -> str:
+    """The five-bar in MuJoCo: two serial legs, closed by a `connect` equality at C."""
+    tiny = 1e-10  # MuJoCo needs positive inertia; a point mass has none
+    leg = """
+    <body name="prox{i}" pos="{x} 0 0">
+      <joint name="q{i}" type="hinge" axis="0 0 1"/>
+      <inertial pos="0 0 0" mass="{m1}" diaginertia="{I1} {I1} {I1}"/>
+      <body name="dist{i}" pos="{l1} 0 0">
+        <joint name="r{i}" type="hinge" axis="0 0 1"/>
+        <inertial pos="{s2} 0 0" mass="{m2}" diaginertia="{I2} {I2} {I2}"/>
+        <site name="end{i}" pos="{l2} 0 0"/>
+        {payload}
+      </body>
+    </body>"""
+    payload = (f'<body name="payload" pos="{par.l2} 0 0"><inertial pos="0 0 0" mass="{par.mp}" '
+               f'diaginertia="{tiny} {tiny} {tiny}"/></body>')
+    legs = "".join(leg.format(i=i, x=x, m1=par.m1, I1=par.I1, l1=par.l1, l2=par.l2, s2=par.s2, m2=par.m2,
+                              I2=par.I2, payload=payload if i == 1 else "")
+                   for i, x in ((1, -par.d / 2), (2, par.d / 2)))
+    return f"""<mujoco model="fivebar">
+  <option timestep="{H}" gravity="0 0 0" integrator="{integrator}"/>
+  <worldbody>{legs}
+  </worldbody>
+  <equality>
+    <connect site1="end1" site2="end2" solref="0.002 1"/>
+  </equality>
+</mujoco>"""
+
+
+def mujoco_run(par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray, integrator: str) -> dict:
+    import mujoco
+    m = mujoco.MjModel.from_xml_string(mjcf(par, integrator))
+    d = mujoco.MjData(m)
+    n = int(round(STOP / H))
+
+    def reset() -> None:
+        mujoco.mj_resetData(m, d)
+        # qpos = (q1, phi1 - q1, q2, phi2 - q2), the distal joints are relative
+        d.qpos[:] = [p0[0], p0[2] - p0[0], p0[1], p0[3] - p0[1]]
+        d.qvel[:] = [v0[0], v0[2] - v0[0], v0[1], v0[3] - v0[1]]
+        mujoco.mj_forward(m, d)
+
+    reset()
+    q = np.empty((n + 1, 2))
+    q[0] = d.qpos[[0, 2]]
+    t0 = time.perf_counter()
+    for k in range(n):  # python loop, one mj_step per communication step (as a master would)
+        mujoco.mj_step(m, d)
+        q[k + 1] = d.qpos[[0, 2]]
+    wall_py = time.perf_counter() - t0
+    reset()
+    t0 = time.perf_counter()
+    mujoco.mj_step(m, d, nstep=n)  # the same steps inside MuJoCo's C loop
+    wall_c = time.perf_counter() - t0
+    ends = [d.xpos[m.body(b).id] + d.xmat[m.body(b).id].reshape(3, 3) @ [par.l2, 0, 0]
+            for b in ("dist1", "dist2")]
+    return {"wall_python_loop_s": wall_py, "rtf_python_loop": STOP / wall_py, "wall_c_loop_s": wall_c,
+            "rtf_c_loop": STOP / wall_c, "q": q,
+            "final_closure_m": float(np.linalg.norm(ends[0] - ends[1]))}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", type=Path, default=ROOT / "build")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "plant" / "bench.json")
+    a = ap.parse_args()
+    from fmpy import extract
+    fmu_dir = Path(extract(str(a.build / "fmu" / "FiveBar.fmu")))
+    res: dict = {"scenario": "free crossing, 2 s, 1 ms communication step, zero torque, no friction"}
+
+    res["c_driver_rtol1e-8"] = c_driver(a.build, "rtol=1e-8")
+    res["c_driver_rtol1e-6"] = c_driver(a.build, "rtol=1e-6")
+    res["c_driver_rtol1e-8_torque_changing_every_step"] = c_driver(a.build, "rtol=1e-8", "vary=0.01")
+    res["residual_cost"] = residual_cost(a.build)
+    wall, fmu_q = fmpy_loop(fmu_dir, 1e-8)
+    res["fmpy_low_level_loop_rtol1e-8"] = {"wall_s": wall, "realtime_factor": STOP / wall}
+
+    # reference for joint errors: the FMU at rtol 1e-11
+    p = make_plant(fmu_dir, 2)
+    p.init({**FREE_CROSSING, "solver.rtol": 1e-11, "solver.atol": 1e-13})
+    p0 = p.get_many(["qTrue[1]", "qTrue[2]", "phi[1]", "phi[2]"])
+    v0 = p.get_many(["qd[1]", "qd[2]", "phid[1]", "phid[2]"])
+    _, ref = run(p, STOP, H, ["qTrue[1]", "qTrue[2]", "kappa"])
+    p.free()
+    res["fmu_rtol1e-8_max_joint_error_rad"] = float(np.max(np.abs(fmu_q[:, :2] - ref[:, :2])))
+    res["kappa_range_reference"] = [float(ref[:, 2].min()), float(ref[:, 2].max())]
+    try:
+        import mujoco
+        res["mujoco_version"] = mujoco.__version__
+        for integ in ("Euler", "implicitfast", "RK4"):
+            mj = mujoco_run(fivebar_params.load(), p0, v0, integ)
+            key = f"mujoco_{integ}_1ms"
+            res[key] = {k: v for k, v in mj.items() if k != "q"}
+            res[key]["max_joint_error_rad"] = float(np.max(np.abs(mj["q"] - ref[:, :2])))
+    except ImportError as e:
+        res["mujoco"] = f"not available: {e}"
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(json.dumps(res, indent=2))
+    print(json.dumps(res, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+# Reusable FMU build helpers over plant_fmu/fmi/ (included by plant_fmu/CMakeLists.txt;
+# CMake functions are global, so controller/ can call them too).
+#
+#   fmu_generate_variables(TABLE vars.toml PREFIX dir/Name OUT_HEADER var)
+#       -> dir/Name_fmi2.xml, dir/Name_fmi3.xml and the C header dir/<header name>.h;
+#          sets ${var}_HEADER, ${var}_FMI2, ${var}_FMI3 and target ${Name}_variables.
+#   fmu_add_fmu(NAME FiveBar FMI 2|3 MODEL_LIB lib MODEL_DESCRIPTION md.xml
+#               OUTPUT path.fmu [SOURCES files...] [DOCS files...])
+#       -> a shared object of the layer's objects + the model library, exporting only
+#          fmi2*/fmi3* (version script; static libraries hidden by --exclude-libs,ALL), packed with plant_fmu/tools/pack_fmu.py.
+set(FMU_FMI_DIR ${CMAKE_CURRENT_LIST_DIR})
+set(FMU_TOOLS_DIR ${CMAKE_CURRENT_LIST_DIR}/../tools)
+
+function(fmu_generate_variables)
+  cmake_parse_arguments(G "" "TABLE;NAME;HEADER;OUTDIR;VAR" "" ${ARGN})
+  set(h ${G_OUTDIR}/${G_HEADER})
+  set(x2 ${G_OUTDIR}/${G_NAME}_fmi2.xml)
+  set(x3 ${G_OUTDIR}/${G_NAME}_fmi3.xml)
+  add_custom_command(
+    OUTPUT ${h} ${x2} ${x3}
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}
+            ${Python3_EXECUTABLE} ${FMU_TOOLS_DIR}/fmu_modeldesc.py ${G_TABLE}
+            --params ${FIVEBAR_PARAMS_FILE} --fmi2 ${x2} --fmi3 ${x3} --header ${h}
+    DEPENDS ${G_TABLE} ${FMU_TOOLS_DIR}/fmu_modeldesc.py ${FIVEBAR_PARAMS_FILE}
+    COMMENT "Generating ${G_NAME} model descriptions and ${G_HEADER}")
+  add_custom_target(${G_NAME}_variables DEPENDS ${h} ${x2} ${x3})
+  set(${G_VAR}_HEADER ${h} PARENT_SCOPE)
+  set(${G_VAR}_FMI2 ${x2} PARENT_SCOPE)
+  set(${G_VAR}_FMI3 ${x3} PARENT_SCOPE)
+endfunction()
+
+function(fmu_add_fmu)
+  cmake_parse_arguments(F "" "NAME;FMI;MODEL_LIB;MODEL_DESCRIPTION;OUTPUT" "SOURCES;DOCS" ${ARGN})
+  if(F_FMI STREQUAL "2")
+    set(layer fmu_fmi2)
+    set(platform linux64)
+  else()
+    set(layer fmu_fmi3)
+    set(platform x86_64-linux)
+  endif()
+  set(tgt ${F_NAME}_fmi${F_FMI})
+  add_library(${tgt} SHARED $<TARGET_OBJECTS:${layer}_obj>)
+  set_target_properties(${tgt} PROPERTIES OUTPUT_NAME ${F_NAME} PREFIX ""
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fmu/${tgt}
+    C_VISIBILITY_PRESET hidden LINK_DEPENDS ${FMU_FMI_DIR}/exports.map)
+  target_link_libraries(${tgt} PRIVATE fmu_model_api ${F_MODEL_LIB} m)
+  target_link_options(${tgt} PRIVATE -Wl,--exclude-libs,ALL
+    -Wl,--version-script=${FMU_FMI_DIR}/exports.map -Wl,--no-undefined)
+  set(srcargs)
+  foreach(s ${F_SOURCES})
+    list(APPEND srcargs --source ${s})
+  endforeach()
+  foreach(d ${F_DOCS})
+    list(APPEND srcargs --doc ${d})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${F_OUTPUT}
+    COMMAND ${Python3_EXECUTABLE} ${FMU_TOOLS_DIR}/pack_fmu.py --out ${F_OUTPUT}
+            --model-description ${F_MODEL_DESCRIPTION} --binary $<TARGET_FILE:${tgt}>
+            --platform ${platform} --identifier ${F_NAME} ${srcargs}
+    DEPENDS ${tgt} ${F_MODEL_DESCRIPTION} ${F_SOURCES} ${F_DOCS} ${FMU_TOOLS_DIR}/pack_fmu.py
+    COMMENT "Packing ${F_OUTPUT}")
+  add_custom_target(${tgt}_fmu ALL DEPENDS ${F_OUTPUT})
+endfunction()

@@ -1,0 +1,72 @@
+"""The reusable model-description generator (plant_fmu/tools/fmu_modeldesc.py)."""
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from plant_fmu.tools.fmu_modeldesc import TableError, c_header, fmi2_xml, fmi3_xml, load_table
+
+TABLE = Path(__file__).resolve().parents[1] / "model" / "variables.toml"
+
+MINIMAL = """
+[model]
+modelIdentifier = "Demo"
+description = "demo"
+instantiationToken = "{1}"
+[[variable]]
+name = "u"
+causality = "input"
+unit = "N.m"
+start = 0.0
+[[variable]]
+name = "y"
+causality = "output"
+unit = "rad"
+"""
+
+
+def _table(tmp_path: Path, text: str):  # noqa: ANN202
+    f = tmp_path / "t.toml"
+    f.write_text(text)
+    return load_table(f)
+
+
+def test_fiveBar_table_header_matches_xml():
+    t = load_table(TABLE)
+    h = c_header(t, "variables.toml")
+    root2 = ET.fromstring(fmi2_xml(t))
+    root3 = ET.fromstring(fmi3_xml(t))
+    vr2 = {sv.get("name"): int(sv.get("valueReference")) for sv in root2.iter("ScalarVariable")}
+    vr3 = {e.get("name"): int(e.get("valueReference")) for e in root3.find("ModelVariables")}
+    assert vr2 == vr3
+    pairs = {n: int(v) for v, n in re.findall(r"#define FB_VR_\w+ (\d+)u /\* (.+?) \*/", h)}
+    assert pairs == {k: v for k, v in vr2.items() if k != "time"}
+    assert len(set(vr2.values())) == len(vr2)
+
+
+def test_minimal_table(tmp_path):
+    t = _table(tmp_path, MINIMAL)
+    x2 = fmi2_xml(t)
+    assert 'guid="{1}"' in x2 and '<Unit name="N.m">' in x2
+    assert "instantiationToken=\"{1}\"" in fmi3_xml(t)
+    assert "#define DEMO_VR_U 1u" in c_header(t)
+
+
+@pytest.mark.parametrize("change,expect", [
+    (('unit = "rad"', 'unit = "furlong"'), "unit = 'furlong'"),
+    (('causality = "input"', 'causality = "sideways"'), "causality = 'sideways'"),
+    (('start = 0.0', ''), "needs a start value"),
+    (('name = "y"', 'name = "u"'), "also used"),
+    (('modelIdentifier = "Demo"', ''), "modelIdentifier missing"),
+])
+def test_bad_tables_are_named(tmp_path, change, expect):
+    with pytest.raises(TableError, match=re.escape(expect)):
+        _table(tmp_path, MINIMAL.replace(*change))
+
+
+def test_output_with_start_is_rejected(tmp_path):
+    with pytest.raises(TableError, match="must not have a start"):
+        _table(tmp_path, MINIMAL + "start = 1.0\n")

@@ -1,0 +1,409 @@
+"""One variable table -> FMI 2.0 and FMI 3.0 modelDescription.xml + a C header.
+
+Reusable by every FMU built on plant_fmu/fmi/ (the plant FiveBar, the controller
+FiveBarController). Standard library only (runs at build time).
+
+Command line::
+
+    python plant_fmu/tools/fmu_modeldesc.py TABLE.toml [--params fivebar.toml]
+        [--fmi2 OUT.xml] [--fmi3 OUT.xml] [--header OUT.h]
+
+Python::
+
+    from plant_fmu.tools.fmu_modeldesc import load_table, fmi2_xml, fmi3_xml, c_header
+    table = load_table("vars.toml", params_file=None)
+
+The table (TOML)::
+
+    [model]
+    modelIdentifier = "FiveBar"            # also the C prefix unless c_prefix is given
+    modelName = "FiveBar"                  # optional, default modelIdentifier
+    description = "..."
+    instantiationToken = "{...GUID...}"
+    version = "1.0"                        # optional
+    author = "..."                         # optional
+    c_prefix = "FIVEBAR"                   # optional: prefix of the generated C names
+    canHandleVariableCommunicationStepSize = true   # optional capability flags
+    canGetAndSetFMUstate = true
+    canSerializeFMUstate = true
+    [model.defaultExperiment]              # optional: startTime, stopTime, stepSize, tolerance
+    stopTime = 2.0
+
+    [[variable]]                           # one per variable, in value-reference order
+    name = "tau[1]"                        # structured name
+    type = "Real"                          # Real | Integer | Boolean
+    causality = "input"                    # parameter | calculatedParameter | input | output | local
+    variability = "continuous"             # optional (default: fixed for parameters,
+                                           #   continuous for Real, discrete otherwise)
+    unit = "N.m"                           # Real only; must be a unit known to UNITS below
+    start = 0.0                            # or start_param = "l1": taken from fivebar_params.load()
+    min = ...; max = ...                   # optional
+    description = "motor torque command"
+    c_name = "TAU_1"                       # optional; default from the name
+
+Value references: "time" (causality independent) is always vr 0 and is added by
+the generator (FMI 3.0 requires it; the FMI layers answer it with get_time); the
+table's variables get 1, 2, ... in table order, so appending keeps them stable.
+
+The C header defines, for a prefix P (c_prefix or upper-case modelIdentifier):
+``P_VR_<C_NAME>`` value references, ``P_INSTANTIATION_TOKEN``, ``P_MODEL_IDENTIFIER``,
+``static const fmu_var_info P_VARS[]`` (the table fmu_model_desc.vars points to),
+``P_N_VARS``, and ``static const struct {uint32_t vr; double start;} P_STARTS[]`` with
+``P_N_STARTS`` (every variable that has a start value; Integer/Boolean as doubles),
+so that a model sets its defaults from the table and never types them twice.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+# unit name -> SI base-unit exponents (FMI BaseUnit attributes)
+UNITS: dict[str, dict[str, int]] = {
+    "1": {},
+    "s": {"s": 1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "W": {"kg": 1, "m": 2, "s": -3},
+}
+
+# must match fmu_log_category in plant_fmu/fmi/fmu_model.h (same order)
+LOG_CATEGORIES: list[tuple[str, str]] = [
+    ("logStatusError", "Errors: bad input, wrong call sequence, solver failure"),
+    ("logStatusWarning", "Warnings"),
+    ("logCalls", "One line per FMI function call"),
+    ("logEvents", "Model information: initialization, solver statistics"),
+]
+
+CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local")
+VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
+TYPES = ("Real", "Integer", "Boolean")
+_C_CAUS = {"parameter": "FMU_PARAMETER", "calculatedParameter": "FMU_CALCULATED_PARAMETER",
+           "input": "FMU_INPUT", "output": "FMU_OUTPUT", "local": "FMU_LOCAL",
+           "independent": "FMU_INDEPENDENT"}
+_C_TYPE = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN"}
+
+
+class TableError(ValueError):
+    """A variable table that cannot describe an FMU; the message names the entry."""
+
+
+@dataclass
+class Variable:
+    vr: int
+    name: str
+    type: str
+    causality: str
+    variability: str
+    description: str = ""
+    unit: str | None = None
+    start: float | int | bool | None = None
+    min: float | None = None
+    max: float | None = None
+    c_name: str = ""
+
+    @property
+    def initial(self) -> str | None:
+        """FMI 'initial' attribute (None where the standard forbids it)."""
+        if self.causality in ("parameter",):
+            return "exact"
+        if self.causality == "calculatedParameter":
+            return "calculated"
+        if self.causality == "output":
+            return "calculated"
+        return None
+
+
+@dataclass
+class Table:
+    model: dict[str, Any]
+    variables: list[Variable] = field(default_factory=list)
+
+    @property
+    def identifier(self) -> str:
+        return self.model["modelIdentifier"]
+
+    @property
+    def prefix(self) -> str:
+        return self.model.get("c_prefix", self.identifier.upper())
+
+
+def _c_name(name: str) -> str:
+    s = re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_").upper()
+    if not s or s[0].isdigit():
+        s = "V_" + s
+    return s
+
+
+def load_table(path: str | Path, params_file: str | Path | None = None) -> Table:
+    """Read and check a variable table; start_param entries come from fivebar_params.load()."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise TableError(f"{path}: cannot read variable table: {e}") from None
+    model = raw.get("model")
+    if not isinstance(model, dict):
+        raise TableError(f"{path}: missing [model] table")
+    for key in ("modelIdentifier", "instantiationToken", "description"):
+        if not isinstance(model.get(key), str) or not model[key]:
+            raise TableError(f"{path}: [model] {key} missing or not a string")
+    params = None
+    table = Table(model=model)
+    seen: dict[str, str] = {}
+    for i, v in enumerate(raw.get("variable", []), start=1):
+        where = f"{path}: variable #{i} ({v.get('name', '?')!r})"
+        name = v.get("name")
+        if not isinstance(name, str) or not name or name == "time":
+            raise TableError(f"{where}: name missing, empty or reserved ('time')")
+        typ = v.get("type", "Real")
+        if typ not in TYPES:
+            raise TableError(f"{where}: type = {typ!r} must be one of {TYPES}")
+        caus = v.get("causality", "local")
+        if caus not in CAUSALITIES:
+            raise TableError(f"{where}: causality = {caus!r} must be one of {CAUSALITIES}")
+        default_var = ("fixed" if caus in ("parameter", "calculatedParameter")
+                       else "continuous" if typ == "Real" else "discrete")
+        var = v.get("variability", default_var)
+        if var not in VARIABILITIES or (var == "continuous" and typ != "Real"):
+            raise TableError(f"{where}: variability = {var!r} not allowed for a {typ}")
+        unit = v.get("unit")
+        if unit is not None and (typ != "Real" or unit not in UNITS):
+            raise TableError(f"{where}: unit = {unit!r} unknown (known: {sorted(UNITS)}) or not Real")
+        start = v.get("start")
+        if "start_param" in v:
+            if params is None:
+                sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+                import fivebar_params  # noqa: E402  (repo root on the path)
+                params = fivebar_params.load(params_file)
+            if not hasattr(params, v["start_param"]):
+                raise TableError(f"{where}: start_param = {v['start_param']!r} is no parameter")
+            start = getattr(params, v["start_param"])
+        needs_start = caus in ("parameter", "input")
+        if needs_start and start is None:
+            raise TableError(f"{where}: a {caus} needs a start value")
+        if caus in ("output", "calculatedParameter") and start is not None:
+            raise TableError(f"{where}: a calculated {caus} must not have a start value")
+        if start is not None:
+            ok = {"Real": lambda s: isinstance(s, (int, float)) and not isinstance(s, bool)
+                  and math.isfinite(s),
+                  "Integer": lambda s: isinstance(s, int) and not isinstance(s, bool)
+                  and -2**31 <= s < 2**31,
+                  "Boolean": lambda s: isinstance(s, bool)}[typ]
+            if not ok(start):
+                raise TableError(f"{where}: start = {start!r} is not a valid {typ}")
+        c_name = v.get("c_name", _c_name(name))
+        if c_name in seen:
+            raise TableError(f"{where}: C name {c_name} also used by {seen[c_name]!r}")
+        seen[c_name] = name
+        table.variables.append(Variable(
+            vr=i, name=name, type=typ, causality=caus, variability=var,
+            description=v.get("description", ""), unit=unit, start=start,
+            min=v.get("min"), max=v.get("max"), c_name=c_name))
+    names = [x.name for x in table.variables]
+    if len(set(names)) != len(names):
+        raise TableError(f"{path}: duplicate variable names")
+    return table
+
+
+def _fmt(x: float | int | bool) -> str:
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x)
+    return repr(float(x))
+
+
+def _attrs(d: dict[str, Any]) -> str:
+    return "".join(f" {k}={quoteattr(str(v))}" for k, v in d.items() if v is not None)
+
+
+def _units_xml(table: Table) -> list[str]:
+    used = sorted({v.unit for v in table.variables if v.unit} | {"s"})
+    out = ["  <UnitDefinitions>"]
+    for u in used:
+        base = _attrs({k: str(e) for k, e in UNITS[u].items()})
+        out.append(f"    <Unit name={quoteattr(u)}><BaseUnit{base}/></Unit>")
+    out.append("  </UnitDefinitions>")
+    return out
+
+
+def _log_xml() -> list[str]:
+    out = ["  <LogCategories>"]
+    out += [f"    <Category name={quoteattr(n)} description={quoteattr(d)}/>"
+            for n, d in LOG_CATEGORIES]
+    out.append("  </LogCategories>")
+    return out
+
+
+def _experiment_xml(table: Table) -> list[str]:
+    exp = table.model.get("defaultExperiment")
+    if not exp:
+        return []
+    return [f"  <DefaultExperiment{_attrs({k: _fmt(v) for k, v in exp.items()})}/>"]
+
+
+def _caps(table: Table, fmi3: bool) -> dict[str, str]:
+    m = table.model
+    st = "State" if fmi3 else "state"
+    return {
+        "modelIdentifier": table.identifier,
+        "canHandleVariableCommunicationStepSize":
+            _fmt(bool(m.get("canHandleVariableCommunicationStepSize", True))),
+        f"canGetAndSetFMU{st}": _fmt(bool(m.get("canGetAndSetFMUstate", True))),
+        f"canSerializeFMU{st}": _fmt(bool(m.get("canSerializeFMUstate", True))),
+    }
+
+
+def _header_attrs(table: Table) -> dict[str, Any]:
+    m = table.model
+    return {"modelName": m.get("modelName", table.identifier), "description": m["description"],
+            "author": m.get("author"), "version": m.get("version"),
+            "generationTool": "plant_fmu/tools/fmu_modeldesc.py",
+            "variableNamingConvention": "structured"}
+
+
+def fmi2_xml(table: Table) -> str:
+    """FMI 2.0 Co-Simulation modelDescription.xml text."""
+    head = _header_attrs(table)
+    head = {"fmiVersion": "2.0", "modelName": head.pop("modelName"),
+            "guid": table.model["instantiationToken"], **head, "numberOfEventIndicators": "0"}
+    out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription{_attrs(head)}>",
+           f"  <CoSimulation{_attrs(_caps(table, False))}/>"]
+    out += _units_xml(table) + _log_xml() + _experiment_xml(table)
+    out.append("  <ModelVariables>")
+    out.append('    <ScalarVariable name="time" valueReference="0" causality="independent" '
+               'variability="continuous" description="Simulation time"><Real unit="s"/>'
+               "</ScalarVariable>")
+    for v in table.variables:
+        sv = {"name": v.name, "valueReference": str(v.vr), "causality": v.causality,
+              "variability": v.variability, "initial": v.initial, "description": v.description}
+        tattr: dict[str, Any] = {}
+        if v.type == "Real":
+            tattr["unit"] = v.unit
+        if v.type in ("Real", "Integer"):
+            tattr["min"] = None if v.min is None else _fmt(v.min)
+            tattr["max"] = None if v.max is None else _fmt(v.max)
+        if v.start is not None:
+            tattr["start"] = _fmt(v.start)
+        out.append(f"    <ScalarVariable{_attrs(sv)}><{v.type}{_attrs(tattr)}/></ScalarVariable>")
+    out.append("  </ModelVariables>")
+    # indices are 1-based positions in ModelVariables; "time" is index 1
+    idx = {v.vr: k + 2 for k, v in enumerate(table.variables)}
+    outs = [v for v in table.variables if v.causality == "output"]
+    init = [v for v in table.variables if v.initial == "calculated"]
+    out.append("  <ModelStructure>")
+    out.append("    <Outputs>")
+    out += [f'      <Unknown index="{idx[v.vr]}"/>' for v in outs]
+    out.append("    </Outputs>")
+    out.append("    <InitialUnknowns>")
+    out += [f'      <Unknown index="{idx[v.vr]}"/>' for v in init]
+    out.append("    </InitialUnknowns>")
+    out.append("  </ModelStructure>")
+    out.append("</fmiModelDescription>")
+    return "\n".join(out) + "\n"
+
+
+def fmi3_xml(table: Table) -> str:
+    """FMI 3.0 Co-Simulation modelDescription.xml text."""
+    head = _header_attrs(table)
+    head = {"fmiVersion": "3.0", "modelName": head.pop("modelName"),
+            "instantiationToken": table.model["instantiationToken"], **head}
+    caps = _caps(table, True)
+    caps["providesIntermediateUpdate"] = "false"
+    caps["hasEventMode"] = "false"
+    out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription{_attrs(head)}>",
+           f"  <CoSimulation{_attrs(caps)}/>"]
+    out += _units_xml(table) + _log_xml() + _experiment_xml(table)
+    out.append("  <ModelVariables>")
+    out.append('    <Float64 name="time" valueReference="0" causality="independent" '
+               'variability="continuous" description="Simulation time" unit="s"/>')
+    t3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+    for v in table.variables:
+        a = {"name": v.name, "valueReference": str(v.vr), "description": v.description,
+             "causality": v.causality, "variability": v.variability, "initial": v.initial}
+        if v.type == "Real":
+            a["unit"] = v.unit
+        if v.type in ("Real", "Integer"):
+            a["min"] = None if v.min is None else _fmt(v.min)
+            a["max"] = None if v.max is None else _fmt(v.max)
+        if v.start is not None:
+            a["start"] = _fmt(v.start)
+        out.append(f"    <{t3[v.type]}{_attrs(a)}/>")
+    out.append("  </ModelVariables>")
+    out.append("  <ModelStructure>")
+    out += [f'    <Output valueReference="{v.vr}"/>'
+            for v in table.variables if v.causality == "output"]
+    out += [f'    <InitialUnknown valueReference="{v.vr}"/>'
+            for v in table.variables if v.initial == "calculated"]
+    out.append("  </ModelStructure>")
+    out.append("</fmiModelDescription>")
+    return "\n".join(out) + "\n"
+
+
+def c_header(table: Table, source: str = "") -> str:
+    """C header: value references, token, variable table and start values."""
+    P = table.prefix
+    g = f"{P}_VARIABLES_H"
+    out = [f"/* Generated from {source or 'a variable table'} by plant_fmu/tools/fmu_modeldesc.py:"
+           " do not edit. */",
+           f"#ifndef {g}", f"#define {g}", '#include "fmu_model.h"', "",
+           f'#define {P}_MODEL_IDENTIFIER "{table.identifier}"',
+           f'#define {P}_INSTANTIATION_TOKEN "{table.model["instantiationToken"]}"',
+           f"#define {P}_VR_TIME 0u"]
+    out += [f"#define {P}_VR_{v.c_name} {v.vr}u /* {v.name} */" for v in table.variables]
+    out += ["", f"static const fmu_var_info {P}_VARS[] = {{",
+            '    {0u, "time", FMU_REAL, FMU_INDEPENDENT, FMU_CONTINUOUS},']
+    for v in table.variables:
+        out.append(f'    {{{v.vr}u, "{v.name}", {_C_TYPE[v.type]}, {_C_CAUS[v.causality]}, '
+                   f"FMU_{v.variability.upper()}}},")
+    out += ["};", f"#define {P}_N_VARS {len(table.variables) + 1}u", ""]
+    starts = [v for v in table.variables if v.start is not None]
+    out.append(f"static const struct {{ uint32_t vr; double start; }} {P}_STARTS[] = {{")
+    out += [f"    {{{v.vr}u, {float(v.start)!r}}}, /* {v.name} */" for v in starts]
+    out += ["};", f"#define {P}_N_STARTS {len(starts)}u", "", "#endif"]
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("table")
+    ap.add_argument("--params", help="fivebar_params file for start_param (default: reference)")
+    ap.add_argument("--fmi2")
+    ap.add_argument("--fmi3")
+    ap.add_argument("--header")
+    a = ap.parse_args(argv)
+    try:
+        t = load_table(a.table, a.params)
+    except TableError as e:
+        print(f"fmu_modeldesc: {e}", file=sys.stderr)
+        return 2
+    for dest, text in ((a.fmi2, fmi2_xml), (a.fmi3, fmi3_xml)):
+        if dest:
+            Path(dest).parent.mkdir(parents=True, exist_ok=True)
+            Path(dest).write_text(text(t))
+    if a.header:
+        Path(a.header).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.header).write_text(c_header(t, a.table))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

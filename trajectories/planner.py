@@ -1,0 +1,421 @@
+"""Rest-to-rest crossings of Type 2 singularities, planned in C-space.
+
+Variants (same endpoints, duration, crossing instants):
+
+* ``naive``: straight line start -> end, a degree-6 polynomial time law that
+  reaches the line's kappa = 0 point at the chosen crossing instant. No
+  optimisation, criterion ignored.
+* ``criterion``: B-spline of C, minimum torque effort (or time) under the
+  limits, kappa(t_c) = 0 pinned, Briot criterion t_s^T w_p = 0 at t_c.
+* ``robust``: as ``criterion``, and on every grid sample inside the band
+  |kappa| < kappa_band: |J^T w_p| <= tau_deg_max, |t_s^T w_p|/|w_p| <=
+  band_criterion_tol, plus the band's integral of |J^T w_p|^2 in the objective.
+  The band's sample set depends on the solution: re-solved until it is stable.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+from scipy.interpolate import BSpline
+from scipy.optimize import brentq
+
+import fivebar_params
+from fivebar_params import Params
+
+from . import config as config_mod
+from . import model, spline
+from .config import PlannerConfig
+from .trajectory import Trajectory
+
+VARIANTS = ("naive", "criterion", "robust")
+Progress = Callable[[str], None]
+_IPOPT_EXTRA: dict = {}
+
+
+class PlanningError(ValueError):
+    """An infeasible request: the message names the constraint that fails."""
+
+
+class SolverFailure(RuntimeError):
+    """IPOPT did not converge; nothing is written out."""
+
+    def __init__(self, status: str, worst: list[tuple[str, float]], iterations: int):
+        self.status, self.worst, self.iterations = status, worst, iterations
+        viol = ", ".join(f"{n} (violated by {v:.3g})" for n, v in worst) or "none measurable"
+        super().__init__(f"IPOPT failed: status {status} after {iterations} iterations; "
+                         f"most violated constraints: {viol}")
+
+
+# ----------------------------------------------------------------------------- checks
+def _pose(mf: model.ModelFunctions, X: tuple[float, float]) -> dict[str, np.ndarray]:
+    with np.errstate(all="ignore"):
+        return {k: v[0] for k, v in model.evaluate(mf, X, [0.0, 0.0], [0.0, 0.0]).items()}
+
+
+def check_pose(mf: model.ModelFunctions, cfg: PlannerConfig, name: str,
+               X: tuple[float, float]) -> int:
+    """Validate one pose against the workspace and clearances; return its assembly mode."""
+    p = mf.params
+    for i, A in enumerate((-p.d / 2, p.d / 2)):
+        rho = math.hypot(X[0] - A, X[1])
+        if not abs(p.l1 - p.l2) < rho < p.l1 + p.l2:
+            raise PlanningError(
+                f"{name} = ({X[0]:.6g}, {X[1]:.6g}) m is outside the workspace: "
+                f"|C - A{i + 1}| = {rho:.6g} m not in ({abs(p.l1 - p.l2):.6g}, {p.l1 + p.l2:.6g})")
+    e = _pose(mf, X)
+    s1 = np.abs(e["type1"]).min()
+    if s1 < cfg.type1_min:
+        raise PlanningError(f"{name} = {X}: Type 1 clearance |sin(phi_i - q_i)| = {s1:.4g} "
+                            f"< limits.type1_min = {cfg.type1_min}")
+    if e["elbow_gap"][0] < cfg.elbow_gap_min:
+        raise PlanningError(f"{name} = {X}: |B1 - B2| = {e['elbow_gap'][0]:.4g} m "
+                            f"< limits.elbow_gap_min = {cfg.elbow_gap_min}")
+    k = float(e["kappa"][0])
+    if abs(k) < 1e-6:
+        raise PlanningError(f"{name} = {X} lies on the Type 2 singularity (kappa = {k:.3g})")
+    return 1 if k > 0 else -1
+
+
+def _modes(mf: model.ModelFunctions, cfg: PlannerConfig) -> list[int]:
+    """Assembly mode of each segment between crossings, checked against the poses."""
+    a0 = check_pose(mf, cfg, "endpoints.start", cfg.start)
+    modes = [a0 * (-1) ** j for j in range(len(cfg.crossings) + 1)]
+    a1 = check_pose(mf, cfg, "endpoints.end", cfg.end)
+    if a1 != modes[-1]:
+        raise PlanningError(
+            f"endpoints.start {cfg.start} (mode {a0:+d}) and endpoints.end {cfg.end} (mode {a1:+d}) "
+            f"are {'in the same' if a0 == a1 else 'in different'} assembly mode(s), but "
+            f"timing.crossings asks for {len(cfg.crossings)} crossing(s)")
+    for s, x, y in cfg.via:
+        a = check_pose(mf, cfg, f"endpoints.via at s = {s}", (x, y))
+        want = modes[sum(c < s for c in cfg.crossings)]
+        if a != want:
+            raise PlanningError(f"endpoints.via ({x}, {y}) at s = {s} is in mode {a:+d}, but the "
+                                f"crossings {list(cfg.crossings)} put mode {want:+d} there")
+    return modes
+
+
+# ----------------------------------------------------------------------------- naive
+def _naive(mf: model.ModelFunctions, cfg: PlannerConfig) -> tuple[BSpline, float]:
+    """Straight line with a degree-6 time law crossing kappa = 0 at s_c."""
+    if len(cfg.crossings) != 1 or cfg.via:
+        raise PlanningError("variant naive plans a single crossing without via points "
+                            f"(got crossings = {list(cfg.crossings)}, via = {list(cfg.via)})")
+    P0, P1 = np.array(cfg.start), np.array(cfg.end)
+    lam = np.linspace(0.0, 1.0, 401)
+    with np.errstate(all="ignore"):
+        e = model.evaluate(mf, P0 + lam[:, None] * (P1 - P0), np.zeros((lam.size, 2)),
+                           np.zeros((lam.size, 2)))
+    for name, bad in (("Type 1 clearance limits.type1_min", np.abs(e["type1"]).min(1) < cfg.type1_min),
+                      ("limits.elbow_gap_min", e["elbow_gap"][:, 0] < cfg.elbow_gap_min)):
+        if np.any(bad | ~np.isfinite(e["kappa"][:, 0])):
+            raise PlanningError(f"variant naive: the straight line start -> end violates {name}")
+    k = e["kappa"][:, 0]
+    flips = np.flatnonzero(np.sign(k[1:]) != np.sign(k[:-1]))
+    if flips.size != 1:
+        raise PlanningError(f"variant naive: the straight line start -> end crosses kappa = 0 "
+                            f"{flips.size} times, not once")
+    kap = lambda l: float(_pose(mf, tuple(P0 + l * (P1 - P0)))["kappa"][0])  # noqa: E731
+    lam_c = brentq(kap, lam[flips[0]], lam[flips[0] + 1], xtol=1e-15)
+    # sigma(s): sigma(0)=0, sigma(1)=1, zero slope and curvature at both ends, sigma(s_c)=lam_c
+    sc = cfg.crossings[0]
+    rows, rhs = [], []
+    pw = lambda s, m: [math.perm(n, m) * s ** (n - m) if n >= m else 0.0 for n in range(7)]  # noqa: E731
+    for s, m, v in ((0, 0, 0), (0, 1, 0), (0, 2, 0), (1, 0, 1), (1, 1, 0), (1, 2, 0), (sc, 0, lam_c)):
+        rows.append(pw(float(s), m))
+        rhs.append(v)
+    coef = np.linalg.solve(np.array(rows), np.array(rhs))
+    ss = np.linspace(0, 1, 2001)
+    slope = np.polynomial.polynomial.polyval(ss, np.polynomial.polynomial.polyder(coef))
+    if slope.min() < -1e-12:
+        raise PlanningError(f"variant naive: no monotone time law puts the crossing at s = {sc} "
+                            f"(the line crosses at {lam_c:.3f} of its length); move timing.crossings")
+    # The degree-6 polynomial, exactly, as a single-segment B-spline.
+    knots = np.r_[np.zeros(7), np.ones(7)]
+    nodes = np.linspace(0, 1, 7)
+    Bm = spline.basis(nodes, 7, 6, 0)[0]  # same basis as clamped knots with n_ctrl = 7
+    sig = np.polynomial.polynomial.polyval(nodes, coef)
+    ctrl = np.linalg.solve(Bm, P0 + sig[:, None] * (P1 - P0))
+    return BSpline(knots, ctrl, 6), sc
+
+
+# ----------------------------------------------------------------------------- NLP
+@dataclass
+class _Solve:
+    ctrl: np.ndarray
+    duration: float
+    status: str
+    success: bool
+    iterations: int
+    seconds: float
+    primal_dual: dict[str, np.ndarray]      # x, lam_g, lam_x: a warm start for the next solve
+
+
+class _Problem:
+    """The NLP for one configuration: grid, basis matrices, constraint groups."""
+
+    def __init__(self, mf: model.ModelFunctions, cfg: PlannerConfig, modes: list[int]):
+        self.mf, self.cfg, self.modes = mf, cfg, modes
+        n = cfg.n_samples
+        grid = np.linspace(0.0, 1.0, n + 1)
+        h = 1.0 / n
+        keep = np.ones(grid.size, bool)
+        for sc in cfg.crossings:  # the crossing instants are evaluated apart (by continuity)
+            keep &= np.abs(grid - sc) > 0.25 * h
+        self.s = grid[keep]
+        w = np.gradient(self.s)          # trapezoid-like weights in s
+        self.w = w / w.sum()
+        self.seg = np.array([sum(c < s for c in cfg.crossings) for s in self.s])
+        self.B = spline.basis(self.s, cfg.n_ctrl, cfg.degree, 2)
+        self.Bc = spline.basis(np.array(cfg.crossings), cfg.n_ctrl, cfg.degree, 3)
+        self.Bv = spline.basis(np.array([v[0] for v in cfg.via]), cfg.n_ctrl, cfg.degree, 0)[0] \
+            if cfg.via else None
+
+    def ctrl_points(self, free: ca.MX) -> ca.MX:
+        c = self.cfg
+        start = ca.DM(np.tile(c.start, (3, 1)))
+        end = ca.DM(np.tile(c.end, (3, 1)))
+        return ca.vertcat(start, free, end)
+
+    def initial_guess(self) -> np.ndarray:
+        """Least-squares fit of a polyline through start, via points, end (min-jerk per piece)."""
+        c = self.cfg
+        knots_s = [0.0] + [v[0] for v in c.via] + [1.0]
+        pts = [c.start] + [(v[1], v[2]) for v in c.via] + [c.end]
+        s = np.linspace(0, 1, 400)
+        X = np.zeros((s.size, 2))
+        for j in range(len(pts) - 1):
+            m = (s >= knots_s[j]) & (s <= knots_s[j + 1])
+            u = (s[m] - knots_s[j]) / (knots_s[j + 1] - knots_s[j])
+            sig = 10 * u**3 - 15 * u**4 + 6 * u**5
+            X[m] = np.array(pts[j]) + sig[:, None] * (np.array(pts[j + 1]) - np.array(pts[j]))
+        N = spline.basis(s, c.n_ctrl, c.degree, 0)[0]
+        fixed = np.vstack([np.tile(c.start, (3, 1)), np.zeros((c.n_ctrl - 6, 2)), np.tile(c.end, (3, 1))])
+        rhs = X - N @ fixed
+        free, *_ = np.linalg.lstsq(N[:, 3:-3], rhs, rcond=None)
+        return free
+
+    def _build(self) -> None:
+        """The NLP, once per problem: variants and band differ only in bounds/parameters."""
+        cfg, mf = self.cfg, self.mf
+        p = mf.params
+        self.tau_max = tau_max = cfg.tau_max if cfg.tau_max > 0 else p.tau_max
+        n = self.s.size
+        free = ca.MX.sym("free", cfg.n_ctrl - 6, 2)
+        T = ca.MX.sym("T") if cfg.free_duration else ca.MX(cfg.duration)
+        # Lifted: the samples' (X, Xd, Xdd) are variables tied to P by equalities,
+        # so the model's derivatives are block-diagonal (cheap).
+        Z = ca.MX.sym("Z", 6, n)
+        band_mask = ca.MX.sym("band_mask", n)      # 1 on band samples (robust), else 0
+        P = self.ctrl_points(free)
+        N0, N1, N2 = (ca.DM(b) for b in self.B)
+        groups: list[tuple[str, ca.MX, float, float]] = []
+        inf = math.inf
+
+        def bound(name: str, expr: ca.MX, lb: float, ub: float) -> None:
+            groups.append((name, ca.vec(expr), lb, ub))
+
+        bound("lifting", Z - ca.horzcat(N0 @ P, N1 @ P / T, N2 @ P / T**2).T, 0.0, 0.0)
+        out = dict(zip(model.SAMPLE_OUTPUTS, mf.sample.map(n)(Z[0:2, :], Z[2:4, :], Z[4:6, :])))
+        bound("ideal torque |tau| <= tau_max", out["tau"] / tau_max, -1.0, 1.0)
+        bound("joint speed |qd| <= limits.qd_max", out["qd"] / cfg.qd_max, -1.0, 1.0)
+        sgn1 = np.sign(_pose(mf, tuple(cfg.start))["type1"])
+        bound("Type 1 clearance limits.type1_min", ca.diag(ca.DM(sgn1)) @ out["type1"],
+              cfg.type1_min, inf)
+        bound("B1 = B2 clearance limits.elbow_gap_min", out["elbow_gap"], cfg.elbow_gap_min, inf)
+        mode = ca.DM(np.array([self.modes[j] for j in self.seg], float)).T
+        bound("assembly mode between crossings (sign of kappa)", out["kappa"] * mode, 0.0, inf)
+        C0, C1, C2, C3 = (ca.DM(b) for b in self.Bc)
+        Xc, Xdc, Xddc, Xdddc = C0 @ P, C1 @ P / T, C2 @ P / T**2, C3 @ P / T**3
+        self.crit_groups = []
+        for j, sc in enumerate(cfg.crossings):
+            c = dict(zip(model.CROSSING_OUTPUTS,
+                         mf.crossing(Xc[j, :].T, Xdc[j, :].T, Xddc[j, :].T, Xdddc[j, :].T)))
+            tag = f"crossing {j + 1} (t = {sc:g} T)"
+            bound(f"{tag}: kappa = 0", c["kappa"], 0.0, 0.0)
+            bound(f"{tag}: d kappa/dt >= limits.kappa_rate_min", c["kappa_dot"] * self.modes[j + 1],
+                  cfg.kappa_rate_min, inf)
+            bound(f"{tag}: speed >= limits.cross_speed_min", c["speed"], cfg.cross_speed_min, inf)
+            bound(f"{tag}: ideal torque (by continuity) <= tau_max", c["tau"] / tau_max, -1.0, 1.0)
+            self.crit_groups.append(len(groups))
+            bound(f"{tag}: criterion t_s^T w_p = 0", c["criterion"], 0.0, 0.0)
+        if self.Bv is not None:
+            Xv = ca.DM(self.Bv) @ P
+            for j, (s, x, y) in enumerate(cfg.via):
+                bound(f"via point {j + 1} at s = {s}", (Xv[j, :].T - ca.DM([x, y])) / p.l1, 0.0, 0.0)
+        self.band_groups = (len(groups), len(groups) + 1)
+        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max", out["tau_deg"],
+              -cfg.tau_deg_max, cfg.tau_deg_max)
+        bound(f"band |kappa| < {cfg.kappa_band}: |t_s^T w_p| <= robust.band_criterion_tol",
+              ca.sum1(out["t_s"] * out["w_p"]), -cfg.band_criterion_tol, cfg.band_criterion_tol)
+        w = ca.DM(self.w)
+        scale = T / (tau_max**2 * cfg.duration)
+        effort = ca.dot(w, ca.sum1(out["tau"] ** 2).T) * scale
+        J = effort if cfg.objective == "effort" else T / cfg.duration + 1e-3 * effort
+        J += cfg.band_weight * ca.dot(w * band_mask, ca.sum1(out["tau_deg"] ** 2).T) * scale
+        xs = [ca.vec(free)] + ([T] if cfg.free_duration else []) + [ca.vec(Z)]
+        self.groups = groups
+        self.g_sizes = [e.size1() for _, e, _, _ in groups]
+        x, g = ca.vertcat(*xs), ca.vertcat(*(e for _, e, _, _ in groups))
+        self.n_free = free.numel()
+        self.solver = ca.nlpsol("planner", "ipopt", {"x": x, "f": J, "g": g, "p": band_mask},
+                                {"print_time": False, "expand": True, "error_on_fail": False,
+                                 "ipopt": {"print_level": 0, "sb": "yes", "max_iter": cfg.max_iter,
+                                           "tol": cfg.tol, "constr_viol_tol": 1e-12, **_IPOPT_EXTRA}})
+        self.g_fun = ca.Function("g", [x, band_mask], [g])
+        self.P_fun = ca.Function("P", [x], [P, T])
+
+    def solve(self, variant: str, guess: np.ndarray, T0: float, band: np.ndarray | None,
+              progress: Progress | None, warm: _Solve | None = None
+              ) -> tuple[_Solve, dict[str, np.ndarray]]:
+        """Solve one variant from a guess of the free control points (and T)."""
+        if not hasattr(self, "solver"):
+            self._build()
+        cfg = self.cfg
+        n = self.s.size
+        mask = np.zeros(n)
+        lbg, ubg = [], []
+        for k, ((name, _, lb, ub), size) in enumerate(zip(self.groups, self.g_sizes)):
+            lo, hi = np.full(size, lb, float), np.full(size, ub, float)
+            if k in self.crit_groups and variant == "naive":
+                lo[:], hi[:] = -np.inf, np.inf
+            if k in self.band_groups:
+                inside = np.zeros(n, bool)
+                if variant == "robust" and band is not None:
+                    inside[band] = True
+                rows = np.repeat(inside, size // n)
+                lo[~rows], hi[~rows] = -np.inf, np.inf
+            lbg.append(lo)
+            ubg.append(hi)
+        if variant == "robust" and band is not None:
+            mask[band] = 1.0
+        Pg = np.vstack([np.tile(cfg.start, (3, 1)), guess, np.tile(cfg.end, (3, 1))])
+        Zg = np.hstack([self.B[0] @ Pg, self.B[1] @ Pg / T0, self.B[2] @ Pg / T0**2]).T
+        x0 = np.concatenate([guess.ravel(order="F")] + ([[T0]] if cfg.free_duration else [])
+                            + [Zg.ravel(order="F")])
+        if progress:
+            progress(f"{variant}: IPOPT solving ({x0.size} variables, "
+                     f"{sum(self.g_sizes)} constraints)")
+        t0 = time.perf_counter()
+        kw = {} if warm is None else {"x0": warm.primal_dual["x"], "lam_g0": warm.primal_dual["lam_g"],
+                                      "lam_x0": warm.primal_dual["lam_x"]}
+        r = self.solver(**{"x0": x0, **kw}, p=mask, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+        seconds = time.perf_counter() - t0
+        stats = self.solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        iters = int(stats.get("iter_count", -1))
+        x = np.asarray(r["x"], float).ravel()
+        if not stats.get("success", False):
+            g = np.asarray(self.g_fun(x, mask), float).ravel()
+            lo, hi = np.concatenate(lbg), np.concatenate(ubg)
+            worst, i0 = [], 0
+            for (name, *_), size in zip(self.groups, self.g_sizes):
+                v = g[i0:i0 + size]
+                viol = float(np.max(np.maximum(lo[i0:i0 + size] - v, v - hi[i0:i0 + size]), initial=0.0))
+                if not np.isfinite(viol) or viol > 1e-6:
+                    worst.append((name, viol if np.isfinite(viol) else math.inf))
+                i0 += size
+            worst.sort(key=lambda nv: -nv[1])
+            raise SolverFailure(status, worst[:3], iters)
+        P, T = self.P_fun(x)
+        ctrl = np.asarray(P, float)
+        dur = float(T)
+        Z = x[self.n_free + (1 if cfg.free_duration else 0):].reshape((6, n), order="F")
+        kap = np.asarray(self.mf.sample.map(n)(Z[0:2], Z[2:4], Z[4:6])[
+            model.SAMPLE_OUTPUTS.index("kappa")], float).ravel()
+        pd = {k: np.asarray(r[k], float).ravel() for k in ("x", "lam_g", "lam_x")}
+        return _Solve(ctrl, dur, status, True, iters, seconds, pd), {"kappa": kap}
+
+
+# ----------------------------------------------------------------------------- API
+def plan(variant: str = "robust", config: PlannerConfig | str | Path | None = None,
+         params: Params | str | Path | None = None,
+         progress: Progress | None = None) -> Trajectory:
+    """Plan a trajectory; raises PlanningError (infeasible request) or SolverFailure."""
+    if variant not in VARIANTS:
+        raise PlanningError(f"variant = {variant!r} is not one of {VARIANTS}")
+    cfg = config if isinstance(config, PlannerConfig) else config_mod.load(config)
+    par_source = "fivebar_params/fivebar.toml" if params is None else (
+        "<Params object>" if isinstance(params, Params) else str(params))
+    p = params if isinstance(params, Params) else fivebar_params.load(params)
+    mf = model.build(p)
+    modes = _modes(mf, cfg)
+    info: dict = {}
+    t0 = time.perf_counter()
+    if variant == "naive":
+        if progress:
+            progress("naive: straight line, polynomial time law")
+        spl, sc = _naive(mf, cfg)
+        duration = cfg.duration
+        info.update(status="not optimised (naive)", iterations=0, rounds=0)
+    else:
+        prob = _Problem(mf, cfg, modes)
+        guess, T0 = prob.initial_guess(), cfg.duration
+        res, sol = prob.solve("criterion", guess, T0, None, progress)
+        iters, rounds = res.iterations, 1
+        if variant == "robust":
+            band = np.zeros(0, int)
+            for _ in range(cfg.max_band_rounds):
+                inside = np.flatnonzero(np.abs(sol["kappa"]) < cfg.kappa_band)
+                if np.all(np.isin(inside, band)):
+                    break
+                band = np.union1d(band, inside)
+                if progress:
+                    progress(f"robust: band |kappa| < {cfg.kappa_band} holds {band.size} samples")
+                res, sol = prob.solve("robust", res.ctrl[3:-3], res.duration, band, progress)
+                iters += res.iterations
+                rounds += 1
+            else:
+                inside = np.flatnonzero(np.abs(sol["kappa"]) < cfg.kappa_band)
+                if not np.all(np.isin(inside, band)):
+                    raise SolverFailure("band sample set did not settle", [
+                        ("solver.max_band_rounds", float(cfg.max_band_rounds))], iters)
+        duration = res.duration
+        spl = BSpline(spline.knots(cfg.n_ctrl, cfg.degree), res.ctrl, cfg.degree)
+        info.update(status=res.status, iterations=iters, rounds=rounds)
+    info["solve_time_s"] = time.perf_counter() - t0
+    traj = Trajectory(spl, duration, [sc * duration for sc in cfg.crossings], p)
+    traj.metadata = {
+        "variant": variant,
+        "robot_params": {"source": par_source, **{k: v for k, v in p.as_dict().items()}},
+        "working_mode": list(p.working_mode),
+        "assembly_modes": modes,
+        "planner": {"source": "trajectories/planner.toml" if config is None else str(
+            config) if not isinstance(config, PlannerConfig) else "<PlannerConfig object>",
+            **{k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.as_dict().items()}},
+        "solver": info,
+    }
+    traj.metadata["report"] = report(traj, cfg)
+    return traj
+
+
+def report(traj: Trajectory, cfg: PlannerConfig) -> dict:
+    """Figures of merit: crossing speed, criterion residual, torque peaks, band term."""
+    t = np.linspace(0.0, traj.duration, 4001)
+    e = traj.evaluate(np.union1d(t, traj.crossing_times))
+    band = np.abs(e["kappa"][:, 0]) < cfg.kappa_band
+    out = {"duration_s": traj.duration, "peak_abs_tau_Nm": float(np.max(np.abs(e["tau"]))),
+           "peak_abs_qd_rad_s": float(np.max(np.abs(e["qd"]))),
+           "min_abs_type1": float(np.min(np.abs(e["type1"]))),
+           "min_elbow_gap_m": float(np.min(e["elbow_gap"])),
+           "kappa_sign_changes": int(np.sum(np.diff(np.sign(e["kappa"][:, 0][e["kappa"][:, 0] != 0])) != 0)),
+           "band": cfg.kappa_band,
+           "band_max_abs_tau_deg_Nm": float(np.max(np.abs(e["tau_deg"][band]))) if band.any() else 0.0,
+           "band_max_abs_ts_wp_N": float(np.max(np.abs(np.sum(e["t_s"] * e["w_p"], 1)[band])))
+           if band.any() else 0.0,
+           "crossings": []}
+    mf = model.build(traj.params)
+    for tc in traj.crossing_times:
+        X, Xd, Xdd, Xddd = (a[0] for a in traj.cartesian(tc))
+        c = dict(zip(model.CROSSING_OUTPUTS, (np.asarray(v).ravel() for v in mf.crossing(X, Xd, Xdd, Xddd))))
+        out["crossings"].append({
+            "t_s": tc, "speed_m_s": float(c["speed"][0]), "kappa": float(c["kappa"][0]),
+            "kappa_dot_1_s": float(c["kappa_dot"][0]), "criterion_residual": float(c["criterion"][0]),
+            "tau_by_continuity_Nm": [float(v) for v in c["tau"]]})
+    return out
