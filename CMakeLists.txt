@@ -24,7 +24,7 @@ add_custom_command(
   COMMENT "Generating C parameter defaults from fivebar.toml")
 add_custom_target(fivebar_params_header DEPENDS ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h)
 
-foreach(dir mechanics plant_fmu controller)
+foreach(dir mechanics plant_fmu controller reliability)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -16,8 +16,23 @@ import time
 from pathlib import Path
 
 from . import scenario as sc
-from .master import CONTROLLER_FMU, PLANT_FMU, simulate
+from .fmu import Fmu
+from .master import CONTROLLER_FMU, PLANT_FMU, PLANT_INPUTS, PLANT_OUTPUTS, simulate
 from .montecarlo import sweep
+
+
+def plant_only(fmu: Path, log: dict, start: dict) -> float:
+    """Seconds the plant FMU alone takes to replay a run's applied torques (open loop)."""
+    f = Fmu(fmu, PLANT_INPUTS, PLANT_OUTPUTS, start, "replay", start_time=float(log["t"][0]))
+    t, h = float(log["t"][0]), float(log["t"][1] - log["t"][0])
+    taus = list(zip(log["tau1_applied"][:-1].tolist(), log["tau2_applied"][:-1].tolist()))
+    t0 = time.perf_counter()
+    for tau in taus:
+        f.step(t, h, tau)
+        t += h
+    wall = time.perf_counter() - t0
+    f.free()
+    return wall
 
 SCEN = Path(__file__).resolve().parent / "scenarios" / "robust-multimodel.toml"
 
@@ -25,14 +40,17 @@ SCEN = Path(__file__).resolve().parent / "scenarios" / "robust-multimodel.toml"
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--samples", type=int, default=40)
+    ap.add_argument("--samples", type=int, default=100)
     ap.add_argument("--out", default=str(sc.REPO_ROOT / "build" / "bench" / "cosim.md"))
     a = ap.parse_args()
     base = sc.load(SCEN)
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
              f"scenario {SCEN.name} ({base.trajectory_name} trajectory, 1 kHz).", "",
-             "| plant | controller | sim time (s) | wall time median of "
-             f"{a.repeat} (s) | real-time factor |", "|---|---|---|---|---|"]
+             f"Medians of {a.repeat} runs. Whole run: set-up (FMU instantiation, trajectory, "
+             "controller) + loop; loop: the stepping alone; plant alone: the plant FMU replaying "
+             "the run's torques open loop (the floor of the loop time).", "",
+             "| plant | controller | sim time (s) | whole run (s) | real-time factor | loop (s) | "
+             "loop real-time factor | plant alone (s) |", "|---|---|---|---|---|---|---|---|"]
     for fmi in (2, 3):
         for impl in ("binding", "fmu"):
             if not PLANT_FMU[fmi].exists() or (impl == "fmu" and not CONTROLLER_FMU.exists()):
@@ -40,13 +58,18 @@ def main() -> None:
                 continue
             s = base.with_changes("plant", fmi_version=fmi).with_changes("controller", implementation=impl)
             simulate(s)  # warm-up: FMU extraction, library loading
-            walls, sim = [], 0.0
+            walls, loops, sim = [], [], 0.0
             for _ in range(a.repeat):
-                sm = simulate(s).summary
-                walls.append(sm["wall_time_s"])
-                sim = sm["sim_time_s"]
-            w = statistics.median(walls)
-            lines.append(f"| FMI {fmi} | {impl} | {sim:.3f} | {w:.3f} | {sim / w:.1f}x |")
+                res = simulate(s)
+                walls.append(res.summary["wall_time_s"])
+                loops.append(res.summary["loop_time_s"])
+                sim = res.summary["sim_time_s"]
+            w, lp = statistics.median(walls), statistics.median(loops)
+            q0 = {"q0[1]": res.log["q1"][0], "q0[2]": res.log["q2"][0],
+                  "assemblyMode0": 1 if res.log["kappa"][0] > 0 else -1}
+            p = statistics.median(plant_only(PLANT_FMU[fmi], res.log, q0) for _ in range(a.repeat))
+            lines.append(f"| FMI {fmi} | {impl} | {sim:.3f} | {w:.3f} | {sim / w:.1f}x | {lp:.3f} | "
+                         f"{sim / lp:.1f}x | {p:.3f} |")
     lines += ["", f"Monte Carlo throughput ({a.samples} samples of {SCEN.name}, LocalCluster "
               "start-up included):", "", "| workers | wall time (s) | samples/s |", "|---|---|---|"]
     for workers in (1, 2):
@@ -58,6 +81,8 @@ def main() -> None:
         finally:
             shutil.rmtree(d, ignore_errors=True)
         lines.append(f"| {workers} | {wall:.2f} | {a.samples / wall:.2f} |")
+    lines += ["", f"Load average during the run (other work on the machine skews the figures): "
+              f"{os.getloadavg()[0]:.2f}"]
     text = "\n".join(lines) + "\n"
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(text)

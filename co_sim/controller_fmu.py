@@ -11,7 +11,7 @@ from typing import Any
 
 from fivebar_params import Params
 
-from .fmu import Fmu
+from .fmu import Fmu, FmuError
 
 INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
 # in the order of master.STEP_FIELDS
@@ -50,8 +50,11 @@ class FmuController:
     def __init__(self, fmu: Path, model: Params, settings: dict[str, Any], trajectory: Path,
                  period: float, start_time: float) -> None:
         self.period = period
-        self.fmu = Fmu(fmu, INPUTS, OUTPUTS, fmu_parameters(model, settings), "controller",
-                       start_time=start_time, resources={"trajectory.csv": Path(trajectory)})
+        try:
+            self.fmu = Fmu(fmu, INPUTS, OUTPUTS, fmu_parameters(model, settings), "controller",
+                           start_time=start_time, resources={"trajectory.csv": Path(trajectory)})
+        except FmuError as e:
+            raise FmuError(f"{e} (its resources/trajectory.csv is {trajectory})") from None
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
         return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2)))

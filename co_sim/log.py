@@ -19,7 +19,8 @@ COLUMNS: tuple[str, ...] = (
     "tau1_demand", "tau2_demand", "tau1", "tau2", "model_weight", "saturated", "fault_code",
 )
 # Extra columns the co-simulation adds (not required in a bench log).
-EXTRA_COLUMNS: tuple[str, ...] = ("q1_meas", "q2_meas", "constraint_residual")
+EXTRA_COLUMNS: tuple[str, ...] = ("q1_meas", "q2_meas", "constraint_residual", "tau1_applied",
+                                   "tau2_applied")
 INT_COLUMNS = frozenset({"saturated", "fault_code"})
 
 # Contract: summary.json holds at least these keys.

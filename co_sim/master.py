@@ -86,13 +86,16 @@ class BindingController:
             from controller import binding
         except ImportError as e:  # the package is part of the repository
             raise CoSimError(f"controller binding not importable: {e}") from None
-        cfg = binding.Config.default(model).with_gains(settings["wn"], settings["zeta"])
-        cfg = cfg.with_changes(variant=settings["variant"], kappa_on=settings["kappa_on"],
-                               kappa_off=settings["kappa_off"], blend=settings["blend"],
-                               ff_advance=settings["ff_advance"],
-                               tau_max=(settings["tau_max"],) * 2)
-        self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)
-        self.ctrl = binding.Controller(cfg, self.traj)
+        try:
+            cfg = binding.Config.default(model).with_gains(settings["wn"], settings["zeta"])
+            cfg = cfg.with_changes(variant=settings["variant"], kappa_on=settings["kappa_on"],
+                                   kappa_off=settings["kappa_off"], blend=settings["blend"],
+                                   ff_advance=settings["ff_advance"],
+                                   tau_max=(settings["tau_max"],) * 2)
+            self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)
+            self.ctrl = binding.Controller(cfg, self.traj)
+        except binding.ControllerError as e:  # bad trajectory or settings, named by the library
+            raise CoSimError(f"controller (binding): {e}") from None
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
         o = self.ctrl.step_raw(t, (q1, q2), (qd1, qd2))
@@ -162,6 +165,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
     rows: list[tuple] = []
     y = plant.outputs()
     plant_error = ""
+    loop0 = time.perf_counter()
     try:
         t = t0
         for k in range(n_steps + 1):
@@ -171,16 +175,15 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
             m1, m2, v1, v2 = enc.measure(q1, q2, qd1, qd2)
             c = ctrl.step(t, m1, m2, v1, v2)
             fault = c[10]
-            if fault:
-                tau1, tau2, sat = act.apply(0.0, 0.0)  # the controller outputs zero on a fault
-            else:
-                tau1, tau2, sat = act.apply(c[0], c[1])
+            # sent this sample: the clipped demand (zero on a fault, as the controller does)
+            tau1, tau2, sat = act.command(c[0], c[1]) if not fault else (0.0, 0.0, 0)
+            a1, a2 = act.delay(tau1, tau2)  # what reaches the plant now
             rows.append((t, q1, q2, qd1, qd2, c[2], c[3], c[4], c[5], x, yy, c[6], c[7], kappa,
-                         c[8], c[0], c[1], tau1, tau2, c[9], sat, fault, m1, m2, resid))
+                         c[8], c[0], c[1], tau1, tau2, c[9], sat, fault, m1, m2, resid, a1, a2))
             if k == n_steps:
                 break
             try:
-                y = plant.step(t, h, (tau1, tau2))
+                y = plant.step(t, h, (a1, a2))
             except (FMICallException, FmuError) as e:
                 # the plant cannot go on (solver failure): record it as a fault and stop
                 last = list(rows[-1])
@@ -189,6 +192,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
                 plant_error = f"{e}: {plant.last_messages()}"
                 break
     finally:
+        loop = time.perf_counter() - loop0
         plant.free()
         ctrl.close()
     data = np.array(rows, dtype=float)
@@ -196,12 +200,13 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
     wall = time.perf_counter() - wall0
     summary = summarize(log, controller=f"{s.controller['variant']} ({impl})",
                         trajectory=s.trajectory_name, bounds=s.bounds, wall_time_s=wall,
-                        extra=_run_extra(s, impl, fmu_path, model, plant_error, wall, log))
+                        extra=_run_extra(s, impl, fmu_path, model, plant_error, wall, loop, log))
     return RunResult(log=log, summary=summary)
 
 
 def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, plant_error: str,
-               wall: float, log: Log) -> dict[str, Any]:
+               wall: float, loop: float, log: Log) -> dict[str, Any]:
+    """Summary keys of a co-simulation run beyond the log's own (what was run, how)."""
     sim = float(log["t"][-1] - log["t"][0])
     return {
         "scenario": s.name,
@@ -211,9 +216,12 @@ def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, plant_erro
         "model_error": {"inertia": s.model_error.inertia, "payload": s.model_error.payload,
                         "friction": s.model_error.friction},
         "controller_settings": controller_settings(s),
+        "controller_model": {k: v for k, v in model.as_dict().items() if k != "working_mode"},
         "sensor": dict(s.sensor),
         "period_s": s.simulation["period"],
         "plant_error": plant_error,
-        "real_time_factor": sim / wall if wall > 0 else math.inf,
+        "real_time_factor": sim / wall if wall > 0 else math.inf,     # whole run, set-up included
+        "loop_time_s": loop,                                             # the stepping loop alone
+        "loop_real_time_factor": sim / loop if loop > 0 else math.inf,
         "max_constraint_residual_m": float(np.max(log["constraint_residual"])),
     }

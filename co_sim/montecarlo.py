@@ -111,8 +111,11 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
                 from tqdm import tqdm
                 bar = tqdm(total=len(futures), desc="montecarlo", unit="run", file=sys.stderr)
             for fut in as_completed(futures):
-                fut.result()  # a failed sample raises here, naming its scenario in the trace
                 name, i = futures[fut]
+                try:
+                    fut.result()
+                except Exception as e:  # the finished samples stay on disk: a rerun resumes
+                    raise SweepError(f"sample {i} of {name} failed: {type(e).__name__}: {e}") from e
                 if on_sample:
                     on_sample(name, i)
                 if bar:
@@ -145,12 +148,13 @@ def aggregate(out_dir: str | Path, names: Sequence[str], n: int) -> dict[str, An
     """Success rates and distributions per scenario; writes montecarlo.{json,md,png}."""
     out = Path(out_dir)
     agg: dict[str, Any] = {"samples": n, "scenarios": {}}
-    series: dict[str, dict[str, np.ndarray]] = {}
+    series: dict[str, dict[str, Any]] = {}
     for name in names:
         ss = load_samples(out, name, n)
         num = lambda key: np.array([np.nan if s[key] is None else s[key] for s in ss], float)  # noqa: E731
         torque, err = num("max_abs_torque_Nm"), num("max_tracking_error_mm")
-        series[name] = {"torque": torque, "error": err}
+        series[name] = {"torque": torque, "error": err,
+                        "tau_max": float(ss[0]["controller_settings"]["tau_max"])}
         agg["scenarios"][name] = {
             "success_rate": float(np.mean([s["success"] for s in ss])),
             "crossed_rate": float(np.mean([s["crossed"] for s in ss])),
@@ -182,13 +186,15 @@ def table_markdown(agg: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _plot(series: dict[str, dict[str, np.ndarray]], path: Path, n: int) -> None:
+def _plot(series: dict[str, dict[str, Any]], path: Path, n: int) -> None:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     for name, s in series.items():
         for ax, key in ((ax1, "torque"), (ax2, "error")):
             v = np.sort(s[key][np.isfinite(s[key])])
             if len(v):
                 ax.step(v, np.arange(1, len(v) + 1) / n, where="post", label=name)
+    for tm in sorted({s["tau_max"] for s in series.values()}):
+        ax1.axvline(tm, color="r", ls=":", label=f"drive limit {tm:g} N.m")
     ax1.set_xscale("log")
     ax1.set_xlabel("peak demanded torque (N.m)")
     ax2.set_xscale("log")

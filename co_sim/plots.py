@@ -31,10 +31,13 @@ def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def _shade_simplified(ax: plt.Axes, log: Log) -> None:
+    """Shade the steps on the simplified model (dark) and on a blend of both (light)."""
     t, mw = log["t"], log["model_weight"]
-    for k, (i, j) in enumerate(_segments(mw < 1.0)):
-        ax.axvspan(t[i], t[j], color="tab:orange", alpha=0.2,
-                   label="simplified model active" if k == 0 else None)
+    for mask, alpha, label in ((mw <= 0.0, 0.3, "simplified model"),
+                               ((mw > 0.0) & (mw < 1.0), 0.12, "blend of both models")):
+        for k, (i, j) in enumerate(_segments(mask)):
+            ax.axvspan(t[i], t[j], color="tab:orange", alpha=alpha, lw=0,
+                       label=label if k == 0 else None)
 
 
 def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> list[Path]:

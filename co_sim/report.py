@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -23,14 +24,19 @@ EXPERIMENTS = (("1", "naive"), ("2", "criterion-full"), ("3", "robust-multimodel
 BAND_STUDY = (0.05, 0.1, 0.15, 0.2, 0.3)  # kappa_off values (kappa_on = kappa_off + 0.05)
 
 
+KAPPA_SINGULAR = 1e-9  # below: the full model is 0/0 in floating point (value by continuity only)
+
+
 def ideal_torques(path: Path, params: fivebar_params.Params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, tau (n, 2), kappa) of the exact full inverse dynamics along a trajectory file;
-    NaN where the model is singular (kappa = 0 exactly)."""
+    NaN at samples with |kappa| < KAPPA_SINGULAR, where the inverse cannot be evaluated."""
     from controller import binding
 
     tr = trajectory_file.read(path)
     tau = np.full((len(tr.data), 2), np.nan)
     for i, row in enumerate(tr.data):
+        if abs(row[13]) < KAPPA_SINGULAR:
+            continue
         p, pd, pdd = binding.state_from_cartesian(row[1:3], row[3:5], row[5:7], params)
         try:
             tau[i] = binding.tau_full(p, pd, pdd, params)
@@ -39,15 +45,30 @@ def ideal_torques(path: Path, params: fivebar_params.Params) -> tuple[np.ndarray
     return tr.col("t"), tau, tr.col("kappa")
 
 
-def plot_ideal_torques(traj_dir: Path, params: fivebar_params.Params, out: Path) -> dict[str, float]:
-    """Experiment 1's figure: |ideal torque| along the planner's three trajectories."""
+def singular_coefficient(tau: np.ndarray, kappa: np.ndarray, band: float = 0.03) -> np.ndarray:
+    """c per axis of the least-squares fit tau = a + b kappa + c / kappa over the samples with
+    |kappa| < band: the strength of the 1/kappa divergence (0 when the criterion holds)."""
+    ok = (np.abs(kappa) < band) & np.all(np.isfinite(tau), axis=1)
+    if ok.sum() < 4:
+        raise ValueError(f"only {ok.sum()} samples with |kappa| < {band}: cannot fit")
+    k = kappa[ok]
+    A = np.column_stack((np.ones_like(k), k, 1.0 / k))
+    coef, *_ = np.linalg.lstsq(A, tau[ok], rcond=None)
+    return coef[2]
+
+
+def plot_ideal_torques(traj_dir: Path, params: fivebar_params.Params, out: Path
+                       ) -> dict[str, tuple[float, float, float]]:
+    """Experiment 1's figure: |ideal torque| along the planner's three trajectories; returns
+    per trajectory (peak at the samples, 1/kappa coefficient c, |kappa| where c/|kappa| = tau_max)."""
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     peaks = {}
     for v in ("naive", "criterion", "robust"):
         t, tau, kappa = ideal_torques(traj_dir / f"{v}.csv", params)
         mag = np.nanmax(np.abs(tau), axis=1)
-        peaks[v] = float(np.nanmax(mag))
-        ax1.semilogy(t, mag, label=f"{v} (peak {peaks[v]:.3g} N.m)")
+        c = float(np.max(np.abs(singular_coefficient(tau, kappa))))
+        peaks[v] = (float(np.nanmax(mag)), c, c / params.tau_max)
+        ax1.semilogy(t, mag, label=f"{v} (peak {peaks[v][0]:.3g} N.m at the samples)")
         ax2.plot(t, kappa, label=v)
     ax1.axhline(params.tau_max, color="r", ls=":", label="drive limit")
     ax1.set_ylabel("max_i |tau_i| ideal (N.m)")
@@ -76,6 +97,23 @@ def band_study(out: Path) -> list[dict[str, Any]]:
     return rows
 
 
+def matrix_study(out: Path) -> list[dict[str, Any]]:
+    """Every trajectory x every controller variant, same model error and sensors as exp. 3."""
+    base = sc.load(SCEN_DIR / "robust-multimodel.toml")
+    rows = []
+    for traj in ("naive", "criterion", "robust"):
+        for variant in ("full", "multimodel", "simplified"):
+            s = sc.parse({**base.raw, "trajectory": {"variant": traj},
+                          "controller": {**base.raw["controller"], "variant": variant}},
+                         f"{base.source} ({traj} x {variant})")
+            sm = simulate(s).summary
+            rows.append({"trajectory": traj, "controller": variant, **{k: sm[k] for k in (
+                "success", "crossed", "max_tracking_error_mm", "max_abs_torque_Nm",
+                "saturated_fraction")}})
+    (out / "matrix_study.json").write_text(json.dumps(rows, indent=2) + "\n")
+    return rows
+
+
 def _fmt(v: Any) -> str:
     if isinstance(v, bool) or v is None:
         return str(v)
@@ -95,10 +133,32 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
              "17-bit encoders, one sample of delay. Produced by `make demo` "
              "(`python -m co_sim demo`).", ""]
 
+    c3 = scens["robust-multimodel"]
+    try:
+        from controller.gains import analyse
+        g = analyse(c3.controller["wn"], c3.controller["zeta"], c3.simulation["period"],
+                    c3.sensor["delay_steps"])
+        lines += [f"Outer loop wn = {g.wn:g} rad/s, zeta = {g.zeta:g} at {1 / g.ts:g} Hz with "
+                  f"{g.delay_samples} sample(s) of delay (controller.gains, python-control): gain "
+                  f"margin {g.gain_margin_db:.1f} dB, phase margin {g.phase_margin_deg:.1f} deg, "
+                  f"delay margin {g.delay_margin_s * 1e3:.2f} ms.", ""]
+    except ImportError as e:
+        lines += [f"(gain margins not available: {e})", ""]
+    me = c3.model_error
+    lines += [f"Model error of the controller (all three experiments): inertias {me.inertia:+.0%}, "
+              f"payload {me.payload:+.0%}, friction {me.friction:+.0%}.", ""]
+
     peaks = plot_ideal_torques(sc.TRAJECTORY_DIR, params, out / "ideal_torques.png")
     lines += ["## Experiment 1: ideal torques along the planned trajectories", "",
-              "| trajectory | peak ideal torque (N.m) |", "|---|---|"]
-    lines += [f"| {v} | {p:.4g} |" for v, p in peaks.items()]
+              "Exact full inverse dynamics at the trajectories' 1 ms samples (a sample that lands "
+              f"within |kappa| < {KAPPA_SINGULAR:g} of the singularity is skipped: 0/0 there). The "
+              "naive one grows like 1/kappa, so its peak is set by how close a sample gets to "
+              "kappa = 0; the criterion ones stay bounded. c is the fitted 1/kappa coefficient "
+              "(tau = a + b kappa + c / kappa for |kappa| < 0.03): the ideal torque exceeds the "
+              "drive limit for |kappa| < c / tau_max.", "",
+              "| trajectory | peak ideal torque at the samples (N.m) | c (N.m) | |kappa| where c/|kappa| = tau_max |",
+              "|---|---|---|---|"]
+    lines += [f"| {v} | {p:.4g} | {c:.3g} | {k:.3g} |" for v, (p, c, k) in peaks.items()]
     lines += ["", "![ideal torques](ideal_torques.png)", ""]
 
     keys = ("crossed", "success", "max_tracking_error_mm", "final_error_mm", "max_abs_torque_Nm",
@@ -127,6 +187,15 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
               f"{r['saturated_fraction']:.3f} |" for r in rows]
     lines.append("")
 
+    rows = matrix_study(out)
+    lines += ["## Which part buys the crossing: trajectory x controller (same model error)", "",
+              "| trajectory | controller | success | crossed | max tracking error (mm) | "
+              "peak demanded torque (N.m) | saturated fraction |", "|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['trajectory']} | {r['controller']} | {r['success']} | {r['crossed']} | "
+              f"{_fmt(r['max_tracking_error_mm'])} | {_fmt(r['max_abs_torque_Nm'])} | "
+              f"{r['saturated_fraction']:.3f} |" for r in rows]
+    lines.append("")
+
     lines += workspace_section(out)
 
     if montecarlo_samples > 0:
@@ -144,5 +213,9 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
 def workspace_section(out: Path) -> list[str]:
     """Experiment 5: the planner's workspace map (area with one assembly mode vs both)."""
     from .workspace import workspace_figure
-    fig, text = workspace_figure(out / "workspace.png")
+    try:
+        fig, text = workspace_figure(out / "workspace.png")
+    except ImportError as e:  # the planner's map is a separate part: say so, keep the rest
+        print(f"demo: experiment 5 skipped: {e}", file=sys.stderr)
+        return ["## Experiment 5: workspace gain", "", f"NOT PRODUCED: {e}", ""]
     return ["## Experiment 5: workspace gain", "", text, "", f"![workspace]({fig.name})", ""]

@@ -15,7 +15,7 @@ cosim-prereqs: build trajectories-default
 test-py: cosim-prereqs
 
 # experiments 1-3 and 5 (+ a small Monte Carlo) -> results/cosim/REPORT.md
-demo-cosim: cosim-prereqs
+demo-cosim: cosim-prereqs ssp-cosim
 	$(PY) -m co_sim demo --out $(ROOT)/results/cosim --montecarlo-samples $(COSIM_DEMO_MC_SAMPLES)
 
 # experiment 4: criterion + full CTC vs robust + multi-model CTC over model errors

@@ -2,8 +2,8 @@
 
 Encoder quantization and optional Gaussian noise (fixed seed) on the measured
 joint angles, velocity from the plant or by backward difference of the
-measured angles, a delay of N control periods between the measurement and the
-torque it produces, and torque saturation at the drive limit. They live in the
+measured angles, torque saturation at the drive limit, and a delay of N control
+periods between the measurement and the torque reaching the plant. They live in the
 master, so the controller FMU and the binding see exactly the same inputs.
 """
 from __future__ import annotations
@@ -48,16 +48,19 @@ class Encoder:
 
 
 class Actuator:
-    """Delay line of demanded torques, then saturation at +-tau_max."""
+    """Saturation at +-tau_max of the demanded torque, then a delay line to the plant."""
 
     def __init__(self, delay_steps: int, tau_max: float) -> None:
         self.line: deque[tuple[float, float]] = deque([(0.0, 0.0)] * delay_steps)
         self.tau_max = tau_max
 
-    def apply(self, tau1: float, tau2: float) -> tuple[float, float, int]:
-        """Push this sample's demand; returns the torques applied now and a saturation flag."""
-        self.line.append((tau1, tau2))
-        d1, d2 = self.line.popleft()
+    def command(self, tau1: float, tau2: float) -> tuple[float, float, int]:
+        """The torques sent this sample (clipped) and whether either was clipped."""
         lim = self.tau_max
-        sat = int(abs(d1) > lim or abs(d2) > lim)
-        return max(-lim, min(lim, d1)), max(-lim, min(lim, d2)), sat
+        sat = int(abs(tau1) > lim or abs(tau2) > lim)
+        return max(-lim, min(lim, tau1)), max(-lim, min(lim, tau2)), sat
+
+    def delay(self, tau1: float, tau2: float) -> tuple[float, float]:
+        """Push this sample's command; returns the torques that reach the plant now."""
+        self.line.append((tau1, tau2))
+        return self.line.popleft()

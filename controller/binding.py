@@ -17,7 +17,6 @@ Typical use::
 from __future__ import annotations
 
 import ctypes as C
-import math
 import os
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -324,9 +323,12 @@ class Config:
 
     @classmethod
     def default(cls, model: Params | None = None) -> "Config":
-        """The C library's defaults (fbc_config_default), with model params (default: the file's)."""
+        """The C library's defaults (fbc_config_default) for the model params (default: the
+        file's); the saturation is the model's tau_max."""
+        model = model if model is not None else fivebar_params.load()
         c = lib().fbc_config_default()
-        return cls._from_c(c, model if model is not None else fivebar_params.load())
+        c.tau_max = D2(model.tau_max, model.tau_max)
+        return cls._from_c(c, model)
 
     @classmethod
     def _from_c(cls, c: FbcConfig, model: Params) -> "Config":
@@ -344,10 +346,11 @@ class Config:
         return replace(self, **changes)
 
     def with_gains(self, wn: float, zeta: float = 1.0) -> "Config":
-        """Kp = wn^2, Kd = 2 zeta wn on both axes."""
-        if not (wn > 0 and zeta > 0 and math.isfinite(wn) and math.isfinite(zeta)):
-            raise ControllerError(f"gains: wn = {wn}, zeta = {zeta}: both must be finite and > 0")
-        return replace(self, kp=(wn * wn,) * 2, kd=(2 * zeta * wn,) * 2)
+        """Kp = wn^2, Kd = 2 zeta wn on both axes (fbc_config_set_gains)."""
+        c, m = FbcConfig(), _msg()
+        if lib().fbc_config_set_gains(C.byref(c), float(wn), float(zeta), m, MSG_LEN) != 0:
+            raise ControllerError(m.value.decode())
+        return replace(self, kp=tuple(c.kp), kd=tuple(c.kd))
 
     def to_c(self) -> FbcConfig:
         """The C struct, validated by fbc_config_check (ControllerError on bad values)."""

@@ -11,7 +11,7 @@ set(FB_GEN ${CMAKE_BINARY_DIR}/generated/plant_fmu)
 fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NAME FiveBar
   HEADER fivebar_variables.h OUTDIR ${FB_GEN} VAR FB)
 
-add_library(fivebar_plant_model STATIC model/fivebar_model.c)
+add_library(fivebar_plant_model STATIC model/fivebar_model.c model/small_dense_ls.c)
 add_dependencies(fivebar_plant_model FiveBar_variables)
 target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN} PRIVATE ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} m)
@@ -20,6 +20,7 @@ set_target_properties(fivebar_plant_model PROPERTIES C_VISIBILITY_PRESET hidden)
 # what goes into sources/ of both FMUs (builds with SUNDIALS IDA 6 or 7 installed)
 set(FB_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.c ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.c ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.h
   ${FB_HEADER}
   ${CMAKE_SOURCE_DIR}/mechanics/src/fivebar_mechanics.c
   ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
@@ -71,3 +72,8 @@ endif()
 
 add_executable(fivebar_residual_bench bench/residual_bench.c)
 target_link_libraries(fivebar_residual_bench PRIVATE fivebar_plant_model fmu_fmi2)
+
+add_executable(test_plant_model tests/test_model.c)
+target_include_directories(test_plant_model PRIVATE ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(test_plant_model PRIVATE fivebar_plant_model fmu_fmi2)
+add_test(NAME plant_fmu_model COMMAND test_plant_model)

@@ -58,6 +58,9 @@ def _cmd_workspace(a: argparse.Namespace) -> int:
           f"|kappa| >= {res.kappa_margin:g}): {res.area_one * 1e4:.2f} cm^2")
     print(f"both assembly modes (crossing allowed):            {res.area_both * 1e4:.2f} cm^2")
     print(f"gain: x{res.area_both / res.area_one:.2f}")
+    res0 = workspace_map(params, cfg, resolution=a.resolution, kappa_margin=0.0)
+    print(f"(with no margin from Type 2, one mode: {res0.area_one * 1e4:.2f} cm^2, "
+          f"gain x{res0.area_both / res0.area_one:.2f})")
     if a.out:
         res.plot(a.out)
         print(f"wrote {a.out}")

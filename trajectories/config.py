@@ -47,6 +47,13 @@ class PlannerConfig:
     max_iter: int
     tol: float
     max_band_rounds: int
+    kappa_margin: float                           # workspace map: |kappa| kept by a non-crossing robot
+
+    def __post_init__(self) -> None:
+        # sequences as tuples: the config is hashable (the planner caches its NLP on it)
+        for name in ("start", "end", "crossings"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        object.__setattr__(self, "via", tuple(tuple(v) for v in self.via))
 
     def with_changes(self, **changes: Any) -> "PlannerConfig":
         """A copy with some values replaced, validated."""
@@ -85,6 +92,7 @@ _KEYS: dict[tuple[str, str], str] = {
     ("solver", "max_iter"): "max_iter",
     ("solver", "tol"): "tol",
     ("solver", "max_band_rounds"): "max_band_rounds",
+    ("workspace", "kappa_margin"): "kappa_margin",
 }
 
 
@@ -148,6 +156,9 @@ def _validate(c: PlannerConfig, origin: str) -> None:
     _num(c.kappa_band, "robust.kappa_band", origin, 0.0, True)
     if c.kappa_band >= 1.0:
         raise ConfigError(f"{origin}: robust.kappa_band = {c.kappa_band} must be < 1")
+    _num(c.kappa_margin, "workspace.kappa_margin", origin, 0.0)
+    if c.kappa_margin >= 1.0:
+        raise ConfigError(f"{origin}: workspace.kappa_margin = {c.kappa_margin} must be < 1")
     if c.type1_min >= 1.0:
         raise ConfigError(f"{origin}: limits.type1_min = {c.type1_min} must be < 1")
 

@@ -54,6 +54,7 @@ class ModelFunctions:
     sample: ca.Function
     crossing: ca.Function
     igm: ca.Function
+    geometry: ca.Function
 
 
 def _igm_expr(p: Params, X: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
@@ -208,7 +209,9 @@ def build(p: Params, formulation: str = "analytic") -> ModelFunctions:
                            ["X", "Xd", "Xdd", "Xddd"], list(CROSSING_OUTPUTS))
 
     igm = ca.Function("igm", [X], [q, phi])
-    return ModelFunctions(p, sample, crossing, igm)
+    geometry = ca.Function("geometry", [X], [kappa, type1, elbow_gap, c],
+                           ["X"], ["kappa", "type1", "elbow_gap", "acos_arg"])
+    return ModelFunctions(p, sample, crossing, igm, geometry)
 
 
 def evaluate(mf: ModelFunctions, X: np.ndarray, Xd: np.ndarray, Xdd: np.ndarray) -> dict[str, np.ndarray]:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
@@ -31,11 +32,12 @@ from fivebar_params import Params
 from . import config as config_mod
 from . import model, spline
 from .config import PlannerConfig
-from .trajectory import Trajectory
+from .trajectory import CRITERION_MET, Trajectory
 
 VARIANTS = ("naive", "criterion", "robust")
 Progress = Callable[[str], None]
-_IPOPT_EXTRA: dict = {}
+# mu_init 1e-3: the default 0.1 wastes ~100 iterations re-centring a good start
+_IPOPT_EXTRA: dict = {"mu_init": 1e-3}
 
 
 class PlanningError(ValueError):
@@ -146,15 +148,48 @@ def _naive(mf: model.ModelFunctions, cfg: PlannerConfig) -> tuple[BSpline, float
 
 
 # ----------------------------------------------------------------------------- NLP
+class _IterationReport(ca.Callback):
+    """IPOPT iteration callback: calls ``progress`` every ``every`` iterations."""
+
+    def __init__(self, nx: int, ng: int, n_p: int, every: int = 10):
+        ca.Callback.__init__(self)
+        self.sizes = {"x": nx, "lam_x": nx, "g": ng, "lam_g": ng, "lam_p": n_p, "f": 1}
+        self.every, self.count, self.progress, self.label = every, 0, None, ""
+        self.construct("iteration_report", {})
+
+    def start(self, label: str, progress: Progress | None) -> None:
+        self.count, self.progress, self.label = 0, progress, label
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        n = self.sizes.get(ca.nlpsol_out(i), 0)
+        return ca.Sparsity.dense(n) if n else ca.Sparsity(0, 0)
+
+    def eval(self, arg: list) -> list:
+        self.count += 1
+        if self.progress and self.count % self.every == 0:
+            self.progress(f"{self.label}: IPOPT iteration {self.count}, objective {float(arg[1]):.6g}")
+        return [0]
+
+
 @dataclass
 class _Solve:
     ctrl: np.ndarray
     duration: float
     status: str
-    success: bool
     iterations: int
     seconds: float
-    primal_dual: dict[str, np.ndarray]      # x, lam_g, lam_x: a warm start for the next solve
 
 
 class _Problem:
@@ -202,10 +237,10 @@ class _Problem:
         return free
 
     def _build(self) -> None:
-        """The NLP, once per problem: variants and band differ only in bounds/parameters."""
+        """The NLP, once per problem: criterion and robust differ only in bounds/parameters."""
         cfg, mf = self.cfg, self.mf
         p = mf.params
-        self.tau_max = tau_max = cfg.tau_max if cfg.tau_max > 0 else p.tau_max
+        tau_max = cfg.tau_max if cfg.tau_max > 0 else p.tau_max
         n = self.s.size
         free = ca.MX.sym("free", cfg.n_ctrl - 6, 2)
         T = ca.MX.sym("T") if cfg.free_duration else ca.MX(cfg.duration)
@@ -223,8 +258,8 @@ class _Problem:
 
         bound("lifting", Z - ca.horzcat(N0 @ P, N1 @ P / T, N2 @ P / T**2).T, 0.0, 0.0)
         out = dict(zip(model.SAMPLE_OUTPUTS, mf.sample.map(n)(Z[0:2, :], Z[2:4, :], Z[4:6, :])))
-        bound("ideal torque |tau| <= tau_max", out["tau"] / tau_max, -1.0, 1.0)
-        bound("joint speed |qd| <= limits.qd_max", out["qd"] / cfg.qd_max, -1.0, 1.0)
+        bound("ideal torque |tau|/tau_max <= 1", out["tau"] / tau_max, -1.0, 1.0)
+        bound("joint speed |qd|/limits.qd_max <= 1", out["qd"] / cfg.qd_max, -1.0, 1.0)
         sgn1 = np.sign(_pose(mf, tuple(cfg.start))["type1"])
         bound("Type 1 clearance limits.type1_min", ca.diag(ca.DM(sgn1)) @ out["type1"],
               cfg.type1_min, inf)
@@ -233,7 +268,6 @@ class _Problem:
         bound("assembly mode between crossings (sign of kappa)", out["kappa"] * mode, 0.0, inf)
         C0, C1, C2, C3 = (ca.DM(b) for b in self.Bc)
         Xc, Xdc, Xddc, Xdddc = C0 @ P, C1 @ P / T, C2 @ P / T**2, C3 @ P / T**3
-        self.crit_groups = []
         for j, sc in enumerate(cfg.crossings):
             c = dict(zip(model.CROSSING_OUTPUTS,
                          mf.crossing(Xc[j, :].T, Xdc[j, :].T, Xddc[j, :].T, Xdddc[j, :].T)))
@@ -242,16 +276,22 @@ class _Problem:
             bound(f"{tag}: d kappa/dt >= limits.kappa_rate_min", c["kappa_dot"] * self.modes[j + 1],
                   cfg.kappa_rate_min, inf)
             bound(f"{tag}: speed >= limits.cross_speed_min", c["speed"], cfg.cross_speed_min, inf)
-            bound(f"{tag}: ideal torque (by continuity) <= tau_max", c["tau"] / tau_max, -1.0, 1.0)
-            self.crit_groups.append(len(groups))
+            bound(f"{tag}: ideal torque (by continuity) |tau|/tau_max <= 1", c["tau"] / tau_max, -1.0, 1.0)
             bound(f"{tag}: criterion t_s^T w_p = 0", c["criterion"], 0.0, 0.0)
         if self.Bv is not None:
             Xv = ca.DM(self.Bv) @ P
             for j, (s, x, y) in enumerate(cfg.via):
                 bound(f"via point {j + 1} at s = {s}", (Xv[j, :].T - ca.DM([x, y])) / p.l1, 0.0, 0.0)
-        self.band_groups = (len(groups), len(groups) + 1)
-        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max", out["tau_deg"],
-              -cfg.tau_deg_max, cfg.tau_deg_max)
+        # |num/kappa| <= tau_deg_max as |num| <= tau_deg_max |kappa| (no division near
+        # kappa = 0: better conditioned); |kappa| = mode * den on the feasible set (the
+        # analytic formulation the planner uses has den = kappa)
+        scaled = out["num"] / cfg.tau_deg_max
+        akappa = ca.repmat(out["den"] * mode, 2, 1)
+        self.band_groups = (len(groups), len(groups) + 1, len(groups) + 2)
+        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max",
+              akappa - scaled, 0.0, inf)
+        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max",
+              akappa + scaled, 0.0, inf)
         bound(f"band |kappa| < {cfg.kappa_band}: |t_s^T w_p| <= robust.band_criterion_tol",
               ca.sum1(out["t_s"] * out["w_p"]), -cfg.band_criterion_tol, cfg.band_criterion_tol)
         w = ca.DM(self.w)
@@ -264,16 +304,18 @@ class _Problem:
         self.g_sizes = [e.size1() for _, e, _, _ in groups]
         x, g = ca.vertcat(*xs), ca.vertcat(*(e for _, e, _, _ in groups))
         self.n_free = free.numel()
+        self.iteration_report = _IterationReport(x.numel(), g.numel(), band_mask.numel())
         self.solver = ca.nlpsol("planner", "ipopt", {"x": x, "f": J, "g": g, "p": band_mask},
                                 {"print_time": False, "expand": True, "error_on_fail": False,
+                                 "show_eval_warnings": False,
+                                 "iteration_callback": self.iteration_report,
                                  "ipopt": {"print_level": 0, "sb": "yes", "max_iter": cfg.max_iter,
                                            "tol": cfg.tol, "constr_viol_tol": 1e-12, **_IPOPT_EXTRA}})
         self.g_fun = ca.Function("g", [x, band_mask], [g])
         self.P_fun = ca.Function("P", [x], [P, T])
 
     def solve(self, variant: str, guess: np.ndarray, T0: float, band: np.ndarray | None,
-              progress: Progress | None, warm: _Solve | None = None
-              ) -> tuple[_Solve, dict[str, np.ndarray]]:
+              progress: Progress | None) -> tuple[_Solve, dict[str, np.ndarray]]:
         """Solve one variant from a guess of the free control points (and T)."""
         if not hasattr(self, "solver"):
             self._build()
@@ -283,8 +325,6 @@ class _Problem:
         lbg, ubg = [], []
         for k, ((name, _, lb, ub), size) in enumerate(zip(self.groups, self.g_sizes)):
             lo, hi = np.full(size, lb, float), np.full(size, ub, float)
-            if k in self.crit_groups and variant == "naive":
-                lo[:], hi[:] = -np.inf, np.inf
             if k in self.band_groups:
                 inside = np.zeros(n, bool)
                 if variant == "robust" and band is not None:
@@ -302,16 +342,21 @@ class _Problem:
         if progress:
             progress(f"{variant}: IPOPT solving ({x0.size} variables, "
                      f"{sum(self.g_sizes)} constraints)")
+        self.iteration_report.start(variant, progress)
         t0 = time.perf_counter()
-        kw = {} if warm is None else {"x0": warm.primal_dual["x"], "lam_g0": warm.primal_dual["lam_g"],
-                                      "lam_x0": warm.primal_dual["lam_x"]}
-        r = self.solver(**{"x0": x0, **kw}, p=mask, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+        r = self.solver(x0=x0, p=mask, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
         seconds = time.perf_counter() - t0
         stats = self.solver.stats()
         status = str(stats.get("return_status", "unknown"))
         iters = int(stats.get("iter_count", -1))
         x = np.asarray(r["x"], float).ravel()
         if not stats.get("success", False):
+            # judge the constraints on the trajectory of the final control points
+            # (the lifted sample variables may not match them yet)
+            Pf, Tf = (np.asarray(v, float) for v in self.P_fun(x))
+            Tf = float(Tf.ravel()[0])
+            Zf = np.hstack([self.B[0] @ Pf, self.B[1] @ Pf / Tf, self.B[2] @ Pf / Tf**2]).T
+            x = np.concatenate([x[:self.n_free + (1 if cfg.free_duration else 0)], Zf.ravel(order="F")])
             g = np.asarray(self.g_fun(x, mask), float).ravel()
             lo, hi = np.concatenate(lbg), np.concatenate(ubg)
             worst, i0 = [], 0
@@ -329,8 +374,14 @@ class _Problem:
         Z = x[self.n_free + (1 if cfg.free_duration else 0):].reshape((6, n), order="F")
         kap = np.asarray(self.mf.sample.map(n)(Z[0:2], Z[2:4], Z[4:6])[
             model.SAMPLE_OUTPUTS.index("kappa")], float).ravel()
-        pd = {k: np.asarray(r[k], float).ravel() for k in ("x", "lam_g", "lam_x")}
-        return _Solve(ctrl, dur, status, True, iters, seconds, pd), {"kappa": kap}
+        return _Solve(ctrl, dur, status, iters, seconds), {"kappa": kap}
+
+
+@lru_cache(maxsize=16)
+def _problem(p: Params, cfg: PlannerConfig) -> _Problem:
+    """One NLP per (robot, settings): building it costs about as much as solving it."""
+    mf = model.build(p)
+    return _Problem(mf, cfg, _modes(mf, cfg))
 
 
 # ----------------------------------------------------------------------------- API
@@ -355,7 +406,7 @@ def plan(variant: str = "robust", config: PlannerConfig | str | Path | None = No
         duration = cfg.duration
         info.update(status="not optimised (naive)", iterations=0, rounds=0)
     else:
-        prob = _Problem(mf, cfg, modes)
+        prob = _problem(p, cfg)
         guess, T0 = prob.initial_guess(), cfg.duration
         res, sol = prob.solve("criterion", guess, T0, None, progress)
         iters, rounds = res.iterations, 1
@@ -414,8 +465,10 @@ def report(traj: Trajectory, cfg: PlannerConfig) -> dict:
     for tc in traj.crossing_times:
         X, Xd, Xdd, Xddd = (a[0] for a in traj.cartesian(tc))
         c = dict(zip(model.CROSSING_OUTPUTS, (np.asarray(v).ravel() for v in mf.crossing(X, Xd, Xdd, Xddd))))
+        met = abs(float(c["criterion"][0])) < CRITERION_MET
         out["crossings"].append({
             "t_s": tc, "speed_m_s": float(c["speed"][0]), "kappa": float(c["kappa"][0]),
             "kappa_dot_1_s": float(c["kappa_dot"][0]), "criterion_residual": float(c["criterion"][0]),
-            "tau_by_continuity_Nm": [float(v) for v in c["tau"]]})
+            # the limit exists only when the criterion holds; otherwise |tau| -> infinity
+            "tau_by_continuity_Nm": [float(v) for v in c["tau"]] if met else None})
     return out

@@ -25,8 +25,11 @@ COLUMNS = ("t", "x", "y", "xd", "yd", "xdd", "ydd", "q1", "q2", "qd1", "qd2",
 REQUIRED_METADATA = ("format", "variant", "duration_s", "crossing_times_s", "sample_period_s",
                      "working_mode", "assembly_modes", "robot_params", "planner")
 FORMAT = "fivebar-trajectory/1"
-# Below this |kappa| the torque is evaluated by continuity (l'Hopital), not num/den.
+# Below this |kappa| the torque is evaluated by continuity (l'Hopital), not num/den,
+# provided the criterion holds there (|t_s.w_p|/|w_p| below CRITERION_MET): otherwise
+# there is no limit and num/den (huge or infinite) is the honest value.
 KAPPA_LHOPITAL = 1e-9
+CRITERION_MET = 1e-6
 
 
 class TrajectoryFileError(ValueError):
@@ -59,7 +62,8 @@ class Trajectory:
         mf = model.build(self.params)
         with np.errstate(divide="ignore", invalid="ignore"):
             out = model.evaluate(mf, X, Xd, Xdd)
-        near = np.flatnonzero(np.abs(out["kappa"][:, 0]) < KAPPA_LHOPITAL)
+        near = np.flatnonzero((np.abs(out["kappa"][:, 0]) < KAPPA_LHOPITAL)
+                              & (np.abs(out["criterion"][:, 0]) < CRITERION_MET))
         for k in near:
             tau, tau_deg = (np.asarray(v).ravel() for v in mf.crossing(X[k], Xd[k], Xdd[k], Xddd[k])[:2])
             out["tau"][k], out["tau_deg"][k] = tau, tau_deg

@@ -8,6 +8,7 @@ multi-model law on the robust one.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +17,7 @@ import pytest
 import fivebar_params
 from co_sim import scenario as sc
 from co_sim.master import simulate
-from co_sim.report import ideal_torques
+from co_sim.report import ideal_torques, singular_coefficient
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -28,23 +29,21 @@ def runs(planner_trajectories: Path, plant_fmu2: Path) -> dict:
 
 
 def test_exp1_naive_ideal_torque_diverges(planner_trajectories: Path) -> None:
-    """tau ~ c / kappa near the crossing: |tau| |kappa| stays away from 0 for the naive
-    trajectory, while it vanishes for the criterion one (bounded torque)."""
+    """tau = a + b kappa + c / kappa near the crossing: c (the 1/kappa divergence) is
+    large for the naive trajectory and about zero for the criterion one, and the naive
+    torque changes sign through the singularity as 1/kappa does."""
     p = fivebar_params.load()
-    near = {}
+    c = {}
     for v in ("naive", "criterion"):
         t, tau, kappa = ideal_torques(planner_trajectories / f"{v}.csv", p)
-        mag = np.nanmax(np.abs(tau), axis=1)
-        band = (np.abs(kappa) < 0.02) & np.isfinite(mag)
-        assert band.sum() >= 2, f"{v}: no samples near kappa = 0"
-        near[v] = (mag[band], np.abs(kappa[band]))
-    naive_mag, naive_k = near["naive"]
-    crit_mag, crit_k = near["criterion"]
-    assert np.max(naive_mag) > p.tau_max                      # beyond the drive near kappa = 0
-    assert np.max(naive_mag) > 10 * np.max(crit_mag)
-    # 1/kappa law: the product stays of the same order over the band for the naive one
-    prod = naive_mag * naive_k
-    assert np.min(prod) > 0.1 * np.max(prod)
+        c[v] = np.max(np.abs(singular_coefficient(tau, kappa)))
+        if v == "naive":
+            ok = np.all(np.isfinite(tau), axis=1)
+            before = np.flatnonzero(ok & (kappa > 0) & (kappa < 0.015))[-1]
+            after = np.flatnonzero(ok & (kappa < 0) & (kappa > -0.015))[0]
+            assert np.all(np.sign(tau[before]) == -np.sign(tau[after]))
+    assert c["naive"] > 1e-3                 # beyond the drive limit for |kappa| < c / tau_max
+    assert c["naive"] > 20 * c["criterion"]
 
 
 def test_exp1_naive_closed_loop_fails(runs: dict) -> None:
@@ -70,3 +69,13 @@ def test_exp2_full_ctc_demands_more_than_multimodel(runs: dict) -> None:
     assert full["model_error"] == multi["model_error"]
     peak_full = full["max_abs_torque_Nm"] if full["max_abs_torque_Nm"] is not None else np.inf
     assert peak_full > multi["max_abs_torque_Nm"]
+
+
+def test_exp5_workspace_gain_figure(tmp_path: Path) -> None:
+    """Allowing the crossing adds the other assembly mode's region: the area can only grow."""
+    from co_sim.report import workspace_section
+
+    text = "\n".join(workspace_section(tmp_path))
+    assert (tmp_path / "workspace.png").stat().st_size > 10_000
+    one, both = (float(v) for v in re.findall(r"([0-9.]+) cm\^2", text)[:2])
+    assert both > one > 0

@@ -132,12 +132,13 @@ def test_encoder_noise_is_reproducible_with_seed() -> None:
 
 
 @pytest.mark.parametrize("delay", [0, 1, 3])
-def test_actuator_delay_and_saturation(delay: int) -> None:
+def test_actuator_saturation_and_delay(delay: int) -> None:
     act = Actuator(delay, tau_max=1.5)
     demands = [(0.1 * k, -2.0 if k == 2 else 0.0) for k in range(1, 7)]
-    applied = [act.apply(*d) for d in demands]
-    for k, (t1, t2, sat) in enumerate(applied):
-        src = demands[k - delay] if k >= delay else (0.0, 0.0)
-        assert t1 == pytest.approx(src[0])
-        assert t2 == (-1.5 if src[1] == -2.0 else 0.0)
-        assert sat == (1 if src[1] == -2.0 else 0)
+    sent = [act.command(*d) for d in demands]
+    for (d1, d2), (c1, c2, sat) in zip(demands, sent):
+        assert c1 == pytest.approx(d1) and c2 == (-1.5 if d2 == -2.0 else 0.0)
+        assert sat == (1 if d2 == -2.0 else 0)
+    applied = [act.delay(c1, c2) for c1, c2, _ in sent]
+    for k, a in enumerate(applied):
+        assert a == (sent[k - delay][:2] if k >= delay else (0.0, 0.0))

@@ -49,11 +49,11 @@ def test_sensor_and_actuator_models_in_the_loop(tmp_path: Path, line_traj: Path,
     res = 2 * math.pi / counts
     np.testing.assert_allclose(L["q1_meas"] / res, np.round(L["q1_meas"] / res), atol=1e-6)
     assert np.max(np.abs(L["q1_meas"] - L["q1"])) <= res / 2 + 1e-12
-    clip = np.clip(L["tau1_demand"], -0.05, 0.05)
-    np.testing.assert_array_equal(L["tau1"][2:], clip[:-2])     # two samples of delay
-    assert np.all(L["tau1"][:2] == 0.0)
-    assert np.array_equal(L["saturated"][2:] != 0,
-                          (np.abs(L["tau1_demand"][:-2]) > 0.05) | (np.abs(L["tau2_demand"][:-2]) > 0.05))
+    np.testing.assert_array_equal(L["tau1"], np.clip(L["tau1_demand"], -0.05, 0.05))
+    np.testing.assert_array_equal(L["tau1_applied"][2:], L["tau1"][:-2])   # two samples of delay
+    assert np.all(L["tau1_applied"][:2] == 0.0)
+    assert np.array_equal(L["saturated"] != 0,
+                          (np.abs(L["tau1_demand"]) > 0.05) | (np.abs(L["tau2_demand"]) > 0.05))
     assert L["saturated"].any()
 
 
@@ -83,3 +83,40 @@ def test_binding_and_fmu_controller_agree(tmp_path: Path, line_traj: Path, plant
 def test_missing_plant_fmu_is_named(tmp_path: Path, line_traj: Path) -> None:
     with pytest.raises(CoSimError, match="nope.fmu"):
         simulate(line_scenario(tmp_path, line_traj), plant_fmu=tmp_path / "nope.fmu")
+
+
+@pytest.mark.parametrize("implementation", ["binding", "fmu"])
+def test_bad_trajectory_is_named_before_stepping(tmp_path: Path, line_traj: Path, plant_fmu2: Path,
+                                                 implementation: str) -> None:
+    lines = line_traj.read_text().splitlines()
+    row = lines[10].split(",")
+    row[7] = repr(float(row[7]) + 0.01)          # q1 no longer the IGM of (x, y)
+    lines[10] = ",".join(row)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(CoSimError, match=r"csv:11: column 8 \(q1\)") as e:
+        simulate(line_scenario(tmp_path, bad), implementation=implementation)
+    assert str(bad) in str(e.value)
+
+
+def test_plant_failure_is_a_fault_and_stops(tmp_path: Path, line_traj: Path, plant_fmu2: Path,
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """A plant step that fails (IDA gives up) ends the run with fault 101, not a crash."""
+    from fmpy.fmi1 import FMICallException
+
+    import co_sim.master as master
+
+    real_step = master.Fmu.step
+    calls = {"n": 0}
+
+    def failing_step(self, t, h, values):  # the plant's 100th step fails as IDA would
+        calls["n"] += 1
+        if self.path.name == "FiveBar.fmu" and calls["n"] == 100:
+            raise FMICallException(function="fmi2DoStep", status=3)
+        return real_step(self, t, h, values)
+
+    monkeypatch.setattr(master.Fmu, "step", failing_step)
+    r = simulate(line_scenario(tmp_path, line_traj))
+    assert len(r.log["t"]) == 100 and r.log["fault_code"][-1] == master.FAULT_PLANT
+    assert not r.summary["success"] and r.summary["first_fault_code"] == master.FAULT_PLANT
+    assert "fmi2DoStep" in r.summary["plant_error"]

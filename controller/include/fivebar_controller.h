@@ -3,7 +3,8 @@
  * Built on mechanics/include/fivebar_mechanics.h (same coordinates and
  * conventions: p = (q1, q2, phi1, phi2), absolute angles from the x axis).
  * Three parts:
- *   - models: kinematics (IGM/DGM/A/B/t_s/clearances), the full reduced
+ *   - models: kinematics (IGM/DGM are fb_igm/fb_dgm of the mechanics; here
+ *     C-space and joint-space states, A/B, t_s, clearances), the full reduced
  *     inverse dynamic model (degenerate at kappa = 0), the simplified model
  *     (never degenerate) and the crossing criterion z^T (W_phi - Q_phi);
  *   - a trajectory object read from the CSV contract of ARCHITECTURE.md
@@ -25,8 +26,9 @@
 extern "C" {
 #endif
 
-/** Version of this API; bumped on every compatible extension. */
-#define FBC_API_VERSION 1
+/** Version of this API; bumped on every compatible extension
+ *  (2: fbc_forward_dynamics, fbc_config.ff_advance, fbc_state_*). */
+#define FBC_API_VERSION 2
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -204,7 +206,8 @@ typedef struct {
     double tau_demand[2];       /* torque the law demanded, before saturation */
     double q_ref[2], qd_ref[2], qdd_ref[2]; /* qdd_ref: the feedforward used (t + ff_advance) */
     double x_ref, y_ref, kappa_ref;
-    double x, y, kappa;         /* measured, from the DGM (branch closest to the reference) */
+    double x, y, kappa;         /* measured, from the DGM (branch closest to the reference);
+                                   NaN when a fault stopped the step before the DGM */
     double error[2];            /* q_ref - q_meas */
     int active_model;           /* fbc_model */
     double blend_weight;        /* 1 = full model, 0 = simplified */

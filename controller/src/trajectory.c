@@ -11,9 +11,8 @@
 
 #include "fivebar_controller.h"
 
-#define META_MAX 64
+#define META_MAX 64 /* metadata lines kept; further ones are plain comments */
 #define META_KEY 64
-#define META_VAL 192
 
 static const char *const COLS[FBC_TRAJ_COLS] = {"t", "x", "y", "xd", "yd", "xdd", "ydd",
                                                 "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "kappa"};
@@ -25,7 +24,7 @@ struct fbc_trajectory {
     double *rows; /* n x FBC_TRAJ_COLS */
     int n_meta;
     char meta_key[META_MAX][META_KEY];
-    char meta_val[META_MAX][META_VAL];
+    char *meta_val[META_MAX]; /* allocated at load */
 };
 
 static double wrap_pi(double a) { return a - 2.0 * M_PI * floor((a + M_PI) / (2.0 * M_PI)); }
@@ -114,6 +113,7 @@ static fbc_trajectory *new_traj(void)
 void fbc_trajectory_free(fbc_trajectory *tr)
 {
     if (!tr) return;
+    for (int i = 0; i < tr->n_meta; i++) free(tr->meta_val[i]);
     free(tr->rows);
     free(tr);
 }
@@ -151,19 +151,26 @@ static const char *skip_ws(const char *s)
     return s;
 }
 
-/* '# key = value' -> metadata (other comments are ignored). */
+/* '# key = value' or '# key: value' (the planner's form) -> metadata; other comments
+ * are ignored. The key ends at the first '=' or ':'. */
 static void parse_meta(fbc_trajectory *tr, const char *s, size_t len)
 {
-    const char *eq = memchr(s, '=', len);
-    if (!eq || tr->n_meta >= META_MAX) return;
-    const char *k = skip_ws(s + 1), *ke = eq;
+    const char *eq = memchr(s, '=', len), *co = memchr(s, ':', len);
+    const char *sep = !eq ? co : (!co ? eq : (eq < co ? eq : co));
+    if (!sep || tr->n_meta >= META_MAX) return;
+    const char *k = skip_ws(s + 1), *ke = sep;
     while (ke > k && isspace((unsigned char)ke[-1])) ke--;
-    const char *v = skip_ws(eq + 1), *ve = s + len;
+    const char *v = skip_ws(sep + 1), *ve = s + len;
+    if (v > ve) v = ve; /* skip_ws is not bounded by the line: "# key =  " at its end */
     while (ve > v && isspace((unsigned char)ve[-1])) ve--;
     if (ke == k || (size_t)(ke - k) >= META_KEY) return;
+    char *val = malloc((size_t)(ve - v) + 1);
+    if (!val) return; /* metadata is informative only */
+    memcpy(val, v, (size_t)(ve - v));
+    val[ve - v] = '\0';
     int i = tr->n_meta++;
     snprintf(tr->meta_key[i], META_KEY, "%.*s", (int)(ke - k), k);
-    snprintf(tr->meta_val[i], META_VAL, "%.*s", (int)(ve - v), v);
+    tr->meta_val[i] = val;
 }
 
 /* The header must be exactly the contract's column list (spaces around names allowed). */

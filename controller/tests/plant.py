@@ -5,14 +5,17 @@ against the plant with nothing else in between.
 """
 from __future__ import annotations
 
+import ctypes as C
+
 import shutil
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
+from fmpy import fmi2
 from fmpy.fmi2 import FMU2Slave
+from fmpy.logging import addLoggerProxy
 
 from controller import binding
 from fivebar_params import Params
@@ -25,6 +28,24 @@ PARAMS = {"d": "geometry.d", "l1": "geometry.l1", "l2": "geometry.l2", "I1": "in
           "I2": "inertia.I2", "mp": "payload.mp", "fv": "friction.fv", "fc": "friction.fc",
           "v_smooth": "friction.vSmooth", "tau_max": "drive.tauMax", "g": "gravity.g",
           "tilt": "gravity.tilt"}
+
+
+def fmi2_callbacks(messages: list[str]) -> fmi2.fmi2CallbackFunctions:
+    """FMI 2 callbacks that collect the FMU's log in messages.
+
+    fmpy's variadic-logger proxy keeps ONE process-wide pointer to the last logger
+    registered: fmpy's default callbacks then point to whatever logger another test
+    registered last (possibly freed: a segfault at the next message). So every instance
+    registers its own logger right before instantiate and keeps it alive."""
+    def log(env, name, status, category, message):
+        messages.append(message.decode(errors="replace"))
+
+    cb = fmi2.fmi2CallbackFunctions()
+    cb.logger = fmi2.fmi2CallbackLoggerTYPE(log)
+    cb.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)
+    cb.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.free)
+    addLoggerProxy(C.byref(cb))
+    return cb
 
 
 class Plant:
@@ -40,7 +61,9 @@ class Plant:
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
-        self.fmu.instantiate()
+        self.messages: list[str] = []
+        self._callbacks = fmi2_callbacks(self.messages)  # kept alive with the instance
+        self.fmu.instantiate(callbacks=self._callbacks)
         self.fmu.setupExperiment(startTime=t0)
         start = {PARAMS[k]: float(getattr(params, k)) for k in PARAMS}
         if tau_max is not None:

@@ -57,6 +57,8 @@ def test_config_validation(params):
         cfg.with_changes(variant="fastest").to_c()
     with pytest.raises(b.ControllerError, match="wn = -3"):
         cfg.with_gains(-3.0)
+    # the saturation follows the given parameters' drive limit
+    assert b.Config.default(params.with_changes(tau_max=0.7)).tau_max == (0.7, 0.7)
     with pytest.raises(b.ControllerError, match=r"robot parameters: I1 = 0"):
         b.params_to_c(params.__class__(**{**params.as_dict(), "I1": 0.0}))
     assert cfg.with_gains(50, 0.7).kd == pytest.approx((70.0, 70.0))

@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 from controller import binding as b
 from conftest import quintic_rows
-from plant import Plant, closed_loop
+from plant import Plant, closed_loop, fmi2_callbacks
 
 FMU = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 
@@ -40,7 +40,8 @@ class ControllerFmu:
         self.messages: list[str] = []
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.dir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ctrl")
-        self.fmu.instantiate(loggingOn=False)
+        self._callbacks = fmi2_callbacks(self.messages)  # kept alive with the instance
+        self.fmu.instantiate(callbacks=self._callbacks)
         self.fmu.setupExperiment(startTime=0.0)
         for name, v in (start or {}).items():
             if self.types[name] == "Integer":
@@ -113,12 +114,14 @@ def test_fmu_errors_are_clear(md, params):
     c = ControllerFmu(md, None, {"kp[1]": -10.0})
     with pytest.raises(FMICallException):
         c.start()
+    assert any("kp[1] = -10: must be a finite number > 0" in m for m in c.messages), c.messages
     c.close()
     rows = quintic_rows(params, (-0.02, 0.13), (0.03, 0.115), 0.05)
     rows[5, 8] += 0.01  # q2 no longer the IGM of (x, y)
     c = ControllerFmu(md, rows)
     with pytest.raises(FMICallException):
         c.start()
+    assert any("trajectory.csv:7: column 9 (q2)" in m for m in c.messages), c.messages
     c.close()
     # a fault is an output, latched, with zero torque
     rows = quintic_rows(params, (-0.02, 0.13), (0.03, 0.115), 0.05)
@@ -131,5 +134,6 @@ def test_fmu_errors_are_clear(md, params):
         # NaN measurements never reach the law: the FMI layer rejects them
         with pytest.raises(FMICallException):
             c.fmu.setReal([c.vr["q[1]"]], [float("nan")])
+        assert any("q[1]" in m for m in c.messages), c.messages
     finally:
         c.close()

@@ -99,6 +99,15 @@ static void test_cartesian_state(const fb_params *par)
     CHECK(fbc_state_from_joints(par, z, nan2, z, 1, p, pd, pdd) == FB_ERR_NONFINITE, "NaN qd accepted");
 }
 
+/* Closure of leg i: |C - B_i(q)|^2 - l2^2 (zero on the manifold). */
+static double closure(const fb_params *par, int i, const double C[2], const double q[2])
+{
+    double B1[2], B2[2];
+    fb_elbows(par, q, B1, B2);
+    const double *B = i ? B2 : B1;
+    return pow(C[0] - B[0], 2) + pow(C[1] - B[1], 2) - par->l2 * par->l2;
+}
+
 static void test_first_order(const fb_params *par)
 {
     for (int n = 0; n < 300; n++) {
@@ -127,6 +136,20 @@ static void test_first_order(const fb_params *par)
                 const double AJ = A[r][0] * Jn[0][c] + A[r][1] * Jn[1][c];
                 const double Bv = r == c ? b[r] : 0.0;
                 CHECK(fabs(AJ - Bv) < 1e-7 * par->l1 * par->l2, "A J[%d][%d] = %g, B = %g", r, c, AJ, Bv);
+            }
+        /* A and B as numeric Jacobians of the leg closures f_i = |C - B_i(q)|^2 - l2^2:
+         * df/dC = 2 A, df/dq = -2 B (B diagonal: leg i depends on q_i only) */
+        for (int i = 0; i < 2; i++)
+            for (int j = 0; j < 2; j++) {
+                double Cp[2] = {C[0], C[1]}, Cm[2] = {C[0], C[1]}, qp[2] = {q[0], q[1]},
+                       qm[2] = {q[0], q[1]};
+                Cp[j] += h; Cm[j] -= h; qp[j] += h; qm[j] -= h;
+                const double dfdC = (closure(par, i, Cp, q) - closure(par, i, Cm, q)) / (2 * h);
+                const double dfdq = (closure(par, i, C, qp) - closure(par, i, C, qm)) / (2 * h);
+                const double Bij = i == j ? b[i] : 0.0;
+                CHECK(fabs(0.5 * dfdC - A[i][j]) < 1e-9, "A[%d][%d] = %g, numeric %g", i, j, A[i][j],
+                      0.5 * dfdC);
+                CHECK(fabs(-0.5 * dfdq - Bij) < 1e-9, "B[%d][%d] = %g, numeric %g", i, j, Bij, -0.5 * dfdq);
             }
         /* det A = l2^2 sin(phi2 - phi1) (METHOD.md section 2) */
         const double detA = A[0][0] * A[1][1] - A[0][1] * A[1][0];

@@ -51,7 +51,7 @@ int main(void)
     CHECK(n == 501, "rows %zu", n);
 
     /* a valid file round-trips, with metadata */
-    to_csv(n, "# crossing_time = 0.25\n");
+    to_csv(n, "# crossing_time = 0.25\n# planner: {\"degree\": 5, \"note\": \"a = b\"}\n");
     fbc_trajectory *tr = fbc_trajectory_parse(text, "mem.csv", &par, 1e-6, msg, sizeof msg);
     CHECK(tr != NULL, "valid text rejected: %s", msg);
     if (tr) {
@@ -60,6 +60,9 @@ int main(void)
         const char *m = fbc_trajectory_meta(tr, "crossing_time");
         CHECK(m && strcmp(m, "0.25") == 0, "meta crossing_time = %s", m ? m : "(null)");
         CHECK(fbc_trajectory_meta(tr, "absent") == NULL, "absent meta");
+        m = fbc_trajectory_meta(tr, "planner");
+        CHECK(m && strcmp(m, "{\"degree\": 5, \"note\": \"a = b\"}") == 0, "meta planner = %s",
+              m ? m : "(null)");
         double r[FBC_TRAJ_COLS];
         CHECK(fbc_trajectory_row(tr, 7, r) == 0 && memcmp(r, rows + 7 * FBC_TRAJ_COLS, sizeof r) == 0,
               "row 7 differs");

@@ -34,6 +34,21 @@ def c_driver(build: Path, *args: str) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=(\S+)", out))
 
 
+def instructions(build: Path, *args: str) -> int | None:
+    """Instructions executed by the C driver under callgrind: a load-independent cost figure."""
+    import shutil
+    import tempfile
+    if not shutil.which("valgrind"):
+        return None
+    with tempfile.TemporaryDirectory() as d:
+        out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={d}/cg.out",
+                              str(build / "plant_fmu" / "fivebar_fmu_driver"),
+                              str(build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), "repeat=1", *args],
+                             capture_output=True, text=True, check=True).stderr
+    m = re.search(r"I\s+refs:\s+([\d,]+)", out)
+    return int(m.group(1).replace(",", "")) if m else None
+
+
 def residual_cost(build: Path) -> dict[str, str]:
     out = subprocess.run([str(build / "plant_fmu" / "fivebar_residual_bench")], capture_output=True,
                          text=True, check=True).stdout
@@ -97,18 +112,20 @@ def mujoco_run(par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray, integ
         d.qvel[:] = [v0[0], v0[2] - v0[0], v0[1], v0[3] - v0[1]]
         mujoco.mj_forward(m, d)
 
-    reset()
-    q = np.empty((n + 1, 2))
-    q[0] = d.qpos[[0, 2]]
-    t0 = time.perf_counter()
-    for k in range(n):  # python loop, one mj_step per communication step (as a master would)
-        mujoco.mj_step(m, d)
-        q[k + 1] = d.qpos[[0, 2]]
-    wall_py = time.perf_counter() - t0
-    reset()
-    t0 = time.perf_counter()
-    mujoco.mj_step(m, d, nstep=n)  # the same steps inside MuJoCo's C loop
-    wall_c = time.perf_counter() - t0
+    wall_py = wall_c = np.inf
+    for _ in range(3):  # best of 3, as for the FMU
+        reset()
+        q = np.empty((n + 1, 2))
+        q[0] = d.qpos[[0, 2]]
+        t0 = time.perf_counter()
+        for k in range(n):  # python loop, one mj_step per communication step (as a master would)
+            mujoco.mj_step(m, d)
+            q[k + 1] = d.qpos[[0, 2]]
+        wall_py = min(wall_py, time.perf_counter() - t0)
+        reset()
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, nstep=n)  # the same steps inside MuJoCo's C loop
+        wall_c = min(wall_c, time.perf_counter() - t0)
     ends = [d.xpos[m.body(b).id] + d.xmat[m.body(b).id].reshape(3, 3) @ [par.l2, 0, 0]
             for b in ("dist1", "dist2")]
     return {"wall_python_loop_s": wall_py, "rtf_python_loop": STOP / wall_py, "wall_c_loop_s": wall_c,
@@ -125,11 +142,18 @@ def main() -> int:
     fmu_dir = Path(extract(str(a.build / "fmu" / "FiveBar.fmu")))
     res: dict = {"scenario": "free crossing, 2 s, 1 ms communication step, zero torque, no friction"}
 
-    res["c_driver_rtol1e-8"] = c_driver(a.build, "rtol=1e-8")
-    res["c_driver_rtol1e-6"] = c_driver(a.build, "rtol=1e-6")
-    res["c_driver_rtol1e-8_torque_changing_every_step"] = c_driver(a.build, "rtol=1e-8", "vary=0.01")
+    # best of 10 runs each (the machine is shared: the best run is the least disturbed one)
+    res["c_driver_rtol1e-8"] = c_driver(a.build, "rtol=1e-8", "repeat=10")
+    res["c_driver_rtol1e-6"] = c_driver(a.build, "rtol=1e-6", "repeat=10")
+    res["c_driver_rtol1e-8_torque_changing_every_step"] = c_driver(a.build, "rtol=1e-8", "vary=0.01",
+                                                                   "repeat=10")
     res["residual_cost"] = residual_cost(a.build)
-    wall, fmu_q = fmpy_loop(fmu_dir, 1e-8)
+    n_free = instructions(a.build, "rtol=1e-8")
+    n_vary = instructions(a.build, "rtol=1e-8", "vary=0.01", "stop=0.5")
+    if n_free and n_vary:
+        res["instructions_per_comm_step"] = {"free_rtol1e-8": n_free / 2000,
+                                             "torque_changing_rtol1e-8": n_vary / 500}
+    wall, fmu_q = fmpy_loop(fmu_dir, 1e-8, repeat=5)
     res["fmpy_low_level_loop_rtol1e-8"] = {"wall_s": wall, "realtime_factor": STOP / wall}
 
     # reference for joint errors: the FMU at rtol 1e-11

@@ -1,6 +1,7 @@
 /* Cost of one DAE residual evaluation (fb_plant_residual) and one consistent-derivative
- * (KKT) solve, in ns, on the reference parameters at the default pose.
+ * (KKT) solve and one iteration matrix, in ns, on the reference parameters at the default pose.
  * usage: residual_bench [N=2000000] */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -26,21 +27,31 @@ int main(int argc, char **argv)
         return 1;
     }
     volatile double sink = 0.0;
-    double t0 = now();
-    for (long i = 0; i < n; i++) {
-        y[0] += 1e-12; /* defeat hoisting */
-        fb_plant_residual(&par, ta, y, yp, r);
-        sink += r[5];
+    double t_res = 1e9, t_kkt = 1e9, t_jac = 1e9, J[12][12];
+    for (int rep = 0; rep < 5; rep++) { /* best of 5 batches: the machine is shared */
+        double t0 = now();
+        for (long i = 0; i < n / 5; i++) {
+            y[0] += 1e-12; /* defeat hoisting */
+            fb_plant_residual(&par, ta, y, yp, r);
+            sink += r[5];
+        }
+        t_res = fmin(t_res, (now() - t0) / (n / 5));
+        t0 = now();
+        for (long i = 0; i < n / 20; i++) {
+            y[4] += 1e-12;
+            fb_plant_consistent_derivatives(&par, ta, y, yp);
+            sink += yp[5];
+        }
+        t_kkt = fmin(t_kkt, (now() - t0) / (n / 20));
+        t0 = now();
+        for (long i = 0; i < n / 20; i++) {
+            y[4] += 1e-12;
+            fb_plant_jacobian(&par, y, yp, 1e3, J);
+            sink += J[5][5];
+        }
+        t_jac = fmin(t_jac, (now() - t0) / (n / 20));
     }
-    double t_res = (now() - t0) / n;
-    long m = n / 4;
-    t0 = now();
-    for (long i = 0; i < m; i++) {
-        y[4] += 1e-12;
-        fb_plant_consistent_derivatives(&par, ta, y, yp);
-        sink += yp[5];
-    }
-    double t_kkt = (now() - t0) / m;
-    printf("residual_ns=%.1f kkt_ns=%.1f (n=%ld)\n", 1e9 * t_res, 1e9 * t_kkt, n);
+    printf("residual_ns=%.1f kkt_ns=%.1f jacobian_ns=%.1f (n=%ld)\n", 1e9 * t_res, 1e9 * t_kkt,
+           1e9 * t_jac, n);
     return sink == 12345.0;
 }

@@ -198,6 +198,7 @@ fmu_status fmu_layer_reset(fmu_instance *in)
         return FMU_FATAL;
     }
     in->state = FMU_ST_INSTANTIATED;
+    in->exp = (fmu_experiment){.start_time = 0.0}; /* as after instantiate: no SetupExperiment yet */
     return FMU_OK;
 }
 
@@ -240,6 +241,9 @@ fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], s
             st = in->md->get_integer(in->model, vr[i], &((int32_t *)values)[i]);
         } else if (type == FMU_BOOLEAN && in->md->get_boolean) {
             st = in->md->get_boolean(in->model, vr[i], &((int *)values)[i]);
+        } else {
+            fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "Get %s: the model has no getter for vr %u",
+                     type_names[type], vr[i]);
         }
         if (st > worst) worst = st;
         if (st >= FMU_ERROR) return st;
@@ -286,6 +290,9 @@ fmu_status fmu_layer_set(fmu_instance *in, fmu_type type, const uint32_t vr[], s
             st = in->md->set_integer(in->model, vr[i], ((const int32_t *)values)[i]);
         else if (type == FMU_BOOLEAN && in->md->set_boolean)
             st = in->md->set_boolean(in->model, vr[i], ((const int *)values)[i]);
+        else
+            fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "Set %s: the model has no setter for vr %u",
+                     type_names[type], vr[i]);
         if (st > worst) worst = st;
         if (st >= FMU_ERROR) return st;
     }

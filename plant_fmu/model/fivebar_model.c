@@ -8,7 +8,9 @@
  *     Phi(p)                        = 0    (2)  loop closure, metres
  *     Phi_p(p) v                    = 0    (2)  velocity constraint
  * lambda, mu are algebraic (IDASetId 0) and kept out of the error test (IDASetSuppressAlg).
- * Phi_p has full rank at Type 2 singularities, so the DAE stays regular through them. */
+ * Phi_p has full rank at Type 2 singularities, so the DAE stays regular through them.
+ * Stepping: no stop time while the torques stay the same (outputs from IDA's interpolant);
+ * a torque change restarts IDA at the communication point (see fb_do_step). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,12 +20,12 @@
 #include <ida/ida_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "fivebar_mechanics.h"
 #include "fivebar_model.h"
 #include "fivebar_variables.h"
+#include "small_dense_ls.h"
 
 #if SUNDIALS_VERSION_MAJOR >= 7
 #define FB_SUN_COMM SUN_COMM_NULL
@@ -42,12 +44,13 @@ typedef struct {
     int32_t amode0, cpr;
     double rtol, atol, max_step;
     double tau[2];      /* commanded torques (inputs) */
-    double t, t_start;
+    double t;
     double y[NY], yp[NY];
     int32_t initialized; /* 1 after exit_init: y, yp are the integrator's state */
     int32_t consistent;  /* 1 when y, yp hold the consistent initial state of the current parameters */
-    int64_t steps_before; /* IDA steps before the last (re)initialization */
+    int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */
     double tau_hist[2];   /* applied torques the integrator's current history was made with */
+    double res_solver;    /* |Phi| of IDA's solution at t before the projection, m */
 } fb_data;
 
 typedef struct {
@@ -55,10 +58,9 @@ typedef struct {
     fmu_env *env;
     SUNContext ctx;
     void *ida;
-    N_Vector yv, ypv, idv, atolv;
+    N_Vector yv, ypv, idv;
     SUNMatrix A;
     SUNLinearSolver LS;
-    char msg[512];
 } fb_model;
 
 /* ---- the residual ---------------------------------------------------------------- */
@@ -100,6 +102,89 @@ static int res_fn(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *us
     applied(&m->d, ta);
     fb_plant_residual(&m->d.par, ta, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp),
                       N_VGetArrayPointer(rr));
+    return 0;
+}
+
+/* W(p, v, a) = M(p) a + h(p, v) + friction on the q rows: the part of the dynamic residual
+ * whose derivatives are taken by forward differences (from the mechanics functions). */
+static void dyn_w(const fb_params *par, const double p[4], const double v[4], const double a[4],
+                  double W[4])
+{
+    double M[4][4], h[4];
+    fb_mass_matrix(par, p, M);
+    fb_bias(par, p, v, h);
+    for (int i = 0; i < 4; i++) {
+        W[i] = h[i] + (i < 2 ? fb_friction(par, v[i]) : 0.0);
+        for (int k = 0; k < 4; k++) W[i] += M[i][k] * a[k];
+    }
+}
+
+void fb_plant_jacobian(const fb_params *par, const double *y, const double *yp, double cj,
+                       double Jm[12][12])
+{
+    const double *p = y, *v = y + 4, *lam = y + 8, *mu = y + 10, *a = yp + 4;
+    double J[2][4], M[4][4], W0[4], W1[4];
+    fb_constraint_jacobian(par, p, J);
+    fb_mass_matrix(par, p, M);
+    memset(Jm, 0, sizeof(double[12][12]));
+    /* Phi is a sum of +-l (cos p_c, sin p_c): d(column c of Phi_p)/dp_c is that column turned
+     * by +90 deg, (-J[1][c], J[0][c]); other derivatives of Phi_p vanish. */
+    for (int c = 0; c < 4; c++) {
+        const double d0 = -J[1][c], d1 = J[0][c];
+        Jm[c][c] = cj - (d0 * mu[0] + d1 * mu[1]);
+        Jm[c][4 + c] = -1.0;
+        Jm[4 + c][c] = d0 * lam[0] + d1 * lam[1];
+        for (int r = 0; r < 2; r++) {
+            Jm[c][10 + r] = -J[r][c];
+            Jm[4 + c][8 + r] = J[r][c];
+            Jm[8 + r][c] = J[r][c];
+            Jm[10 + r][4 + c] = J[r][c];
+        }
+        Jm[10][c] = d0 * v[c];
+        Jm[11][c] = d1 * v[c];
+        for (int k = 0; k < 4; k++) Jm[4 + c][4 + k] = cj * M[c][k];
+    }
+    /* d W / d p and d W / d v by forward differences */
+    dyn_w(par, p, v, a, W0);
+    for (int j = 0; j < 8; j++) {
+        double pp[4], vv[4];
+        memcpy(pp, p, sizeof pp);
+        memcpy(vv, v, sizeof vv);
+        double *x = j < 4 ? &pp[j] : &vv[j - 4];
+        const double dx = 1e-7 * fmax(1.0, fabs(*x));
+        *x += dx;
+        dyn_w(par, pp, vv, a, W1);
+        for (int i = 0; i < 4; i++) Jm[4 + i][j] += (W1[i] - W0[i]) / dx;
+    }
+}
+
+static int jac_fn(sunrealtype t, sunrealtype cj, N_Vector yy, N_Vector yp, N_Vector rr, SUNMatrix Jac,
+                  void *user, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+    (void)t; (void)rr; (void)t1; (void)t2; (void)t3;
+    const fb_model *m = user;
+    double Jm[12][12];
+    fb_plant_jacobian(&m->d.par, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, Jm);
+    for (int j = 0; j < NY; j++) {
+        sunrealtype *col = SUNDenseMatrix_Column(Jac, j);
+        for (int i = 0; i < NY; i++) col[i] = Jm[i][j];
+    }
+    return 0;
+}
+
+/* Error weights: angles are periodic, so their tolerance is absolute (rtol x 1 rad + atol), not
+ * relative to |p|; velocities relative + absolute; multipliers only in the Newton test. */
+static double tolerance(const fb_model *m, int i, double yi)
+{
+    return i < 4 ? m->d.rtol + m->d.atol : i < 8 ? m->d.rtol * fabs(yi) + m->d.atol : 1.0;
+}
+
+static int ewt_fn(N_Vector yv, N_Vector ewt, void *user)
+{
+    const fb_model *m = user;
+    const double *y = N_VGetArrayPointer(yv);
+    double *w = N_VGetArrayPointer(ewt);
+    for (int i = 0; i < NY; i++) w[i] = 1.0 / tolerance(m, i, y[i]);
     return 0;
 }
 
@@ -251,11 +336,10 @@ static void free_solver(fb_model *m)
     if (m->yv) N_VDestroy(m->yv);
     if (m->ypv) N_VDestroy(m->ypv);
     if (m->idv) N_VDestroy(m->idv);
-    if (m->atolv) N_VDestroy(m->atolv);
     m->ida = NULL;
     m->LS = NULL;
     m->A = NULL;
-    m->yv = m->ypv = m->idv = m->atolv = NULL;
+    m->yv = m->ypv = m->idv = NULL;
 }
 
 static void fb_free(void *mv)
@@ -299,7 +383,7 @@ static void *fb_instantiate(fmu_env *env, const char *resource_dir)
 static fmu_status fb_enter_init(void *mv, const fmu_experiment *exp)
 {
     fb_model *m = mv;
-    m->d.t = m->d.t_start = exp->start_time;
+    m->d.t = exp->start_time;
     return FMU_OK;
 }
 
@@ -312,12 +396,38 @@ static int ida_ok(fb_model *m, int flag, const char *what)
 
 static int set_tolerances(fb_model *m)
 {
-    double *a = N_VGetArrayPointer(m->atolv);
-    for (int i = 0; i < NY; i++) a[i] = m->d.atol;
-    /* multipliers are forces (N): a looser absolute weight for the Newton test only */
-    a[8] = a[9] = a[10] = a[11] = 1.0;
-    return ida_ok(m, IDASVtolerances(m->ida, m->d.rtol, m->atolv), "IDASVtolerances") &&
+    return ida_ok(m, IDAWFtolerances(m->ida, ewt_fn), "IDAWFtolerances") &&
            ida_ok(m, IDASetMaxStep(m->ida, m->d.max_step), "IDASetMaxStep");
+}
+
+/* First step after a (re)start, where IDA runs backward Euler: its local error on the positions
+ * is ~h^2/2 |p''|, so h = sqrt(2 / |p''|_wrms) would just pass; half of it leaves room for the
+ * velocities' error (measured: fewest steps per restart). IDA's own guess, from |p'|, is far
+ * smaller and costs ~15 step doublings per restart; a restart happens at every torque change. */
+static double initial_step(const fb_model *m)
+{
+    double s = 0.0;
+    for (int i = 0; i < 4; i++) {
+        double w = m->d.yp[4 + i] / tolerance(m, i, m->d.y[i]); /* p'' = v' */
+        s += w * w;
+    }
+    double wrms = sqrt(s / 4.0);
+    return wrms > 0.0 ? fmin(1e-3, 0.5 * sqrt(2.0 / wrms)) : 0.0; /* 0: IDA's own estimate */
+}
+
+/* IDA's counters of the current run: steps, residual evaluations, Jacobian evaluations. */
+static void ida_counts(const fb_model *m, int64_t c[3])
+{
+    long n = 0, nre = 0, nreLS = 0, nje = 0;
+    if (m->ida && m->d.initialized) {
+        IDAGetNumSteps(m->ida, &n);
+        IDAGetNumResEvals(m->ida, &nre);
+        IDAGetNumLinResEvals(m->ida, &nreLS);
+        IDAGetNumJacEvals(m->ida, &nje);
+    }
+    c[0] = n;
+    c[1] = nre + nreLS;
+    c[2] = nje;
 }
 
 /* (Re)start IDA at d.t from d.y, d.yp. */
@@ -328,9 +438,8 @@ static int start_solver(fb_model *m)
         m->yv = N_VNew_Serial(NY, m->ctx);
         m->ypv = N_VNew_Serial(NY, m->ctx);
         m->idv = N_VNew_Serial(NY, m->ctx);
-        m->atolv = N_VNew_Serial(NY, m->ctx);
         m->ida = IDACreate(m->ctx);
-        if (!m->yv || !m->ypv || !m->idv || !m->atolv || !m->ida) {
+        if (!m->yv || !m->ypv || !m->idv || !m->ida) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "IDA: out of memory");
             return 0;
         }
@@ -346,18 +455,21 @@ static int start_solver(fb_model *m)
             !ida_ok(m, IDASetMaxNumSteps(m->ida, 100000), "IDASetMaxNumSteps"))
             return 0;
         m->A = SUNDenseMatrix(NY, NY, m->ctx);
-        m->LS = SUNLinSol_Dense(m->yv, m->A, m->ctx);
-        if (!m->A || !m->LS || !ida_ok(m, IDASetLinearSolver(m->ida, m->LS, m->A), "IDASetLinearSolver"))
+        m->LS = fb_small_dense_ls(NY, m->ctx);
+        if (!m->A || !m->LS || !ida_ok(m, IDASetLinearSolver(m->ida, m->LS, m->A), "IDASetLinearSolver") ||
+            !ida_ok(m, IDASetJacFn(m->ida, jac_fn), "IDASetJacFn"))
             return 0;
     } else {
-        long n = 0;
-        IDAGetNumSteps(m->ida, &n);
-        m->d.steps_before += n;
+        int64_t c[3];
+        ida_counts(m, c);
+        m->d.steps_before += c[0];
+        m->d.res_before += c[1];
+        m->d.jac_before += c[2];
         memcpy(N_VGetArrayPointer(m->yv), m->d.y, sizeof m->d.y);
         memcpy(N_VGetArrayPointer(m->ypv), m->d.yp, sizeof m->d.yp);
         if (!ida_ok(m, IDAReInit(m->ida, m->d.t, m->yv, m->ypv), "IDAReInit")) return 0;
     }
-    return set_tolerances(m);
+    return set_tolerances(m) && ida_ok(m, IDASetInitStep(m->ida, initial_step(m)), "IDASetInitStep");
 }
 
 /* Consistent initial state for the current parameters (cached until a parameter changes). */
@@ -405,7 +517,9 @@ static fmu_status fb_do_step(void *mv, double t, double h)
         }
         if (!start_solver(m)) return FMU_ERROR;
     }
-    if (!ida_ok(m, IDASetStopTime(m->ida, tout), "IDASetStopTime")) return FMU_ERROR;
+    /* No stop time: while the torques stay the same IDA steps freely (past tout if it likes)
+     * and returns y(tout), y'(tout) by its interpolant; a torque change restarts it above,
+     * from that interpolated state at the communication point. */
     int flag = IDASolve(m->ida, tout, &tret, m->yv, m->ypv, IDA_NORMAL);
     if (flag < 0) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
@@ -415,8 +529,43 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     }
     memcpy(m->d.y, N_VGetArrayPointer(m->yv), sizeof m->d.y);
     memcpy(m->d.yp, N_VGetArrayPointer(m->ypv), sizeof m->d.yp);
+    /* IDA's interpolant at tout closes the loop only to the local error (~1e-9 m at rtol 1e-8):
+     * the reported state (and a restart from it) is projected back onto the constraints. The
+     * integrator's own state is not touched. */
+    double Phi[2];
+    fb_constraint(&m->d.par, m->d.y, Phi);
+    m->d.res_solver = hypot(Phi[0], Phi[1]);
+    fb_plant_project(&m->d.par, m->d.y);
     m->d.t = tout;
     return FMU_OK;
+}
+
+/* x -= J^T (J J^T)^-1 r: the smallest correction (in the Euclidean norm of p or v) that
+ * cancels the linearized constraint residual r. J J^T stays invertible at Type 2
+ * singularities (Phi_p keeps rank 2). */
+static void min_norm_correct(const double J[2][4], const double r[2], double x[4])
+{
+    double g00 = 0, g01 = 0, g11 = 0;
+    for (int c = 0; c < 4; c++) {
+        g00 += J[0][c] * J[0][c];
+        g01 += J[0][c] * J[1][c];
+        g11 += J[1][c] * J[1][c];
+    }
+    const double det = g00 * g11 - g01 * g01;
+    if (!(fabs(det) > 0.0)) return;
+    const double a = (g11 * r[0] - g01 * r[1]) / det, b = (g00 * r[1] - g01 * r[0]) / det;
+    for (int c = 0; c < 4; c++) x[c] -= J[0][c] * a + J[1][c] * b;
+}
+
+void fb_plant_project(const fb_params *par, double y[12])
+{
+    double Phi[2], J[2][4], r[2];
+    fb_constraint(par, y, Phi);
+    fb_constraint_jacobian(par, y, J);
+    min_norm_correct(J, Phi, y); /* one Newton step: the residual is already ~1e-9 */
+    fb_constraint_jacobian(par, y, J);
+    for (int k = 0; k < 2; k++) r[k] = J[k][0] * y[4] + J[k][1] * y[5] + J[k][2] * y[6] + J[k][3] * y[7];
+    min_norm_correct(J, r, y + 4);
 }
 
 static double fb_get_time(void *mv) { return ((fb_model *)mv)->d.t; }
@@ -433,6 +582,7 @@ static fmu_status fb_set_real(void *mv, uint32_t vr, double value)
     }
     if (vr == FB_VR_TAU_1 || vr == FB_VR_TAU_2) {
         *p = value; /* saturation happens in the drive model, reported in tauApplied / saturated */
+        if (!m->d.initialized) m->d.consistent = 0; /* the initial v', lambda depend on it */
         return FMU_OK;
     }
     fb_data trial = m->d;
@@ -520,6 +670,14 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
         fb_constraint(par, p, Phi);
         *value = hypot(Phi[0], Phi[1]);
         break;
+    case FB_VR_CONSTRAINT_RESIDUALSOLVER:
+        if (m->d.initialized) {
+            *value = m->d.res_solver;
+        } else {
+            fb_constraint(par, p, Phi);
+            *value = hypot(Phi[0], Phi[1]);
+        }
+        break;
     case FB_VR_CONSTRAINT_VELOCITYRESIDUAL:
         fb_constraint_jacobian(par, p, J);
         *value = hypot(J[0][0] * v[0] + J[0][1] * v[1] + J[0][2] * v[2] + J[0][3] * v[3],
@@ -555,22 +713,14 @@ static fmu_status fb_get_integer(void *mv, uint32_t vr, int32_t *value)
         *value = k > 0.0 ? 1 : (k < 0.0 ? -1 : 0);
         return FMU_OK;
     }
-    case FB_VR_SOLVER_NSTEPS: {
-        long n = 0;
-        if (m->ida && m->d.initialized) IDAGetNumSteps(m->ida, &n);
-        *value = (int32_t)(m->d.steps_before + n);
-        return FMU_OK;
-    }
+    case FB_VR_SOLVER_NSTEPS:
     case FB_VR_SOLVER_NRESIDUALEVALS:
     case FB_VR_SOLVER_NJACOBIANEVALS: {
-        /* counts of the current IDA run (since the last initialization or state restore) */
-        long nre = 0, nreLS = 0, nje = 0;
-        if (m->ida && m->d.initialized) {
-            IDAGetNumResEvals(m->ida, &nre);
-            IDAGetNumLinResEvals(m->ida, &nreLS);
-            IDAGetNumJacEvals(m->ida, &nje);
-        }
-        *value = (int32_t)(vr == FB_VR_SOLVER_NJACOBIANEVALS ? nje : nre + nreLS);
+        int64_t c[3];
+        ida_counts(m, c);
+        *value = (int32_t)(vr == FB_VR_SOLVER_NSTEPS ? m->d.steps_before + c[0]
+                           : vr == FB_VR_SOLVER_NRESIDUALEVALS ? m->d.res_before + c[1]
+                                                              : m->d.jac_before + c[2]);
         return FMU_OK;
     }
     }
@@ -601,15 +751,13 @@ static size_t fb_state_size(void *mv)
 static fmu_status fb_state_save(void *mv, void *buf)
 {
     fb_model *m = mv;
-    if (m->d.initialized && m->ida) {
-        long n = 0;
-        IDAGetNumSteps(m->ida, &n);
-        fb_data d = m->d;
-        d.steps_before += n;
-        memcpy(buf, &d, sizeof d);
-    } else {
-        memcpy(buf, &m->d, sizeof m->d);
-    }
+    fb_data d = m->d;
+    int64_t c[3];
+    ida_counts(m, c);
+    d.steps_before += c[0];
+    d.res_before += c[1];
+    d.jac_before += c[2];
+    memcpy(buf, &d, sizeof d);
     return FMU_OK;
 }
 
@@ -627,9 +775,10 @@ static fmu_status fb_state_restore(void *mv, const void *buf)
     if (d.initialized) {
         /* the integrator restarts (order 1) from the saved y, yp: results equal the
          * uninterrupted run within the solver tolerance, not bit for bit */
-        int64_t before = d.steps_before;
         if (!start_solver(m)) return FMU_ERROR;
-        m->d.steps_before = before;
+        m->d.steps_before = d.steps_before; /* start_solver added the old run's counts */
+        m->d.res_before = d.res_before;
+        m->d.jac_before = d.jac_before;
     }
     return FMU_OK;
 }

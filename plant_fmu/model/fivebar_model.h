@@ -23,4 +23,13 @@ int fb_plant_consistent_state(const fb_params *par, const double q0[2], const do
 int fb_plant_consistent_derivatives(const fb_params *par, const double tau_applied[2], double y[12],
                                     double yp[12]);
 
+/** Iteration matrix dF/dy + cj dF/dyp of fb_plant_residual (row-major 12x12): constraint parts
+ *  analytic, the mechanics part (M a + h + friction) by forward differences. */
+void fb_plant_jacobian(const fb_params *par, const double *y, const double *yp, double cj,
+                       double J[12][12]);
+
+/** Project y's positions onto Phi(p) = 0 and velocities onto Phi_p v = 0 (minimum-norm
+ *  corrections, one Newton step: for states already within ~1e-6 of the constraints). */
+void fb_plant_project(const fb_params *par, double y[12]);
+
 #endif

@@ -63,6 +63,13 @@ def test_start_values_come_from_the_parameter_file():
         assert float(start[name]) == value, name
 
 
+def declared_functions(path) -> set[str]:  # noqa: ANN001
+    """Every function the FMI standard's header declares for this FMU's version."""
+    v = "fmi2" if path == FMU2 else "fmi3"
+    header = (ROOT / "plant_fmu" / "fmi" / "headers" / f"{v}Functions.h").read_text()
+    return set(re.findall(rf"FMI{v[-1]}_Export\s+{v}\w+TYPE\s+({v}\w+);", header))
+
+
 @pytest.mark.parametrize("path,platform", [(FMU2, "linux64"), (FMU3, "x86_64-linux")],
                          ids=["fmi2", "fmi3"])
 def test_binary_exports_only_fmi_and_needs_only_libc_libm(path, platform, tmp_path):
@@ -78,10 +85,25 @@ def test_binary_exports_only_fmi_and_needs_only_libc_libm(path, platform, tmp_pa
     syms = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True,
                           check=True).stdout.split("\n")
     exported = {line.split()[-1] for line in syms if line.strip()}
-    v = "fmi2" if path == FMU2 else "fmi3"
-    header = (ROOT / "plant_fmu" / "fmi" / "headers" / f"{v}Functions.h").read_text()
-    declared = set(re.findall(rf"FMI{v[-1]}_Export\s+{v}\w+TYPE\s+({v}\w+);", header))
+    declared = declared_functions(path)
     assert exported == declared, exported ^ declared
+
+
+@pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
+def test_sources_in_the_fmu_build_alone(path, tmp_path):
+    """sources/ holds everything needed to rebuild the binary (with SUNDIALS IDA)."""
+    with zipfile.ZipFile(path) as z:
+        z.extractall(tmp_path)
+    src = tmp_path / "sources"
+    ida = subprocess.run(["gcc", "-print-file-name=libsundials_ida.a"], capture_output=True,
+                         text=True, check=True).stdout.strip()
+    so = tmp_path / "rebuilt.so"
+    subprocess.run(["gcc", "-std=c11", "-O1", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
+                    "-fvisibility=hidden", f"-I{src}", *map(str, sorted(src.glob("*.c"))), "-o", str(so),
+                    ida, "-lm", "-Wl,--exclude-libs,ALL"], check=True)
+    syms = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True,
+                          check=True).stdout.split()
+    assert {s for s in syms if s.startswith("fmi")} == declared_functions(path)
 
 
 def test_simulate_fmu_equals_low_level_loop(plant_factory):
@@ -203,6 +225,24 @@ def test_outputs_available_in_initialization_mode(plant_factory):
     assert p.get("qTrue[1]") == 1.9
     assert p.get("constraint.residual") < 1e-15
     assert p.get("kappa") > 0
+
+
+def test_torque_set_during_initialization_is_used(plant_factory):
+    """Outputs read in initialization mode must not freeze the initial accelerations."""
+    a = plant_factory(2)
+    a.fmu.setupExperiment()
+    a.fmu.enterInitializationMode()
+    a.get("lambda[1]")  # computes the initial state with tau = 0
+    a.set({"tau[1]": 0.3, "tau[2]": -0.2})
+    lam_a = a.get("lambda[1]")
+    a.fmu.exitInitializationMode()
+    b = plant_factory(2)
+    b.set({"tau[1]": 0.3, "tau[2]": -0.2})
+    b.init()
+    assert lam_a == b.get("lambda[1]")
+    _, oa = run(a, 0.05, 1e-3, OUT)
+    _, ob = run(b, 0.05, 1e-3, OUT)
+    assert np.array_equal(oa, ob)
 
 
 def test_logging_categories(plant_factory):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from plant_fmu.tools.fmu_modeldesc import TableError, c_header, fmi2_xml, fmi3_xml, load_table
+from plant_fmu.tools.fmu_modeldesc import (TableError, c_header, fmi2_xml, fmi3_xml, load_table,
+                                            markdown_table)
 
 TABLE = Path(__file__).resolve().parents[1] / "model" / "variables.toml"
 
@@ -70,3 +71,9 @@ def test_bad_tables_are_named(tmp_path, change, expect):
 def test_output_with_start_is_rejected(tmp_path):
     with pytest.raises(TableError, match="must not have a start"):
         _table(tmp_path, MINIMAL + "start = 1.0\n")
+
+
+def test_readme_variable_table_is_current():
+    readme = (TABLE.parents[1] / "README.md").read_text()
+    assert readme.endswith(markdown_table(load_table(TABLE))), \
+        "plant_fmu/README.md's variable table is stale: regenerate it with --markdown"

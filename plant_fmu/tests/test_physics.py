@@ -11,7 +11,7 @@ from plant_fmu.tests import reduced_model
 from plant_fmu.tests.conftest import FREE_CROSSING, run
 
 OUT = ["q[1]", "q[2]", "qd[1]", "qd[2]", "kappa", "constraint.residual", "energy.total",
-       "energy.kinetic", "energy.potential", "ee.x", "ee.y"]
+       "energy.kinetic", "energy.potential", "ee.x", "ee.y", "constraint.residualSolver"]
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -27,6 +27,7 @@ def test_energy_conserved_through_free_crossing(plant_factory, version):
     drift = np.max(np.abs(E - E[0])) / abs(E[0])
     assert drift < 1e-6, f"energy drift {drift:.3e}"
     assert res.max() < 1e-9, f"constraint residual {res.max():.3e} m"
+    assert out[:, 11].max() < 1e-9, f"solver's residual before projection {out[:, 11].max():.3e} m"
     assert np.allclose(out[:, 7] + out[:, 8], E, rtol=0, atol=1e-15)
 
 
@@ -105,6 +106,8 @@ def test_torque_driven_crossing(plant_factory, version):
     sign_changes = np.count_nonzero(np.diff(np.sign(kappa)) != 0)
     assert sign_changes >= 1
     assert res.max() < 1e-9, f"constraint residual {res.max():.3e} m"
+    # the integrator itself keeps the loop closed (the projection only polishes its interpolant)
+    assert out[:, 11].max() < 1e-9, f"solver's residual before projection {out[:, 11].max():.3e} m"
     assert p.get("assemblyMode") == int(np.sign(kappa[-1]))
     assert np.all(out[1:, -1] == 0.02)
 

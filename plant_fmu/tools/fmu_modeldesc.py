@@ -6,7 +6,7 @@ FiveBarController). Standard library only (runs at build time).
 Command line::
 
     python plant_fmu/tools/fmu_modeldesc.py TABLE.toml [--params fivebar.toml]
-        [--fmi2 OUT.xml] [--fmi3 OUT.xml] [--header OUT.h]
+        [--fmi2 OUT.xml] [--fmi3 OUT.xml] [--header OUT.h] [--markdown OUT.md]
 
 Python::
 
@@ -382,6 +382,17 @@ def c_header(table: Table, source: str = "") -> str:
     return "\n".join(out) + "\n"
 
 
+def markdown_table(table: Table) -> str:
+    """The variables as a Markdown table (for a README)."""
+    rows = ["| vr | name | causality | type | unit | start | meaning |",
+            "|---|---|---|---|---|---|---|"]
+    for v in table.variables:
+        start = "" if v.start is None else _fmt(v.start)
+        rows.append(f"| {v.vr} | `{v.name}` | {v.causality} | {v.type} | {v.unit or ''} | {start} "
+                    f"| {v.description} |")
+    return "\n".join(rows) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("table")
@@ -389,6 +400,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fmi2")
     ap.add_argument("--fmi3")
     ap.add_argument("--header")
+    ap.add_argument("--markdown", help="write the variables as a Markdown table")
     a = ap.parse_args(argv)
     try:
         t = load_table(a.table, a.params)
@@ -399,6 +411,8 @@ def main(argv: list[str] | None = None) -> int:
         if dest:
             Path(dest).parent.mkdir(parents=True, exist_ok=True)
             Path(dest).write_text(text(t))
+    if a.markdown:
+        Path(a.markdown).write_text(markdown_table(t))
     if a.header:
         Path(a.header).parent.mkdir(parents=True, exist_ok=True)
         Path(a.header).write_text(c_header(t, a.table))

@@ -38,13 +38,15 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     return 0;
 }
 
-/* One bus cycle: SYNC now, TPDOs until the deadline. */
+/* One bus cycle: SYNC now, TPDOs until the deadline: in the real-time loop a share of the
+ * period (tpdo_window), else (free-running, and the start-up before the loop) tpdo_timeout. */
 static int cycle(cia_backend *c, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len) {
     int rc = cia402_sync(&c->m, msg, msg_len);
     if (rc) return rc;
-    int64_t start = deadline_ns ? deadline_ns : bench_now_ns();
-    int64_t wait = c->free_running ? (int64_t)(c->m.cfg.tpdo_timeout * 1e9)
-                                   : (int64_t)(c->m.cfg.tpdo_window * (double)c->period_ns);
+    int in_rt_loop = !c->free_running && c->enabled;
+    int64_t start = deadline_ns && in_rt_loop ? deadline_ns : bench_now_ns();
+    int64_t wait = in_rt_loop ? (int64_t)(c->m.cfg.tpdo_window * (double)c->period_ns)
+                              : (int64_t)(c->m.cfg.tpdo_timeout * 1e9);
     return cia402_collect(&c->m, start + wait, require_enabled, msg, msg_len);
 }
 

@@ -83,7 +83,7 @@ static int unzip_to(const char *fmu, const char *dir, char *msg, size_t msg_len)
     int rc = 0;
     for (zip_int64_t i = 0; i < n && rc == 0; ++i) {
         const char *name = zip_get_name(z, (zip_uint64_t)i, 0);
-        if (!name || strstr(name, "..")) continue; /* never write outside dir */
+        if (!name || !name[0] || strstr(name, "..")) continue; /* never write outside dir; "" has no name[-1] */
         snprintf(path, sizeof path, "%s/%s", dir, name);
         for (char *p = path + strlen(dir) + 1; *p; ++p) /* parent folders */
             if (*p == '/') {

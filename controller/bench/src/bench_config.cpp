@@ -266,6 +266,7 @@ void parse_controller(Section &c, fbc_config &k, const std::string &where) {
     k.type1_min = c.num_d("type1_min", "ratio", 0, 1, k.type1_min);
     k.b1b2_min = c.num_d("b1b2_min", "length", 0, 1, k.b1b2_min);
     k.traj_tol = c.num_d("traj_tol", "angle", 0, 1, k.traj_tol, true);
+    k.ff_advance = c.num_d("ff_advance", "time", 0, 0.1, k.ff_advance);
     const toml::table *mt = c.subtable("model");
     Section m(mt, "controller.model", where);
     parse_model(m, k.model);
@@ -300,7 +301,7 @@ void parse_fmu(Section &f, bench_fmu_config &fmu, const std::string &base_dir) {
     f.finish();
 }
 
-void parse_cia402(Section &c, bench_cia402_config &d, double period) {
+void parse_cia402(Section &c, bench_cia402_config &d) {
     std::string tr = c.str("transport", {"udp", "socketcan"}, nullptr);
     d.transport = tr == "udp" ? BENCH_TRANSPORT_UDP : BENCH_TRANSPORT_SOCKETCAN;
     copy_str(d.interface, sizeof d.interface, c.str("interface", {}, "can0"), c, "interface");
@@ -331,7 +332,6 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period) {
     if (d.tpdo_window >= 1) c.fail("tpdo_window", ": must be below 1 (a share of the period)");
     d.tpdo_max_missed = int(c.integer_d("tpdo_max_missed", 1, 1000, 3));
     d.fault_reset = c.boolean("fault_reset", false) ? 1 : 0;
-    (void)period;
     c.finish();
 }
 
@@ -375,7 +375,7 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
     }
     if (root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402) {
         Section c(root["cia402"].as_table(), "cia402", where);
-        parse_cia402(c, cfg.cia402, cfg.period);
+        parse_cia402(c, cfg.cia402);
     }
 }
 

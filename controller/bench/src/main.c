@@ -27,23 +27,6 @@ static volatile sig_atomic_t g_signal = 0;
 
 static void on_signal(int sig) { g_signal = sig; }
 
-const char *bench_fault_name(int code) {
-    switch (code) {
-    case BENCH_FAULT_START_MISMATCH: return "start pose mismatch";
-    case BENCH_FAULT_DRIVE_FAULT: return "drive fault";
-    case BENCH_FAULT_PDO_LOST: return "TPDO lost";
-    case BENCH_FAULT_HEARTBEAT: return "heartbeat lost";
-    case BENCH_FAULT_BAD_MEASUREMENT: return "bad measurement";
-    case BENCH_FAULT_EMCY: return "drive emergency";
-    case BENCH_FAULT_SIGNAL: return "stopped by signal";
-    case BENCH_FAULT_BACKEND: return "backend error";
-    case BENCH_FAULT_LOG: return "log overflow";
-    case BENCH_FAULT_DRIVE_STATE: return "drive left Operation Enabled";
-    case BENCH_FAULT_ENABLE: return "drives not enabled";
-    default: return fbc_fault_name(code);
-    }
-}
-
 static void usage(void) {
     fprintf(stderr, "usage: fivebar-bench --config FILE.toml --trajectory FILE.csv --log FILE.csv\n");
 }

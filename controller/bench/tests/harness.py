@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import select
 import signal
@@ -173,17 +172,29 @@ def drives_for(tmp: Path, cfg: dict[str, dict[str, Any]], trajectory: Path,
             d.proc.wait()
 
 
-def check_log_complete(run: Run, period: float = 1e-3) -> dict[str, np.ndarray]:
-    """Contract columns, one row per period without gaps, and the trailer written at close."""
+def check_log_complete(run: Run, period: float = 1e-3, allow_skips: bool = False
+                       ) -> dict[str, np.ndarray]:
+    """Contract columns, one row per cycle, the trailer written at close. Rows are one period
+    apart; with real drives (allow_skips) an overrun skips whole periods of trajectory time,
+    and the gaps must add up to the trailer's 'skipped' count."""
     header = run.log_path.read_text().splitlines()[0].split(",")
     assert tuple(header) == COLUMNS, header
     log = run.log()
     t = log["t"]
     assert len(t) > 0, "empty log"
-    assert np.allclose(np.diff(t), period, atol=1e-9), "log rows are not one per period"
     tr = run.trailer()
     assert any(ln.startswith("result ") for ln in tr), f"no result line in the trailer: {tr}"
-    assert any(ln.startswith("stats cycles") for ln in tr), f"no stats in the trailer: {tr}"
+    stats = [ln for ln in tr if ln.startswith("stats cycles")]
+    assert stats, f"no stats in the trailer: {tr}"
+    steps = np.diff(t) / period
+    assert np.allclose(steps, np.round(steps), atol=1e-6) and np.all(np.round(steps) >= 1), \
+        "rows are not whole periods apart"
+    skipped = int(stats[0].split("skipped ")[1].split()[0])
+    gaps = int(np.round(steps).sum()) - len(steps)
+    if allow_skips:
+        assert gaps <= skipped, f"{gaps} periods missing from the log, {skipped} skipped"
+    else:
+        assert gaps == 0, f"{gaps} periods missing from the log"
     return log
 
 
@@ -195,6 +206,3 @@ def crossed(log: dict[str, np.ndarray]) -> bool:
 def tracking_error_mm(log: dict[str, np.ndarray]) -> np.ndarray:
     return np.hypot(log["x"] - log["x_ref"], log["y"] - log["y_ref"]) * 1e3
 
-
-def nan_to_none(x: float) -> float | None:
-    return None if math.isnan(x) else x

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .harness import (base_config, check_log_complete, crossed, drives_for, run_bench, write_toml)
+from .harness import (base_config, check_log_complete, crossed, drives_for, run_bench, start_row,
+                      write_toml)
 
 COUNT = 2 * np.pi / 131072  # one encoder count (rad)
 
@@ -59,9 +60,36 @@ def test_hil_crosses_and_agrees_with_fmu_backend(crossing: Path, tmp_path: Path)
     assert np.sign(s["kappa"][-1]) == np.sign(hil["kappa"][-1])
 
 
+def test_hil_gear_offset_and_rated_torque_scaling(crossing: Path, tmp_path: Path) -> None:
+    """Drives behind a 2.5:1 gearbox, encoder zero 0.3 / -0.2 rad off the joint zero, 800 mN.m
+    rated motors, 4096-count encoders: the config's scaling gives the same crossing."""
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(gear_ratio=2.5, position_offset=["0.3 rad", "-0.2 rad"], counts_per_rev=4096)
+    run, events = _hil(tmp_path, crossing, cfg, ["--gear", "2.5", "--offsets", "0.3", "-0.2",
+                                                 "--counts", "4096", "--rated-torque-mNm", "800"])
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    count = 2 * np.pi / (4096 * 2.5)
+    r = start_row(crossing)
+    assert abs(log["q1"][0] - r[7]) <= 0.5 * count + 1e-12
+    assert abs(log["q2"][0] - r[8]) <= 0.5 * count + 1e-12
+    _disabled_at_end(events)
+
+
+def test_hil_planner_robust_trajectory_crosses(robust: Path, tmp_path: Path) -> None:
+    run, events = _hil(tmp_path, robust, base_config("cia402", "free"))
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    assert log["saturated"].sum() == 0
+    _disabled_at_end(events)
+
+
 FAULTS = {
     # injection, code, words in the message
     "drive fault": (["--fault", "fault@0.25:2"], 102, ["node 2", "Fault", "EMCY 0x2310"]),
+    "EMCY while enabled": (["--fault", "emcy@0.25:1"], 106, ["node 1", "EMCY 0x4210"]),
     "lost TPDOs": (["--fault", "tpdo-loss@0.25:1"], 103, ["node 1", "missing or late for 3"]),
     # 50 ms late = more than tpdo_max_missed windows of tpdo_timeout = 10 ms. (TPDOs carry no
     # cycle counter: a TPDO late by less than that lands in a later window and passes as fresh.)
@@ -131,3 +159,52 @@ def test_hil_fault_reset_only_on_request(crossing: Path, tmp_path: Path) -> None
             assert run.returncode == 1 and "fault_reset = false" in run.stderr, run.stderr
             assert resets == []
             assert [e for e in events if e["event"] == "state" and e["new"] == "Operation Enabled"] == []
+
+
+def _realtime_cfg() -> dict:
+    """Real-time cycle through the bus. The Python drives answer a SYNC in ~0.2-2 ms on this
+    machine, too slow for 1 kHz: 250 Hz, TPDO window 90 % of the period."""
+    cfg = base_config("cia402", "realtime")
+    cfg["run"]["period"] = "4 ms"
+    cfg["cia402"].update(tpdo_window=0.9, tpdo_max_missed=10)  # margin for a loaded machine
+    return cfg
+
+
+def test_hil_real_time_cycle_crosses(crossing: Path, tmp_path: Path) -> None:
+    run, events = _hil(tmp_path, crossing, _realtime_cfg())
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run, 4e-3, allow_skips=True)
+    assert crossed(log)
+    assert "latency" in " ".join(run.trailer())
+    _disabled_at_end(events)
+
+
+def test_hil_sigterm_mid_trajectory_disables_drives(crossing: Path, tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import time
+
+    from .harness import BENCH, RUN_TIMEOUT, Run
+    cfg = _realtime_cfg()
+    with drives_for(tmp_path, cfg, crossing) as d:
+        path = write_toml(tmp_path / "rt.toml", cfg)
+        log_path = tmp_path / "sig.csv"
+        p = subprocess.Popen([str(BENCH), "--config", str(path), "--trajectory", str(crossing),
+                              "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + RUN_TIMEOUT
+        while time.monotonic() < deadline and p.poll() is None:  # ~0.2 s of trajectory
+            if log_path.exists() and log_path.read_text().count("\n") > 50:
+                break
+            time.sleep(0.01)
+        assert p.poll() is None, "the run ended before the signal"
+        p.send_signal(signal.SIGTERM)
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        events = d.stop()
+    run = Run(p.returncode, err, log_path)
+    assert run.returncode == 1 and "SIGTERM" in err, err
+    log = check_log_complete(run, 4e-3, allow_skips=True)
+    assert log["fault_code"][-1] == 107 and log["t"][-1] < 0.6
+    assert log["tau1"][-1] == 0.0 and log["tau2"][-1] == 0.0
+    _disabled_at_end(events)
+    last = [e for e in events if e["event"] == "state"][-2:]
+    assert all(e["new"] == "Switch On Disabled" and e["why"] == "controlword 0x0000" for e in last), last

@@ -40,7 +40,9 @@ def test_planner_robust_trajectory_crosses(robust: Path, tmp_path: Path) -> None
 def test_free_running_log_equals_real_time_log(crossing: Path, tmp_path: Path) -> None:
     runs = []
     for timing in ("realtime", "free"):
-        cfg = write_toml(tmp_path / f"{timing}.toml", base_config("fmu", timing))
+        cfg_d = base_config("fmu", timing)
+        cfg_d["run"]["stats_interval"] = "100 ms"
+        cfg = write_toml(tmp_path / f"{timing}.toml", cfg_d)
         run = run_bench(cfg, crossing, tmp_path / f"{timing}.csv")
         assert run.returncode == 0, run.stderr
         runs.append(run)
@@ -49,6 +51,9 @@ def test_free_running_log_equals_real_time_log(crossing: Path, tmp_path: Path) -
     assert rt == free, "free-running log differs from the real-time one"
     assert "timing=realtime" in " ".join(runs[0].trailer())
     assert "timing=free" in " ".join(runs[1].trailer())
+    # statistics every stats_interval while running (0.82 s of real time: 7 or 8 lines)
+    periodic = [ln for ln in runs[0].stderr.splitlines() if ln.startswith("fivebar-bench: t=")]
+    assert len(periodic) >= 6 and all("latency" in ln and "overruns" in ln for ln in periodic), periodic
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])

@@ -69,6 +69,18 @@ static void test_config(void) {
     }
 }
 
+static void test_shipped_configs(void) {
+    static bench_config c;
+    char msg[512];
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/sil.toml", &c, msg, sizeof msg) == 0, "sil.toml: %s", msg);
+    CHECK(c.backend == BENCH_BACKEND_FMU && strstr(c.fmu.path, "/../../build/fmu/FiveBar.fmu"),
+          "sil.toml: backend %d, path %s", c.backend, c.fmu.path);
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
+    CHECK(c.backend == BENCH_BACKEND_CIA402 && c.cia402.udp_port == 47000, "cia402.toml values");
+    CHECK(bench_config_load("/nonexistent.toml", &c, msg, sizeof msg) != 0 && strstr(msg, "/nonexistent.toml"),
+          "missing file: %s", msg);
+}
+
 static void test_rt(void) {
     bench_cycle_stats *c = calloc(1, sizeof *c);
     bench_cycle_stats_reset(c);
@@ -157,6 +169,10 @@ static void test_can(void) {
     CHECK(b->recv(b, &g, 1000000000LL) == 1 && g.id == 0x281 && g.data[5] == 6, "loopback frame");
     a->close(a);
     b->close(b);
+    /* SocketCAN: no AF_CAN / no such interface here -> NULL and a message naming it */
+    bench_can *s = bench_can_socketcan_open("vcan7", msg, sizeof msg);
+    CHECK(s == NULL && strstr(msg, "socketcan vcan7"), "socketcan: %s", msg);
+    if (s) s->close(s);
 }
 
 static void test_cia402(void) {
@@ -188,6 +204,7 @@ static void test_cia402(void) {
 
 int main(void) {
     test_config();
+    test_shipped_configs();
     test_rt();
     test_log();
     test_can();

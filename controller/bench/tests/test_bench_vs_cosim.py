@@ -49,6 +49,8 @@ def test_fmu_backend_equals_co_sim(crossing: Path, tmp_path: Path) -> None:
         assert np.max(np.abs(b[c][:n] - ref[c])) < 1e-9, c
     for c in ("x", "y"):
         assert np.max(np.abs(b[c][:n] - ref[c])) < 1e-8, c
-    # co_sim logs the torque acting after its delay line, the bench the torque it commands
-    for c in ("tau1", "tau2"):
-        assert np.max(np.abs(b[c][:n - 1] - ref[c][1:n])) < 1e-9, c
+    # both log the torque commanded this sample (co_sim adds what its delay line applies);
+    # co_sim's last sample is the bench's first of the stop ramp
+    for c in ("tau1", "tau2", "saturated", "fault_code"):
+        assert np.max(np.abs(b[c][:n - 1] - ref[c][:n - 1])) < 1e-9, c
+    assert np.all(np.abs(b["tau1"][n - 1:]) <= np.abs(ref["tau1"][n - 1]) + 1e-15)

@@ -1,10 +1,9 @@
 """Two virtual CiA 402 drives in cyclic synchronous torque mode moving the plant FMU.
 
-On each SYNC (one plant for both drives): advance the plant one communication
-cycle with the torques applied since the last SYNC, run each drive's 402 state
-machine on the controlword received, send the TPDOs (statusword, position,
-velocity, torque actual), then latch the target torques received for the next
-cycle (a synchronous RPDO acts on the SYNC after it arrived, so the torque the
+On each SYNC (one plant for both drives): run each drive's 402 state machine
+on the controlword received, send the TPDOs (statusword, position, velocity,
+torque actual) of the plant at this SYNC's time, latch the target torques
+received and advance the plant one communication cycle with them (a synchronous RPDO acts on the SYNC after it arrived, so the torque the
 master computes from the TPDOs of cycle k acts from SYNC k+1 on: one period of
 bus delay). Faults can be injected at a plant time to test the master.
 """
@@ -33,7 +32,7 @@ STATE_NAMES = ("Not Ready to Switch On", "Switch On Disabled", "Ready to Switch 
 STATUSWORD = {NOT_READY: 0x0000, SWITCH_ON_DISABLED: 0x0240, READY: 0x0221, SWITCHED_ON: 0x0223,
               ENABLED: 0x0237, QUICK_STOP: 0x0217, FAULT: 0x0208}
 INVALID = -(2**31)  # reported for a non-finite sensor value (the master treats it as invalid)
-FAULT_KINDS = ("fault", "tpdo-loss", "tpdo-late", "heartbeat-loss", "nan")
+FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "heartbeat-loss", "nan")
 
 
 @dataclass
@@ -282,14 +281,15 @@ class VirtualDrives:
                 d.set_state(FAULT, t, "injected fault")
                 d.tau = 0.0
                 d.node.emcy.send(0x2310, 0x01)  # current, device output side
+            elif inj.kind == "emcy":  # an emergency while the drive stays enabled
+                d.node.emcy.send(0x4210, 0x08)  # excess temperature, device
             elif inj.kind == "heartbeat-loss":
                 d.node.nmt.stop_heartbeat()
 
     def _on_sync(self, can_id: int, data: bytes, timestamp: float) -> None:
         with self.lock:
-            h = self._period()
-            if self.syncs > 0:
-                self.plant.step((self.drives[0].tau, self.drives[1].tau), h)
+            # the plant is already at this SYNC's time (stepped after the previous one):
+            # the TPDOs leave at once, the plant integration follows them
             self.syncs += 1
             t = self.plant.t
             self._inject(t)
@@ -308,6 +308,7 @@ class VirtualDrives:
             for d in self.drives:
                 if d.state != FAULT:
                     d.latch_torque()
+            self.plant.step((self.drives[0].tau, self.drives[1].tau), self._period())
 
     def _late(self, d: Drive, t: float, q: float, qd: float) -> bool:
         """tpdo-late: send this cycle's TPDOs only after 3 periods, for the injected cycles."""

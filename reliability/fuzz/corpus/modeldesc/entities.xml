@@ -1,0 +1,1 @@
+<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;">]><fmiModelDescription fmiVersion="2.0" guid="&b;"><CoSimulation modelIdentifier="&b;"/></fmiModelDescription>

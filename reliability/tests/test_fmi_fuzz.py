@@ -1,0 +1,141 @@
+"""Property-based FMI call-sequence fuzzing of the plant FMUs (FMI 2 and 3) and the controller FMU.
+
+Each example is a random sequence of FMI calls, legal and illegal, with random values (NaN,
+inf, huge, negative, unknown value references, wrong types, out-of-range parameters, garbage
+FMU states), run on a fresh instance in a forked child and followed by Reset and a normal
+simulation. Properties (fmi_ops.Oracle): the right status for every call the state machine or
+the input checks forbid, an error log message with every error status, no fatal status, no
+non-finite output after an OK status, normal simulation after Reset, and no crash or hang
+(reported as a failure with the call sequence). Example counts: RELIABILITY_EXAMPLES.
+"""
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from reliability.tests.conftest import examples
+from reliability.tests.fmi_ops import (LOG_CATEGORIES, UNKNOWN_VR, FmuInfo, Oracle, check_sequence,
+                                       recovery_ops, run_forked)
+
+NASTY = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 5e-324, 0.0, -0.0, -1.0, 1.0e6]
+reals = st.one_of(st.sampled_from(NASTY), st.floats(-10, 10), st.floats(allow_nan=True, allow_infinity=True))
+ints = st.one_of(st.sampled_from([0, 1, -1, 2, -2, 2**31 - 1, -(2**31)]), st.integers(-(2**31), 2**31 - 1))
+steps_h = st.one_of(st.just(1e-3), st.just(1e-3), st.sampled_from([0.0, -1e-3, math.nan, math.inf, 1e-12,
+                                                                     0.05, 2.0]))
+experiments = st.tuples(st.one_of(st.none(), st.sampled_from([1e-6, 0.0, -1.0, math.nan])),
+                        st.sampled_from([0.0, 0.0, 1.5, -2.0, math.nan, math.inf]),
+                        st.one_of(st.none(), st.sampled_from([10.0, -5.0, math.nan])))
+
+
+def operations(info: FmuInfo) -> st.SearchStrategy[list]:
+    """One FMI call with its arguments, as a JSON-able list."""
+    settable = [v for v in info.variables if v.causality in ("input", "parameter")]
+    every = info.variables
+    var = st.one_of(st.sampled_from(settable), st.sampled_from(every))
+
+    def set_op(v, wrong_type: bool, unknown: bool) -> st.SearchStrategy[list]:
+        typ = st.sampled_from(["Real", "Integer", "Boolean"]) if wrong_type else st.just(v.type)
+        vr = UNKNOWN_VR if unknown else v.vr
+        return typ.flatmap(lambda t: (reals if t == "Real" else ints).map(lambda x: ["set", t, vr, x]))
+
+    sets = st.one_of(
+        var.flatmap(lambda v: set_op(v, False, False)),
+        var.flatmap(lambda v: set_op(v, True, False)),
+        var.flatmap(lambda v: set_op(v, False, True)),
+    )
+    gets = st.lists(st.one_of(st.sampled_from(every).map(lambda v: (v.type, v.vr)),
+                              st.just(("Real", UNKNOWN_VR))), min_size=1, max_size=4).map(
+        lambda vs: ["get", vs[0][0], [vr for _, vr in vs]])
+    step = st.builds(lambda t, h: ["step", t, h],
+                     st.sampled_from(["now", "now", "now", "later", math.nan]), steps_h)
+    life = st.one_of(
+        experiments.map(lambda e: ["setup", *e]) if info.fmi == 2 else experiments.map(lambda e: ["enter", *e]),
+        st.just(["enter", None, 0.0, None]), st.just(["exit"]), st.just(["terminate"]), st.just(["reset"]))
+    misc = st.one_of(
+        st.lists(st.sampled_from(LOG_CATEGORIES + ["nope", ""]), max_size=3).map(lambda c: ["logging", c]),
+        st.just(["getstate"]), st.integers(0, 5).map(lambda i: ["setstate", i]),
+        st.integers(0, 5).map(lambda i: ["roundtrip", i]),
+        st.binary(min_size=0, max_size=96).map(lambda b: ["garbage", b.hex()]))
+    return st.one_of(sets, sets, gets, step, step, step, life, misc)
+
+
+def init_ops(info: FmuInfo) -> list[list]:
+    """A legal initialization (most sequences start with one to reach step mode)."""
+    return ([["setup", None, 0.0, None]] if info.fmi == 2 else []) + [["enter", None, 0.0, None], ["exit"]]
+
+
+def sequences(info: FmuInfo) -> st.SearchStrategy[list[list]]:
+    return st.tuples(st.booleans(), st.lists(operations(info), min_size=1, max_size=25)).map(
+        lambda a: (init_ops(info) if a[0] else []) + a[1])
+
+
+def _fuzz(info: FmuInfo, n: int) -> None:
+    @settings(max_examples=n, deadline=None, database=None, derandomize=False,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+    @given(ops=sequences(info))
+    def run(ops: list[list]) -> None:
+        faults = check_sequence(info, ops, timeout=60.0)
+        assert not faults, "FMI call sequence:\n  " + "\n  ".join(map(repr, ops)) + \
+            "\nfaults:\n  " + "\n  ".join(faults)
+
+    run()
+
+
+@pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
+def test_fmi_call_sequences(fmus: dict[str, FmuInfo], key: str) -> None:
+    """Random legal and illegal FMI call sequences: right status, logged, finite, recoverable."""
+    _fuzz(fmus[key], examples(60))
+
+
+@pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
+def test_recovery_sequence_alone_is_clean(fmus: dict[str, FmuInfo], key: str) -> None:
+    """The oracle's own baseline: a normal run after Reset passes with no fault."""
+    info = fmus[key]
+    assert check_sequence(info, []) == []
+    out = run_forked(info, recovery_ops(info, steps=5))
+    assert out.crashed is None and all(r["status"] == 0 for r in out.results)
+
+
+def test_oracle_catches_a_wrong_answer(fmus: dict[str, FmuInfo]) -> None:
+    """The oracle must be able to fail: an OK answer to an illegal call is a fault."""
+    info = fmus["plant2"]
+    o = Oracle(info)
+    faults = o.judge(["step", 0.0, 1e-3], {"status": 0, "logged": 0, "values": [0.0]})
+    assert faults and "expected an error" in faults[0]
+    faults = o.judge(["get", "Real", [UNKNOWN_VR]], {"status": 3, "logged": 0, "values": None})
+    assert faults and "without an error log message" in faults[0]
+    out_vr = info.by_name("kappa").vr
+    faults = o.judge(["get", "Real", [out_vr]], {"status": 0, "logged": 0, "values": [math.nan]})
+    assert faults and "non-finite" in faults[0]
+
+
+def test_crash_is_reported_not_fatal(fmus: dict[str, FmuInfo], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A child that dies by a signal is reported with the call where it died."""
+    import faulthandler
+    import os
+    import signal
+
+    import reliability.tests.fmi_ops as ops_mod
+
+    def boom(info, ops, wfd):  # a crash inside the "FMU"
+        faulthandler.disable()  # no traceback noise from the child
+        os.kill(os.getpid(), signal.SIGSEGV)
+
+    monkeypatch.setattr(ops_mod, "_child", boom)
+    faults = check_sequence(fmus["plant2"], [["exit"]])
+    assert any("SIGSEGV" in f for f in faults), faults
+
+
+@pytest.mark.parametrize("key", ["plant2", "controller"])
+def test_reset_forgets_setup_experiment(fmus: dict[str, FmuInfo], key: str) -> None:
+    """Found by the fuzzer: fmi2Reset kept the startTime of an earlier SetupExperiment, so the
+    FMU's clock after Reset + EnterInitializationMode was not 0 (FMI 2.0: Reset = as instantiated)."""
+    info = fmus[key]
+    ops = [["setup", None, 1.5, None], ["reset"], ["enter", None, 0.0, None], ["exit"],
+           ["get", "Real", [0]]]
+    out = run_forked(info, ops)
+    assert out.crashed is None
+    assert out.results[-1]["status"] == 0 and out.results[-1]["values"] == [0.0]
