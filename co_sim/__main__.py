@@ -1,4 +1,4 @@
-"""Command line: python -m co_sim {run,plot,montecarlo,ssp,demo} ... (see co_sim/README.md)."""
+"""Command line: python -m co_sim {run,plot,montecarlo,ssp,ssp-run,demo} ... (see co_sim/README.md)."""
 from __future__ import annotations
 
 import argparse
@@ -41,6 +41,11 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--out", required=True, help="the .ssp file to write")
     s.add_argument("--trajectory", help="trajectory CSV embedded for the controller FMU")
 
+    sr = sub.add_parser("ssp-run", help="run an SSP of plant + controller (run_ssp), write its CSV")
+    sr.add_argument("ssp")
+    sr.add_argument("--out", required=True, help="CSV of time and every output connector")
+    sr.add_argument("--step", type=float, default=1e-3, help="communication step (s)")
+
     d = sub.add_parser("demo", help="experiments 1-3 and 5 (+ a small Monte Carlo) into a report")
     d.add_argument("--out", default="results")
     d.add_argument("--montecarlo-samples", type=int, default=0)
@@ -51,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     from .master import CoSimError
     from .montecarlo import SweepError
     from .scenario import ScenarioError
+    from .ssp import SspError
     from .trajectory_file import TrajectoryFileError
     try:
         if a.cmd == "run":
@@ -73,11 +79,22 @@ def main(argv: list[str] | None = None) -> int:
             from .ssp import build_ssp
             print(build_ssp(Path(a.out), a.trajectory))
             return 0
+        if a.cmd == "ssp-run":
+            from .ssp import run_ssp
+            r = run_ssp(a.ssp, a.step)
+            Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+            with open(a.out, "w") as f:
+                f.write(",".join(r) + "\n")
+                for row in zip(*r.values()):
+                    f.write(",".join(repr(float(v)) for v in row) + "\n")
+            print(f"{a.out}: {len(r['time'])} rows")
+            return 0
         if a.cmd == "demo":
             from .report import demo
             print(demo(Path(a.out), a.montecarlo_samples))
             return 0
-    except (ScenarioError, CoSimError, FmuError, LogError, SweepError, TrajectoryFileError) as e:
+    except (ScenarioError, CoSimError, FmuError, LogError, SweepError, TrajectoryFileError,
+            SspError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     return 1

@@ -40,7 +40,7 @@ SCEN = Path(__file__).resolve().parent / "scenarios" / "robust-multimodel.toml"
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--samples", type=int, default=100)
+    ap.add_argument("--samples", type=int, default=400)
     ap.add_argument("--out", default=str(sc.REPO_ROOT / "build" / "bench" / "cosim.md"))
     a = ap.parse_args()
     base = sc.load(SCEN)
@@ -70,17 +70,24 @@ def main() -> None:
             p = statistics.median(plant_only(PLANT_FMU[fmi], res.log, q0) for _ in range(a.repeat))
             lines.append(f"| FMI {fmi} | {impl} | {sim:.3f} | {w:.3f} | {sim / w:.1f}x | {lp:.3f} | "
                          f"{sim / lp:.1f}x | {p:.3f} |")
-    lines += ["", f"Monte Carlo throughput ({a.samples} samples of {SCEN.name}, LocalCluster "
-              "start-up included):", "", "| workers | wall time (s) | samples/s |", "|---|---|---|"]
+    from distributed import LocalCluster
+
+    lines += ["", f"Monte Carlo throughput ({a.samples} samples of {SCEN.name}; the LocalCluster's "
+              "start-up is timed apart):", "",
+              "| workers | cluster start-up (s) | sweep (s) | samples/s |", "|---|---|---|---|"]
     for workers in (1, 2):
         d = Path(tempfile.mkdtemp(prefix="cosim-bench-"))
         try:
             t0 = time.perf_counter()
-            sweep([SCEN], d, a.samples, workers=workers, progress=False)
-            wall = time.perf_counter() - t0
+            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as cluster:
+                up = time.perf_counter() - t0
+                t1 = time.perf_counter()
+                sweep([SCEN], d, a.samples, scheduler=cluster.scheduler_address, progress=False)
+                wall = time.perf_counter() - t1
         finally:
             shutil.rmtree(d, ignore_errors=True)
-        lines.append(f"| {workers} | {wall:.2f} | {a.samples / wall:.2f} |")
+        lines.append(f"| {workers} | {up:.2f} | {wall:.2f} | {a.samples / wall:.1f} |")
     lines += ["", f"Load average during the run (other work on the machine skews the figures): "
               f"{os.getloadavg()[0]:.2f}"]
     text = "\n".join(lines) + "\n"

@@ -58,18 +58,18 @@ class ControllerAdapter(Protocol):
     def close(self) -> None: ...
 
 
-def controller_settings(s: Scenario) -> dict[str, Any]:
+def controller_settings(s: Scenario, params: Params | None = None) -> dict[str, Any]:
     """The controller's configuration from a scenario: variant, gains, thresholds, limit."""
     c = s.controller
     return {"variant": c["variant"], "wn": c["wn"], "zeta": c["zeta"], "kappa_on": c["kappa_on"],
             "kappa_off": c["kappa_off"], "blend": c["blend"], "ff_advance": c["ff_advance"],
-            "tau_max": tau_max(s)}
+            "tau_max": tau_max(s, params)}
 
 
-def tau_max(s: Scenario) -> float:
+def tau_max(s: Scenario, params: Params | None = None) -> float:
     """Drive limit: the scenario's [actuator] tau_max, else the plant parameter file's."""
     t = s.actuator.get("tau_max")
-    return float(t) if t is not None else plant_params(s).tau_max
+    return float(t) if t is not None else (params or plant_params(s)).tau_max
 
 
 def plant_params(s: Scenario) -> Params:
@@ -144,7 +144,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
              "assemblyMode0": 1 if kappa0 > 0 else -1,
              "encoder.countsPerRev": 0}  # quantization is the master's (same for both controllers)
     start.update({fmu_name: getattr(params, f) for f, fmu_name in PLANT_PARAMETERS.items()})
-    settings = controller_settings(s)
+    settings = controller_settings(s, params)
     start["drive.tauMax"] = settings["tau_max"]  # the drive limit may differ from the file's
     for key, name in (("rtol", "solver.rtol"), ("atol", "solver.atol")):
         if s.plant[key] is not None:
@@ -200,12 +200,13 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
     wall = time.perf_counter() - wall0
     summary = summarize(log, controller=f"{s.controller['variant']} ({impl})",
                         trajectory=s.trajectory_name, bounds=s.bounds, wall_time_s=wall,
-                        extra=_run_extra(s, impl, fmu_path, model, plant_error, wall, loop, log))
+                        extra=_run_extra(s, impl, fmu_path, model, settings, plant_error, wall,
+                                         loop, log))
     return RunResult(log=log, summary=summary)
 
 
-def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, plant_error: str,
-               wall: float, loop: float, log: Log) -> dict[str, Any]:
+def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, settings: dict[str, Any],
+               plant_error: str, wall: float, loop: float, log: Log) -> dict[str, Any]:
     """Summary keys of a co-simulation run beyond the log's own (what was run, how)."""
     sim = float(log["t"][-1] - log["t"][0])
     return {
@@ -215,7 +216,7 @@ def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, plant_erro
         "fmi_version": s.plant["fmi_version"],
         "model_error": {"inertia": s.model_error.inertia, "payload": s.model_error.payload,
                         "friction": s.model_error.friction},
-        "controller_settings": controller_settings(s),
+        "controller_settings": settings,
         "controller_model": {k: v for k, v in model.as_dict().items() if k != "working_mode"},
         "sensor": dict(s.sensor),
         "period_s": s.simulation["period"],

@@ -4,10 +4,13 @@ Sample i of a sweep draws its model error from (seed, i) alone, so every
 scenario of the sweep sees the same errors and any sample can be redone on its
 own. Each finished sample is one JSON file DIR/<scenario>/sample_<i>.json,
 written atomically: an interrupted sweep, run again, skips the files present
-and runs only what is missing.
+and runs only what is missing. DIR/<scenario>/sweep.json records the inputs'
+fingerprint (scenario, trajectory, FMUs, controller library, parameters, draws):
+resuming with other inputs is refused rather than mixing results.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import sys
@@ -32,6 +35,51 @@ class SweepError(ValueError):
 
 def sample_file(out_dir: Path, name: str, index: int) -> Path:
     return out_dir / name / f"sample_{index:05d}.json"
+
+
+def _sha(path: str | Path | None) -> str:
+    if path is None or not Path(path).is_file():
+        return "missing"
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def fingerprint(s: scenario_mod.Scenario, ranges: dict[str, float], seed: int) -> dict[str, Any]:
+    """What a sample's result depends on, as file hashes and draw settings."""
+    from fivebar_params import DEFAULT_FILE
+
+    from .master import CONTROLLER_FMU, PLANT_FMU
+    try:
+        from controller.binding import LIB_PATH
+    except ImportError:
+        LIB_PATH = None
+    impl = s.controller["implementation"]
+    return {"scenario": _sha(s.source), "trajectory": _sha(s.trajectory_file),
+            "plant_fmu": _sha(PLANT_FMU[s.plant["fmi_version"]]),
+            "controller": _sha(CONTROLLER_FMU if impl == "fmu" else LIB_PATH),
+            "params": _sha(s.plant["params"] or DEFAULT_FILE),
+            "ranges": dict(ranges), "seed": seed}
+
+
+def check_fingerprints(out_dir: Path, scens: Sequence[scenario_mod.Scenario],
+                       fps: Sequence[dict[str, Any]]) -> None:
+    """Refuse to resume a sweep whose finished samples were made with other inputs (all
+    scenarios checked first), then record the inputs of the new ones."""
+    files = [out_dir / s.name / "sweep.json" for s in scens]
+    for f, fp in zip(files, fps):
+        if not f.exists() and any(f.parent.glob("sample_*.json")):
+            raise SweepError(f"{f.parent}: holds samples but no sweep.json: their inputs are unknown; "
+                             "use another --out or remove that folder")
+        if f.exists():
+            old = json.loads(f.read_text())
+            changed = sorted(k for k in set(old) | set(fp) if old.get(k) != fp.get(k))
+            if changed:
+                raise SweepError(f"{f.parent}: its finished samples were made with other inputs "
+                                 f"(changed: {', '.join(changed)}); use another --out or remove "
+                                 "that folder")
+    for f, fp in zip(files, fps):
+        if not f.exists():
+            f.parent.mkdir(parents=True, exist_ok=True)
+            f.write_text(json.dumps(fp, indent=2, sort_keys=True) + "\n")
 
 
 def run_sample(scenario_path: str, index: int, ranges: dict[str, float], seed: int,
@@ -90,6 +138,7 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
 
     out = Path(out_dir)
     scens, ranges, seed, n = plan(scenario_paths, out, samples)
+    check_fingerprints(out, scens, [fingerprint(s, ranges, seed) for s in scens])
     todo = [(s, i) for s in scens for i in range(n) if not _done(sample_file(out, s.name, i))]
     skipped = len(scens) * n - len(todo)
     print(f"montecarlo: {len(scens)} scenario(s) x {n} samples: {skipped} already done, "

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -59,24 +60,32 @@ def singular_coefficient(tau: np.ndarray, kappa: np.ndarray, band: float = 0.03)
 
 def plot_ideal_torques(traj_dir: Path, params: fivebar_params.Params, out: Path
                        ) -> dict[str, tuple[float, float, float]]:
-    """Experiment 1's figure: |ideal torque| along the planner's three trajectories; returns
-    per trajectory (peak at the samples, 1/kappa coefficient c, |kappa| where c/|kappa| = tau_max)."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    """Experiment 1's figure: |ideal torque| along the planner's three trajectories, in time and
+    against |kappa| with the fitted a + c/kappa law; returns per trajectory (peak at the
+    samples, 1/kappa coefficient c, |kappa| below which c/|kappa| exceeds tau_max)."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     peaks = {}
-    for v in ("naive", "criterion", "robust"):
+    kk = np.logspace(-6, np.log10(0.03), 100)
+    for v, color in (("naive", "tab:blue"), ("criterion", "tab:orange"), ("robust", "tab:green")):
         t, tau, kappa = ideal_torques(traj_dir / f"{v}.csv", params)
-        mag = np.nanmax(np.abs(tau), axis=1)
-        c = float(np.max(np.abs(singular_coefficient(tau, kappa))))
+        mag = np.max(np.abs(tau), axis=1)  # NaN at the skipped samples
+        coef = singular_coefficient(tau, kappa)
+        c = float(np.max(np.abs(coef)))
         peaks[v] = (float(np.nanmax(mag)), c, c / params.tau_max)
-        ax1.semilogy(t, mag, label=f"{v} (peak {peaks[v][0]:.3g} N.m at the samples)")
-        ax2.plot(t, kappa, label=v)
-    ax1.axhline(params.tau_max, color="r", ls=":", label="drive limit")
+        ax1.semilogy(t, mag, color=color, label=f"{v} (peak {peaks[v][0]:.3g} N.m at the samples)")
+        band = (np.abs(kappa) < 0.03) & np.isfinite(mag)
+        ax2.loglog(np.abs(kappa[band]), mag[band], "o", color=color, ms=4, label=f"{v}: samples")
+        ax2.loglog(kk, c / kk, "--", color=color, lw=1, label=f"{v}: c/|kappa|, c = {c:.2g} N.m")
+    for ax in (ax1, ax2):
+        ax.axhline(params.tau_max, color="r", ls=":", label="drive limit")
+    ax1.set_ylim(1e-4, 1e2)
+    ax1.set_xlabel("t (s)")
     ax1.set_ylabel("max_i |tau_i| ideal (N.m)")
-    ax1.legend(loc="best")
-    ax2.axhline(0, color="grey", lw=0.5)
-    ax2.set_ylabel("kappa")
-    ax2.set_xlabel("t (s)")
-    ax2.legend(loc="best")
+    ax1.legend(loc="lower center", fontsize=8)
+    ax2.set_ylim(1e-6, 1e3)
+    ax2.set_xlabel("|kappa|")
+    ax2.set_ylabel("max_i |tau_i| ideal (N.m)")
+    ax2.legend(loc="upper right", fontsize=7)
     fig.suptitle("Ideal torques (exact full inverse dynamics) along the planned trajectories")
     fig.tight_layout()
     fig.savefig(out, dpi=90)
@@ -200,6 +209,7 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
 
     if montecarlo_samples > 0:
         from .montecarlo import sweep, table_markdown
+        shutil.rmtree(out / "montecarlo", ignore_errors=True)  # the report is always fresh
         agg = sweep([SCEN_DIR / "criterion-full.toml", SCEN_DIR / "robust-multimodel.toml"],
                     out / "montecarlo", montecarlo_samples, progress=False)
         lines += ["## Experiment 4: Monte Carlo over model errors (small; `make montecarlo` "

@@ -106,12 +106,18 @@ def inline_parameters(ssd: Any) -> Any:
 
 
 def run_ssp(ssp: str | Path, step_size: float = 1e-3) -> dict[str, np.ndarray]:
-    """Run the SSP (see the module docstring); returns 'time' and every connector's
-    values as 'component.connector' arrays."""
+    """Run the SSP (see the module docstring); returns 'time' and every output connector's
+    values as 'component.connector' arrays: at time t, the plant's outputs at t and the
+    controller's outputs computed at t (which reach the plant one period later)."""
     from fmpy.ssp.ssd import read_ssd
 
     ssp = Path(ssp)
-    ssd = read_ssd(str(ssp))  # schema-validated by fmpy
+    if not ssp.is_file():
+        raise SspError(f"SSP {ssp} does not exist (make ssp-cosim builds build/ssp/FiveBarSystem.ssp)")
+    try:
+        ssd = read_ssd(str(ssp))  # schema-validated by fmpy
+    except (zipfile.BadZipFile, KeyError, etree.LxmlError) as e:
+        raise SspError(f"{ssp}: not a valid SSP: {e}") from None
     params = inline_parameters(ssd)
     t0, t_end = experiment(ssp)
     work = Path(tempfile.mkdtemp(prefix="fivebar-ssp-"))
@@ -145,7 +151,9 @@ def run_ssp(ssp: str | Path, step_size: float = 1e-3) -> dict[str, np.ndarray]:
             for name, (_, f, ins, outs) in comps.items():
                 y = f.step(t, step_size, [value.get(f"{name}.{i}", 0.0) for i in ins])
                 new.update({f"{name}.{o}": v for o, v in zip(outs, y)})
-            rows.append({"time": t, **{kk: value.get(kk, 0.0) for kk in new}})
+            # row at t: the plant's outputs at t (before its step), the controller's computed at t
+            rows.append({"time": t, **{kk: (value[kk] if kk.split(".")[0] in INITIAL_SOURCES else v)
+                                       for kk, v in new.items()}})
             value.update(new)
             for a, b in links:
                 value[b] = value[a]

@@ -43,8 +43,7 @@ def read(path: str | Path) -> TrajectoryFile:
     except FileNotFoundError:
         raise TrajectoryFileError(f"trajectory file {path} does not exist") from None
     meta: dict[str, str] = {}
-    rows: list[list[float]] = []
-    header_seen = False
+    header_no = 0
     for no, ln in enumerate(lines, start=1):
         s = ln.strip()
         if not s:
@@ -54,21 +53,34 @@ def read(path: str | Path) -> TrajectoryFile:
             if sep:
                 meta[key.strip()] = value.strip()
             continue
-        if not header_seen:
-            if tuple(h.strip() for h in s.split(",")) != COLUMNS:
-                raise TrajectoryFileError(f"{path}:{no}: header must be {','.join(COLUMNS)}")
-            header_seen = True
-            continue
-        try:
-            row = [float(v) for v in s.split(",")]
-        except ValueError:
-            raise TrajectoryFileError(f"{path}:{no}: a value is not a number") from None
-        if len(row) != len(COLUMNS) or not np.all(np.isfinite(row)):
-            raise TrajectoryFileError(f"{path}:{no}: expected {len(COLUMNS)} finite numbers")
-        rows.append(row)
-    if len(rows) < 2:
+        if tuple(h.strip() for h in s.split(",")) != COLUMNS:
+            raise TrajectoryFileError(f"{path}:{no}: header must be {','.join(COLUMNS)}")
+        header_no = no
+        break
+    if not header_no:
+        raise TrajectoryFileError(f"{path}: no header line {','.join(COLUMNS)}")
+    numbered = [(no, ln) for no, ln in enumerate(lines[header_no:], start=header_no + 1)
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    try:
+        data = np.loadtxt([ln for _, ln in numbered], delimiter=",", ndmin=2)
+        bad = None if data.shape[1] == len(COLUMNS) else 0
+    except ValueError:
+        data, bad = np.empty((0, len(COLUMNS))), None
+        for i, (_, ln) in enumerate(numbered):  # find the line to name
+            try:
+                if len([float(v) for v in ln.split(",")]) != len(COLUMNS):
+                    bad = i
+                    break
+            except ValueError:
+                bad = i
+                break
+    if bad is not None:
+        raise TrajectoryFileError(f"{path}:{numbered[bad][0]}: expected {len(COLUMNS)} numbers")
+    if len(data) < 2:
         raise TrajectoryFileError(f"{path}: needs a header and at least two rows")
-    data = np.array(rows)
+    finite = np.all(np.isfinite(data), axis=1)
+    if not np.all(finite):
+        raise TrajectoryFileError(f"{path}:{numbered[int(np.argmin(finite))][0]}: a value is not finite")
     if np.any(np.diff(data[:, 0]) <= 0):
         raise TrajectoryFileError(f"{path}: t is not strictly increasing")
     return TrajectoryFile(path=path, data=data, meta=meta)

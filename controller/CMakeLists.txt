@@ -66,10 +66,14 @@ if(TARGET fmu_fmi2_obj)
     DEPENDS fivebar_controller ${CMAKE_CURRENT_SOURCE_DIR}/fmu/default_trajectory.py
     COMMENT "Generating the controller FMU's default trajectory")
   set(FBC_FMU ${CMAKE_BINARY_DIR}/fmu/FiveBarController.fmu)
+  # depend on the packing TARGET, not on its output file: listing another target's
+  # custom-command output would copy that rule here and run it twice in parallel
   add_custom_command(OUTPUT ${FBC_FMU}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
             ${FBC_NORES} ${FBC_FMU} ${FBC_TRAJ}
-    DEPENDS ${FBC_NORES} ${FBC_TRAJ} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
+    DEPENDS FiveBarController_fmi2_fmu $<TARGET_FILE:FiveBarController_fmi2>
+            ${CMAKE_CURRENT_SOURCE_DIR}/fmu/variables.toml ${CMAKE_CURRENT_SOURCE_DIR}/README.md
+            ${FBC_TRAJ} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
     COMMENT "Packing ${FBC_FMU}")
   add_custom_target(FiveBarController_fmu ALL DEPENDS ${FBC_FMU})
 endif()

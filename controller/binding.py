@@ -35,15 +35,7 @@ TRAJ_COLUMNS = ("t", "x", "y", "xd", "yd", "xdd", "ydd", "q1", "q2", "qd1", "qd2
 MSG_LEN = 256
 
 VARIANTS = {"full": 0, "simplified": 1, "multimodel": 2}
-MODELS = {-1: "none", 0: "full", 1: "simplified", 2: "blend"}
-FAULTS = {
-    0: "none", 1: "nonfinite_measurement", 2: "nonfinite_reference", 3: "position_limit",
-    4: "velocity_limit", 5: "following_error", 6: "unreachable", 7: "type1", 8: "b1b2",
-    9: "model", 10: "not_started",
-}
-FB_STATUS = {0: "ok", 1: "non-finite input", 2: "pose does not exist (legs cannot close)",
-             3: "degenerate configuration B1 = B2", 4: "mode must be +1 or -1",
-             5: "Type 2 singular: matrix cannot be inverted"}
+MODELS = {-1: "none", 0: "full", 1: "simplified", 2: "blend"}  # fbc_model
 
 
 class ControllerError(RuntimeError):
@@ -67,7 +59,8 @@ class FbcConfig(C.Structure):
                 ("kappa_on", C.c_double), ("kappa_off", C.c_double), ("blend", C.c_int),
                 ("tau_max", D2), ("q_min", D2), ("q_max", D2), ("qd_max", D2),
                 ("following_error_max", C.c_double), ("type1_min", C.c_double),
-                ("b1b2_min", C.c_double), ("traj_tol", C.c_double), ("ff_advance", C.c_double)]
+                ("b1b2_min", C.c_double), ("traj_tol", C.c_double), ("ff_advance", C.c_double),
+                ("stale_steps", C.c_int), ("stale_qd_min", C.c_double)]
 
 
 class FbcOutput(C.Structure):
@@ -102,6 +95,7 @@ def lib() -> C.CDLL:
         "fb_dgm": (C.c_int, [P(FbParams), dp, C.c_int, dp, dp]),
         "fb_igm": (C.c_int, [P(FbParams), dp, P(C.c_int), dp, dp]),
         "fb_params_check": (C.c_int, [P(FbParams), cp, sz]),
+        "fb_status_text": (cp, [C.c_int]),
         "fbc_state_from_joints": (C.c_int, [P(FbParams), dp, dp, dp, C.c_int, dp, dp, dp]),
         "fbc_state_from_cartesian": (C.c_int, [P(FbParams), dp, dp, dp, P(C.c_int), dp, dp, dp]),
         "fbc_first_order": (None, [P(FbParams), dp, dp, dp]),
@@ -154,7 +148,7 @@ def _d(v: Sequence[float], n: int, what: str) -> C.Array:
 
 def _check(status: int, what: str) -> None:
     if status != 0:
-        raise ControllerError(f"{what}: {FB_STATUS.get(status, f'status {status}')}")
+        raise ControllerError(f"{what}: {lib().fb_status_text(status).decode()}")
 
 
 # --- parameters -------------------------------------------------------------------
@@ -320,6 +314,8 @@ class Config:
     b1b2_min: float
     traj_tol: float
     ff_advance: float
+    stale_steps: int
+    stale_qd_min: float
 
     @classmethod
     def default(cls, model: Params | None = None) -> "Config":
@@ -339,7 +335,8 @@ class Config:
                    tau_max=t2(c.tau_max), q_min=t2(c.q_min), q_max=t2(c.q_max),
                    qd_max=t2(c.qd_max), following_error_max=c.following_error_max,
                    type1_min=c.type1_min, b1b2_min=c.b1b2_min, traj_tol=c.traj_tol,
-                   ff_advance=c.ff_advance)
+                   ff_advance=c.ff_advance, stale_steps=int(c.stale_steps),
+                   stale_qd_min=c.stale_qd_min)
 
     def with_changes(self, **changes) -> "Config":
         """A copy with some fields replaced (validated when used)."""
@@ -363,8 +360,9 @@ class Config:
         for name in ("kp", "kd", "tau_max", "q_min", "q_max", "qd_max"):
             setattr(c, name, _d(getattr(self, name), 2, name))
         for name in ("kappa_on", "kappa_off", "following_error_max", "type1_min", "b1b2_min",
-                     "traj_tol", "ff_advance"):
+                     "traj_tol", "ff_advance", "stale_qd_min"):
             setattr(c, name, float(getattr(self, name)))
+        c.stale_steps = int(self.stale_steps)
         c.blend = 1 if self.blend else 0
         m = _msg()
         if lib().fbc_config_check(C.byref(c), m, MSG_LEN) != 0:

@@ -1,0 +1,1 @@
+"""FiveBar plant FMU: model, FMI layers, generator tools, tests (see README.md)."""

@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 import fivebar_params  # noqa: E402
 
 OUT = ["q[1]", "q[2]", "qd[1]", "qd[2]", "phi[1]", "phi[2]", "ee.x", "ee.y", "kappa",
-       "constraint.residual", "energy.kinetic", "energy.potential", "energy.total",
+       "constraint.residual", "constraint.residualSolver", "energy.kinetic", "energy.potential", "energy.total",
        "elbow1.x", "elbow1.y", "elbow2.x", "elbow2.y", "tauApplied[1]", "tauApplied[2]"]
 
 SCENARIOS = {
@@ -67,8 +67,10 @@ def plot(res: np.ndarray, title: str, path: Path) -> None:
                  if "no friction" in title else "energy (friction dissipates, torque works)",
                  xlabel="t [s]", ylabel="J")
     ax[0, 2].legend()
-    ax[1, 0].semilogy(t, np.maximum(res["constraint.residual"], 1e-18))
+    ax[1, 0].semilogy(t, np.maximum(res["constraint.residualSolver"], 1e-18), label="IDA's solution")
+    ax[1, 0].semilogy(t, np.maximum(res["constraint.residual"], 1e-18), label="reported (projected)")
     ax[1, 0].set(title="loop-closure residual |Phi(p)|", xlabel="t [s]", ylabel="m")
+    ax[1, 0].legend()
     ax[1, 1].plot(t, res["tauApplied[1]"], label="tau1 applied")
     ax[1, 1].plot(t, res["tauApplied[2]"], label="tau2 applied")
     ax[1, 1].set(title="applied torques", xlabel="t [s]", ylabel="N.m")
@@ -105,7 +107,8 @@ def main() -> int:
         np.savetxt(a.out / f"{name}.csv", np.column_stack([res[n] for n in res.dtype.names]),
                    delimiter=",", header=",".join(res.dtype.names), comments="")
         print(f"{name}: {n_cross} crossing(s) of kappa = 0, max loop residual "
-              f"{res['constraint.residual'].max():.2e} m -> {a.out / (name + '.png')}")
+              f"{res['constraint.residualSolver'].max():.2e} m (IDA), "
+              f"{res['constraint.residual'].max():.2e} m (reported) -> {a.out / (name + '.png')}")
     return 0
 
 

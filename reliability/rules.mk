@@ -3,7 +3,8 @@
 #   make test-fuzz   short libFuzzer runs (seed corpus + -runs) of the three C parsers
 #   make test-reliability   both, plus the pytest suite reliability/tests (fast settings)
 #   make fuzz        longer runs: libFuzzer 60 s per parser, more hypothesis examples
-#   make soak        10 min of repeated crossings (SIL), figures -> reliability/BENCHMARKS.part.md
+#   make soak        10 min of repeated crossings (SIL, free running; SOAK_TIMING=realtime: the
+#                    real-time loop, 10 min wall), figures -> reliability/BENCHMARKS.part.md
 .PHONY: test-asan test-fuzz test-reliability-py test-reliability fuzz fuzz-build soak bench-reliability
 
 REL := $(ROOT)/reliability
@@ -17,6 +18,7 @@ FUZZ_TARGETS := fuzz_trajectory fuzz_bench_config fuzz_modeldesc fuzz_fmu_zip
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS ?= 3000
 SOAK_MINUTES ?= 10
+SOAK_TIMING ?= free
 
 TEST_EXTRA += test-reliability
 
@@ -28,6 +30,9 @@ test-asan: build
 	  -DPython3_EXECUTABLE=$(REL)/tools/python-asan -DRELIABILITY_SANITIZED=ON >/dev/null
 	@$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) $(CTEST) --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -E valgrind
+	@# the hypothesis FMI call-sequence fuzzing again, on the sanitized FMUs (a report = a dead child)
+	RELIABILITY_FMU_DIR=$(ASAN_BUILD)/fmu RELIABILITY_EXAMPLES=150 $(SAN_ENV) $(REL)/tools/python-asan -m pytest -q \
+	  -p no:cacheprovider $(REL)/tests/test_fmi_fuzz.py
 
 # libFuzzer needs clang; the harnesses link the parsers' own sources (fuzz/CMakeLists.txt)
 fuzz-build: build
@@ -38,13 +43,15 @@ fuzz-build: build
 	  -DPython3_EXECUTABLE=$(PY) -DRELIABILITY_FUZZ=ON >/dev/null
 	@$(CMAKE) --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
 
-# each harness: the committed corpus, then FUZZ_RUNS mutations (new inputs go to a scratch dir)
+# each harness: the committed corpus, then FUZZ_RUNS mutations with a fixed seed (reproducible);
+# new inputs go to a fresh scratch dir, crashes to build/fuzz/<target>-crash-* (make fuzz keeps
+# its finds in build/fuzz/new/<target> from run to run)
 test-fuzz: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
-	  c=$${t#fuzz_}; mkdir -p $(FUZZ_BUILD)/new/$$c; \
+	  c=$${t#fuzz_}; rm -rf $(FUZZ_BUILD)/scratch/$$c; mkdir -p $(FUZZ_BUILD)/scratch/$$c; \
 	  echo "fuzz: $$t ($(FUZZ_RUNS) runs)"; \
-	  $(FUZZ_BUILD)/reliability/fuzz/$$t -runs=$(FUZZ_RUNS) -max_len=8192 -timeout=10 \
-	    -artifact_prefix=$(FUZZ_BUILD)/$$c- $(FUZZ_BUILD)/new/$$c $(REL)/fuzz/corpus/$$c \
+	  $(FUZZ_BUILD)/reliability/fuzz/$$t -runs=$(FUZZ_RUNS) -seed=1 -timeout=10 \
+	    -artifact_prefix=$(FUZZ_BUILD)/$$c- $(FUZZ_BUILD)/scratch/$$c $(REL)/fuzz/corpus/$$c \
 	    >$(FUZZ_BUILD)/$$t.log 2>&1 || { tail -40 $(FUZZ_BUILD)/$$t.log; exit 1; }; \
 	done
 
@@ -52,11 +59,12 @@ fuzz: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
 	  c=$${t#fuzz_}; mkdir -p $(FUZZ_BUILD)/new/$$c; \
 	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	  $(FUZZ_BUILD)/reliability/fuzz/$$t -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -timeout=10 \
+	  $(FUZZ_BUILD)/reliability/fuzz/$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
 	    -artifact_prefix=$(FUZZ_BUILD)/$$c- $(FUZZ_BUILD)/new/$$c $(REL)/fuzz/corpus/$$c \
-	    2>&1 | tail -3 || exit 1; \
+	    >$(FUZZ_BUILD)/$$t.long.log 2>&1 || { tail -40 $(FUZZ_BUILD)/$$t.long.log; exit 1; }; \
+	  tail -1 $(FUZZ_BUILD)/$$t.long.log; \
 	done
-	RELIABILITY_EXAMPLES=2000 $(PY) -m pytest -q $(REL)/tests -k "fuzz or scenario"
+	RELIABILITY_RANDOM=1 RELIABILITY_EXAMPLES=2000 $(PY) -m pytest -q $(REL)/tests -k "fuzz or scenario"
 
 test-reliability-py: build
 	$(PY) -m pytest -q $(REL)/tests
@@ -64,6 +72,10 @@ test-reliability-py: build
 test-reliability: test-asan test-fuzz test-reliability-py
 
 soak: build
-	$(PY) $(REL)/soak.py --minutes $(SOAK_MINUTES) --out $(BUILD)/soak --report $(REL)/BENCHMARKS.part.md
+	$(PY) $(REL)/soak.py --minutes $(SOAK_MINUTES) --timing $(SOAK_TIMING) --out $(BUILD)/soak-$(SOAK_TIMING) \
+	  --report $(REL)/BENCHMARKS.part.md
 
-bench-reliability: soak
+# make bench: the soak's figures (a failed soak is reported, not fatal to the other benchmarks)
+BENCH_TARGETS += bench-reliability
+bench-reliability: build
+	-$(MAKE) --no-print-directory soak

@@ -93,13 +93,16 @@ class SoakResult:
     track_err_first_mm: float
     track_err_last_mm: float
     torque_max_Nm: float
+    result: str                  # the log trailer's result line
+    timing: str                  # "free" or "realtime"
 
 
-def run_soak(minutes: float, out: Path) -> SoakResult:
+def run_soak(minutes: float, out: Path, timing: str = "free") -> SoakResult:
+    """Run the bench on minutes of back-and-forth crossings; the figures, whatever the outcome."""
     out.mkdir(parents=True, exist_ok=True)
     n = max(2, int(math.ceil(minutes * 60.0 / (CROSSING_S + REST_S))))
     traj = back_and_forth(out / "back_and_forth.csv", n)
-    cfg = base_config("fmu", "free")
+    cfg = base_config("fmu", timing)
     cfg["run"]["stats_interval"] = "1 s"
     cfg["run"]["settle"] = "0.0 s"
     cfg["fmu"]["encoder_counts"] = 0  # exact q in the log: the residual is the plant's own
@@ -129,20 +132,20 @@ def run_soak(minutes: float, out: Path) -> SoakResult:
     t = data["t"]
     # crossing k (and the rest after it): t in [k, k + 1) x (CROSSING_S + REST_S); the ramp after is left out
     which = np.floor(t / (CROSSING_S + REST_S) + 1e-9).astype(int)
-    chunks = [np.flatnonzero(which == c) for c in range(n)]
-    # first and last pair of crossings (one each way: the two directions differ)
+    chunks = [c for c in (np.flatnonzero(which == c) for c in range(n)) if len(c)]
+    # first and last pair of crossings reached (one each way: the two directions differ)
     first, last = np.concatenate(chunks[:2]), np.concatenate(chunks[-2:])
     k = data["kappa"]
     done = sum(1 for c in chunks if len(k[c]) and np.sign(k[c][0]) != np.sign(k[c][-1]))
     err_mm = np.hypot(x - data["x_ref"], y - data["y_ref"]) * 1e3
-    # one row per period from the first sample to the last logged one (none missing), reaching
-    # the trajectory's end
-    traj_end = (sum(1 for ln in traj.read_text().splitlines() if ln[:1].isdigit()) - 1) * 1e-3
-    rows_expected = int(round(t[-1] / 1e-3)) + 1 if t[-1] >= traj_end - 1e-9 else -1
+    # one row per period from the first sample to the last one logged (none missing)
+    rows_expected = int(round(t[-1] / 1e-3)) + 1
+    result = next((ln for ln in trailer if ln.startswith("result ")), "result missing")
     i10 = max(0, len(rss) // 10)
     return SoakResult(
         sim_minutes=float(data["t"][-1] / 60.0), wall_s=wall, crossings_planned=n, crossings_done=done,
         rows=len(x), rows_expected=rows_expected, log_dropped=dropped, exit_code=p.returncode,
+        result=result, timing=timing,
         residual_first_m=float(resid[first].max()), residual_last_m=float(resid[last].max()),
         residual_max_m=float(resid.max()), rss_start_kib=rss[i10], rss_end_kib=rss[-1],
         rss_max_kib=max(rss), track_err_first_mm=float(err_mm[first].max()),
@@ -150,9 +153,13 @@ def run_soak(minutes: float, out: Path) -> SoakResult:
         torque_max_Nm=float(np.max(np.abs(np.concatenate([data["tau1"], data["tau2"]])))))
 
 
+def section(timing: str) -> str:
+    return f"## Soak: repeated crossings back and forth (SIL, timing = {timing})"
+
+
 def report(res: SoakResult, cmd: str) -> str:
     return "\n".join([
-        "## Soak: repeated crossings back and forth (SIL, free running)", "",
+        section(res.timing), "",
         f"Command: `{cmd}` (on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, 2 shared cores)", "",
         "| figure | value |", "|---|---|",
         f"| trajectory time simulated | {res.sim_minutes:.2f} min ({res.crossings_planned} crossings, "
@@ -167,20 +174,30 @@ def report(res: SoakResult, cmd: str) -> str:
         f"| tracking error, max over the first / last pair of crossings | {res.track_err_first_mm:.4f} / "
         f"{res.track_err_last_mm:.4f} mm |",
         f"| max applied torque | {res.torque_max_Nm:.3f} N.m |",
-        f"| bench exit status | {res.exit_code} |", ""])
+        f"| bench exit status, log trailer | {res.exit_code}, `{res.result}` |", ""])
+
+
+def merge_section(text: str, heading: str, section: str) -> str:
+    """text with the section under `heading` replaced by `section` (appended when absent)."""
+    head, sep, rest = text.partition(heading)
+    tail = rest[rest.index("\n## ") + 1:] if sep and "\n## " in rest else ""
+    return head.rstrip("\n") + "\n\n" + section.rstrip("\n") + "\n" + ("\n" + tail if tail else "")
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--minutes", type=float, default=10.0, help="trajectory time to simulate")
     ap.add_argument("--out", type=Path, default=ROOT / "build" / "soak")
+    ap.add_argument("--timing", choices=("free", "realtime"), default="free")
     ap.add_argument("--report", type=Path, help="write the figures (markdown) here")
     a = ap.parse_args()
-    res = run_soak(a.minutes, a.out)
+    res = run_soak(a.minutes, a.out, a.timing)
     print(json.dumps(asdict(res), indent=1))
     (a.out / "soak.json").write_text(json.dumps(asdict(res), indent=1))
-    if a.report:
-        a.report.write_text("# Reliability benchmarks\n\n" + report(res, "make soak"))
+    if a.report:  # replace the soak section, keep the others
+        text = a.report.read_text() if a.report.exists() else "# Reliability benchmarks\n"
+        cmd = f"make soak SOAK_MINUTES={a.minutes:g} SOAK_TIMING={a.timing}"
+        a.report.write_text(merge_section(text, section(a.timing), report(res, cmd)))
     ok = (res.exit_code == 0 and res.rows == res.rows_expected and res.log_dropped == 0
           and res.crossings_done == res.crossings_planned)
     return 0 if ok else 1

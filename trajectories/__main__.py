@@ -33,7 +33,12 @@ def _cmd_plan(a: argparse.Namespace) -> int:
         print(f"crossing {j + 1}         t = {c['t_s']:.4f} s, speed {c['speed_m_s']:.4f} m/s, "
               f"dkappa/dt {c['kappa_dot_1_s']:+.3f} 1/s")
         print(f"  criterion        normalised residual t_s.w_p/|w_p| = {c['criterion_residual']:.3e}")
-    print(f"peak ideal torque  {r['peak_abs_tau_Nm']:.4f} N m (dense sampling; naive diverges at the crossing)")
+    print(f"peak ideal torque  {r['peak_abs_tau_Nm']:.4f} N m (grid of {r['dense_grid_s'] * 1e3:.3g} ms "
+          f"beside the crossing instants)")
+    for j, c in enumerate(r["crossings"]):
+        tc = c["tau_by_continuity_Nm"]
+        print(f"  at crossing {j + 1}     " + ("diverges (criterion not met)" if tc is None else
+              f"tau = ({tc[0]:+.4f}, {tc[1]:+.4f}) N m by continuity"))
     print(f"band |kappa|<{r['band']:<5g} max |J^T w_p| = {r['band_max_abs_tau_deg_Nm']:.4g} N m, "
           f"max |t_s.w_p| = {r['band_max_abs_ts_wp_N']:.4g} N")
     print(f"solver             {s['status']}, {s['iterations']} IPOPT iterations, "
@@ -93,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return a.run(a)
     except (PlanningError, config_mod.ConfigError, fivebar_params.ParamsError,
-            TrajectoryFileError) as e:
+            TrajectoryFileError, ValueError) as e:   # all bad input: the message names it
         print(f"error: {e}", file=sys.stderr)
         return 2
     except SolverFailure as e:

@@ -2,9 +2,8 @@
 
 Independent of the C mechanics on purpose (the tests compare the two): the
 pose of every body is a function of C = X = (x, y) through the IGM with fixed
-working modes, which is smooth through Type 2 singularities. Dynamics come from
-the Lagrangian by automatic differentiation, split the paper's way (METHOD.md
-eq. 5):
+working modes, which is smooth through Type 2 singularities. Dynamics split
+the paper's way (METHOD.md eq. 5):
 
     tau = w_b + J^T w_p,      J = dX/dq = (dq/dX)^-1
 
@@ -13,10 +12,14 @@ eq. 5):
 * ``w_p``: the wrench reduced to C of everything else (distal links and
   payload), ``d/dt dL_p/dXd - dL_p/dX`` with ``L_p = T_p(X, Xd) - V_p(X)``.
 
-``dq/dX`` loses rank exactly at kappa = 0, so ``J^T w_p`` is computed as
-``adj(dq/dX)^T w_p / det(dq/dX)``: numerator and denominator are smooth, and
-the numerator vanishes at kappa = 0 iff the Briot criterion t_s^T w_p = 0
-holds (t_s spans the null space of dq/dX there).
+Two formulations of the same quantities: ``lagrange`` (automatic
+differentiation of the IGM and of L_p: the reference) and ``analytic``
+(closed-form loop kinematics and virtual power, 5x cheaper: what the planner
+differentiates). ``dq/dX`` loses rank exactly at kappa = 0, so ``J^T w_p`` is
+kept as a smooth numerator over a smooth denominator (``adj(dq/dX)^T w_p /
+det(dq/dX)``, or by Cramer ``l1 s_i (.. x ..) / kappa``); the numerator
+vanishes at kappa = 0 iff the Briot criterion t_s^T w_p = 0 holds (t_s spans
+the null space of dq/dX there).
 """
 from __future__ import annotations
 

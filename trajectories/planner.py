@@ -8,7 +8,7 @@ Variants (same endpoints, duration, crossing instants):
 * ``criterion``: B-spline of C, minimum torque effort (or time) under the
   limits, kappa(t_c) = 0 pinned, Briot criterion t_s^T w_p = 0 at t_c.
 * ``robust``: as ``criterion``, and on every grid sample inside the band
-  |kappa| < kappa_band: |J^T w_p| <= tau_deg_max, |t_s^T w_p|/|w_p| <=
+  |kappa| < kappa_band: |J^T w_p| <= tau_deg_max, |t_s^T w_p| (N) <=
   band_criterion_tol, plus the band's integral of |J^T w_p|^2 in the objective.
   The band's sample set depends on the solution: re-solved until it is stable.
 """
@@ -36,8 +36,10 @@ from .trajectory import CRITERION_MET, Trajectory
 
 VARIANTS = ("naive", "criterion", "robust")
 Progress = Callable[[str], None]
-# mu_init 1e-3: the default 0.1 wastes ~100 iterations re-centring a good start
-_IPOPT_EXTRA: dict = {"mu_init": 1e-3}
+# mu_init 1e-3: the default 0.1 wastes ~100 iterations re-centring a good start;
+# adaptive mu: the band solves of robust converged in every setting tried with it,
+# with the monotone default some stalled (e.g. tol = 1e-8: 500 iterations).
+_IPOPT_OPTIONS: dict = {"mu_init": 1e-3, "mu_strategy": "adaptive"}
 
 
 class PlanningError(ValueError):
@@ -282,16 +284,10 @@ class _Problem:
             Xv = ca.DM(self.Bv) @ P
             for j, (s, x, y) in enumerate(cfg.via):
                 bound(f"via point {j + 1} at s = {s}", (Xv[j, :].T - ca.DM([x, y])) / p.l1, 0.0, 0.0)
-        # |num/kappa| <= tau_deg_max as |num| <= tau_deg_max |kappa| (no division near
-        # kappa = 0: better conditioned); |kappa| = mode * den on the feasible set (the
-        # analytic formulation the planner uses has den = kappa)
-        scaled = out["num"] / cfg.tau_deg_max
-        akappa = ca.repmat(out["den"] * mode, 2, 1)
-        self.band_groups = (len(groups), len(groups) + 1, len(groups) + 2)
-        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max",
-              akappa - scaled, 0.0, inf)
-        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max",
-              akappa + scaled, 0.0, inf)
+        # (the multiplied form |num| <= tau_deg_max |kappa| was tried: more iterations)
+        self.band_groups = (len(groups), len(groups) + 1)
+        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max", out["tau_deg"],
+              -cfg.tau_deg_max, cfg.tau_deg_max)
         bound(f"band |kappa| < {cfg.kappa_band}: |t_s^T w_p| <= robust.band_criterion_tol",
               ca.sum1(out["t_s"] * out["w_p"]), -cfg.band_criterion_tol, cfg.band_criterion_tol)
         w = ca.DM(self.w)
@@ -310,7 +306,7 @@ class _Problem:
                                  "show_eval_warnings": False,
                                  "iteration_callback": self.iteration_report,
                                  "ipopt": {"print_level": 0, "sb": "yes", "max_iter": cfg.max_iter,
-                                           "tol": cfg.tol, "constr_viol_tol": 1e-12, **_IPOPT_EXTRA}})
+                                           "tol": cfg.tol, "constr_viol_tol": 1e-12, **_IPOPT_OPTIONS}})
         self.g_fun = ca.Function("g", [x, band_mask], [g])
         self.P_fun = ca.Function("P", [x], [P, T])
 
@@ -447,11 +443,17 @@ def plan(variant: str = "robust", config: PlannerConfig | str | Path | None = No
 
 
 def report(traj: Trajectory, cfg: PlannerConfig) -> dict:
-    """Figures of merit: crossing speed, criterion residual, torque peaks, band term."""
+    """Figures of merit: crossing speed, criterion residual, torque peaks, band term.
+
+    Peaks are over a 4000-interval grid without the crossing instants themselves
+    (reported apart: the torque there is a limit, or infinite for naive)."""
     t = np.linspace(0.0, traj.duration, 4001)
-    e = traj.evaluate(np.union1d(t, traj.crossing_times))
+    for tc in traj.crossing_times:
+        t = t[np.abs(t - tc) > 1e-9 * traj.duration]
+    e = traj.evaluate(t)
     band = np.abs(e["kappa"][:, 0]) < cfg.kappa_band
-    out = {"duration_s": traj.duration, "peak_abs_tau_Nm": float(np.max(np.abs(e["tau"]))),
+    out = {"duration_s": traj.duration, "dense_grid_s": traj.duration / 4000,
+           "peak_abs_tau_Nm": float(np.max(np.abs(e["tau"]))),
            "peak_abs_qd_rad_s": float(np.max(np.abs(e["qd"]))),
            "min_abs_type1": float(np.min(np.abs(e["type1"]))),
            "min_elbow_gap_m": float(np.min(e["elbow_gap"])),

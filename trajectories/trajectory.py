@@ -76,6 +76,8 @@ class Trajectory:
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"sample period = {period!r} must be a finite number > 0")
         n = int(math.floor(self.duration / period + 1e-9))
+        if n < 1:
+            raise ValueError(f"sample period = {period} s is longer than the duration {self.duration} s")
         return np.arange(n + 1) * period
 
     def arrays(self, period: float = 1e-3) -> dict[str, np.ndarray]:

@@ -142,3 +142,22 @@ def test_actuator_saturation_and_delay(delay: int) -> None:
     applied = [act.delay(c1, c2) for c1, c2, _ in sent]
     for k, a in enumerate(applied):
         assert a == (sent[k - delay][:2] if k >= delay else (0.0, 0.0))
+
+
+def test_trajectory_file_errors_name_the_line(tmp_path: Path) -> None:
+    from co_sim.trajectory_file import COLUMNS, TrajectoryFileError, read
+
+    head = "# variant = test\n" + ",".join(COLUMNS) + "\n"
+    row = lambda t: ",".join([str(t)] + ["0.5"] * (len(COLUMNS) - 1)) + "\n"  # noqa: E731
+    p = tmp_path / "t.csv"
+    p.write_text(head + row(0.0) + row(0.001))
+    tr = read(p)
+    assert tr.data.shape == (2, len(COLUMNS)) and tr.meta["variant"] == "test" and tr.t_last == 0.001
+    for text, match in ((head.replace("kappa", "k"), r"t.csv:2: header"),
+                        (head + row(0.0) + "0.001,abc\n", r"t.csv:4: expected 14 numbers"),
+                        (head + row(0.0) + row(0.0), r"not strictly increasing"),
+                        (head + row(0.0) + row("nan"), r"t.csv:4: a value is not finite"),
+                        (head + row(0.0), r"at least two rows")):
+        p.write_text(text)
+        with pytest.raises(TrajectoryFileError, match=match):
+            read(p)

@@ -92,3 +92,19 @@ def test_sweep_resumes_after_interruption(tmp_path: Path, line_traj: Path, plant
     assert a["peak_torque_Nm"]["max"] == pytest.approx(max(s["max_abs_torque_Nm"] for s in samples))
     for f in ("montecarlo.json", "montecarlo.md", "montecarlo.png"):
         assert (out / f).stat().st_size > 100
+
+
+def test_resume_with_other_inputs_is_refused(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
+    traj = tmp_path / "line.csv"
+    traj.write_text(line_traj.read_text())
+    scen = scenario(tmp_path, traj, "line-mm", "multimodel")
+    out = tmp_path / "mc"
+    montecarlo.sweep([scen], out, samples=1, workers=1, progress=False)
+    assert (out / "line-mm" / "sweep.json").exists()
+    traj.write_text(traj.read_text() + "# edited\n")     # same name, other content
+    with pytest.raises(montecarlo.SweepError, match=r"changed: trajectory"):
+        montecarlo.sweep([scen], out, samples=2, workers=1, progress=False)
+    assert not (out / "line-mm" / "sample_00001.json").exists()
+    (out / "line-mm" / "sweep.json").unlink()               # samples of unknown origin
+    with pytest.raises(montecarlo.SweepError, match=r"no sweep.json"):
+        montecarlo.sweep([scen], out, samples=2, workers=1, progress=False)

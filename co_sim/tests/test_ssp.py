@@ -39,7 +39,8 @@ def test_ssp_run_equals_cosimulation(ssp: Path, line_traj: Path, tmp_path: Path)
     L = simulate(s).log
     assert len(r["time"]) == len(L["t"])
     for ssp_name, col in (("plant.q[1]", "q1"), ("plant.q[2]", "q2"), ("plant.qd[1]", "qd1"),
-                          ("plant.kappa", "kappa"), ("controller.tau[1]", "tau1_applied"),
-                          ("controller.tau[2]", "tau2_applied")):
+                          ("plant.kappa", "kappa"), ("controller.tau[1]", "tau1"),
+                          ("controller.tau[2]", "tau2"), ("controller.tauDemand[1]", "tau1_demand"),
+                          ("controller.ee.xRef", "x_ref"), ("controller.kappaRef", "kappa_ref")):
         np.testing.assert_allclose(r[ssp_name], L[col], rtol=0, atol=1e-9, err_msg=ssp_name)
     assert np.sign(r["plant.kappa"][-1]) != np.sign(r["plant.kappa"][0])

@@ -4,9 +4,12 @@
  * Sampling: the control step runs once per communication point, on the inputs set
  * at that point, when an output is first read or at doStep, whichever comes first;
  * outputs then hold (ZOH) until new inputs arrive. The trajectory is read at
- * exitInitializationMode from <resources>/trajectory.csv. */
+ * exitInitializationMode from the String parameter trajectory.file (a path, relative
+ * to the current directory, or a file: URI), or from <resources>/trajectory.csv when
+ * that is empty. */
 #include <math.h>
 #include <stdio.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,6 +21,7 @@
 typedef struct {
     fmu_env *env;
     char *resource_dir;
+    const char *traj_file; /* trajectory.file: the FMI layer's copy (valid until set again) */
     fbc_config cfg;
     fbc_trajectory *traj;
     fbc_controller *ctrl;
@@ -63,6 +67,7 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_TYPE1MIN: return &c->type1_min;
     case FBC_VR_B1B2MIN: return &c->b1b2_min;
     case FBC_VR_TRAJTOL: return &c->traj_tol;
+    case FBC_VR_STALEQDMIN: return &c->stale_qd_min;
     case FBC_VR_MODEL_GEOMETRY_D: return &p->d;
     case FBC_VR_MODEL_GEOMETRY_L1: return &p->l1;
     case FBC_VR_MODEL_GEOMETRY_L2: return &p->l2;
@@ -113,6 +118,7 @@ static fmu_status set_integer(void *mv, uint32_t vr, int32_t v)
     case FBC_VR_VARIANT: m->cfg.variant = (fbc_variant)v; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_1: m->cfg.model.working_mode[0] = v; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_2: m->cfg.model.working_mode[1] = v; return FMU_OK;
+    case FBC_VR_STALESTEPS: m->cfg.stale_steps = v; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Integer", vr);
     return FMU_ERROR;
@@ -126,6 +132,17 @@ static fmu_status set_boolean(void *mv, uint32_t vr, int v)
         return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Boolean", vr);
+    return FMU_ERROR;
+}
+
+static fmu_status set_string(void *mv, uint32_t vr, const char *v)
+{
+    model *m = mv;
+    if (vr == FBC_VR_TRAJECTORY_FILE) {
+        m->traj_file = v; /* checked and loaded at exitInitializationMode */
+        return FMU_OK;
+    }
+    fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable String", vr);
     return FMU_ERROR;
 }
 
@@ -171,6 +188,7 @@ static fmu_status get_integer(void *mv, uint32_t vr, int32_t *v)
     case FBC_VR_VARIANT: *v = (int32_t)m->cfg.variant; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_1: *v = m->cfg.model.working_mode[0]; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_2: *v = m->cfg.model.working_mode[1]; return FMU_OK;
+    case FBC_VR_STALESTEPS: *v = m->cfg.stale_steps; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not an Integer", vr);
     return FMU_ERROR;
@@ -235,6 +253,38 @@ static fmu_status enter_init(void *mv, const fmu_experiment *exp)
     return FMU_OK;
 }
 
+/* The trajectory file to read: trajectory.file (a path or a file: URI) or the default
+ * resources/trajectory.csv when it is empty. */
+static fmu_status trajectory_path(model *m, char *path, size_t size)
+{
+    const char *f = m->traj_file ? m->traj_file : "";
+    int n;
+    if (!*f) {
+        if (!m->resource_dir) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file is empty and no resource "
+                     "location was given: no trajectory (resources/trajectory.csv) to read");
+            return FMU_ERROR;
+        }
+        n = snprintf(path, size, "%strajectory.csv", m->resource_dir);
+    } else if (strncmp(f, "file:", 5) == 0) {
+        char *p = fmu_file_uri_to_path(f);
+        if (!p) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file = \"%s\": not a local "
+                     "file URI (expected file:///absolute/path, percent-encoded)", f);
+            return FMU_ERROR;
+        }
+        n = snprintf(path, size, "%s", p);
+        free(p);
+    } else {
+        n = snprintf(path, size, "%s", f);
+    }
+    if (n < 0 || (size_t)n >= size) {
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file = \"%s\": path too long", f);
+        return FMU_ERROR;
+    }
+    return FMU_OK;
+}
+
 static fmu_status exit_init(void *mv)
 {
     model *m = mv;
@@ -243,18 +293,21 @@ static fmu_status exit_init(void *mv)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "parameter %s", msg);
         return FMU_ERROR;
     }
-    if (!m->resource_dir) {
-        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
-                 "no resource location given: the trajectory is read from resources/trajectory.csv");
-        return FMU_ERROR;
-    }
-    snprintf(path, sizeof path, "%strajectory.csv", m->resource_dir);
+    if (trajectory_path(m, path, sizeof path) != FMU_OK) return FMU_ERROR;
     fbc_trajectory_free(m->traj);
     fbc_destroy(m->ctrl);
     m->ctrl = NULL;
     m->traj = fbc_trajectory_load(path, &m->cfg.model, m->cfg.traj_tol, msg, sizeof msg);
     if (!m->traj) {
-        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory: %s", msg);
+        /* msg starts with "path:line:column:"; a relative path also gets its directory */
+        char cwd[1024] = "";
+        if (path[0] != '/' && !getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+        if (m->traj_file && *m->traj_file)
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file = \"%s\"%s%s%s: %s",
+                     m->traj_file, cwd[0] ? " (relative to " : "", cwd, cwd[0] ? ")" : "", msg);
+        else
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory (default resources/trajectory.csv): %s",
+                     msg);
         return FMU_ERROR;
     }
     m->ctrl = fbc_create(&m->cfg, m->traj, msg, sizeof msg);
@@ -342,4 +395,5 @@ const fmu_model_desc FMU_MODEL = {
     .state_size = state_size,
     .state_save = state_save,
     .state_restore = state_restore,
+    .set_string = set_string,
 };

@@ -27,8 +27,9 @@ extern "C" {
 #endif
 
 /** Version of this API; bumped on every compatible extension
- *  (2: fbc_forward_dynamics, fbc_config.ff_advance, fbc_state_*). */
-#define FBC_API_VERSION 2
+ *  (2: fbc_forward_dynamics, fbc_config.ff_advance, fbc_state_*;
+ *   3: stale-measurement supervision, fbc_config.stale_steps/stale_qd_min). */
+#define FBC_API_VERSION 3
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -179,7 +180,8 @@ typedef enum {
     FBC_FAULT_TYPE1 = 7,            /* measured pose too close to a Type 1 singularity */
     FBC_FAULT_B1B2 = 8,             /* measured elbows closer than b1b2_min */
     FBC_FAULT_MODEL = 9,            /* model singular or non-finite torque demand */
-    FBC_FAULT_NOT_STARTED = 10      /* reserved: step on a controller that failed init */
+    FBC_FAULT_NOT_STARTED = 10,     /* reserved: step on a controller that failed init */
+    FBC_FAULT_STALE_MEASUREMENT = 11 /* q, qd bitwise frozen for stale_steps steps while moving */
 } fbc_fault;
 
 /** Controller configuration. Start from fbc_config_default() and change fields. */
@@ -198,6 +200,9 @@ typedef struct {
     double traj_tol;            /* tolerance of q vs IGM(x, y) at trajectory load (rad) */
     double ff_advance;          /* the feedforward qdd_ref is read at t + ff_advance (s, >= 0):
                                    (delay + 1/2) periods centres it on the torque's hold interval */
+    int stale_steps;            /* trip when (q, qd) repeat bitwise this many steps in a row while
+                                   some |qd_i| > stale_qd_min (a frozen sensor); 0 = off (default) */
+    double stale_qd_min;        /* rad/s, >= 0 */
 } fbc_config;
 
 /** Output of one control step. */

@@ -16,6 +16,8 @@ struct fbc_controller {
     char fault_msg[FBC_MSG_LEN];
     int use_full;      /* hysteresis state of the switching law; -1 = not yet decided */
     unsigned long sat_count[2], steps;
+    double prev_q[2], prev_qd[2]; /* last measurement, for the stale-measurement check */
+    int repeats;                  /* consecutive bitwise repeats of it while moving */
 };
 
 fbc_config fbc_config_default(void)
@@ -39,6 +41,8 @@ fbc_config fbc_config_default(void)
     c.b1b2_min = 0.005;
     c.traj_tol = 1e-6;
     c.ff_advance = 0.0; /* textbook CTC; 1.5e-3 centres it for 1 kHz + one sample of delay */
+    c.stale_steps = 0;
+    c.stale_qd_min = 0.05;
     return c;
 }
 
@@ -99,11 +103,16 @@ int fbc_config_check(const fbc_config *c, char *msg, size_t n)
         check_pos("b1b2_min", c->b1b2_min, 0, msg, n) ||
         check_pos("traj_tol", c->traj_tol, 1, msg, n) ||
         check_pos("ff_advance", c->ff_advance, 0, msg, n) ||
+        check_pos("stale_qd_min", c->stale_qd_min, 0, msg, n) ||
         check_pos("kappa_off", c->kappa_off, 0, msg, n))
         return -1;
     if (!isfinite(c->kappa_on) || !(c->kappa_on > c->kappa_off) || !(c->kappa_on < 1.0)) {
         snprintf(msg, n, "kappa_on = %g: must be finite with kappa_off = %g < kappa_on < 1",
                  c->kappa_on, c->kappa_off);
+        return -1;
+    }
+    if (c->stale_steps < 0) {
+        snprintf(msg, n, "stale_steps = %d: must be >= 0 (0 = off)", c->stale_steps);
         return -1;
     }
     if (c->blend != 0 && c->blend != 1) {
@@ -185,6 +194,8 @@ void fbc_reset(fbc_controller *c)
     c->use_full = -1;
     c->sat_count[0] = c->sat_count[1] = 0;
     c->steps = 0;
+    c->prev_q[0] = c->prev_q[1] = c->prev_qd[0] = c->prev_qd[1] = NAN; /* never equal */
+    c->repeats = 0;
 }
 
 int fbc_fault_code(const fbc_controller *c) { return c->fault; }
@@ -222,6 +233,7 @@ const char *fbc_fault_name(int code)
     case FBC_FAULT_B1B2: return "B1 = B2 proximity";
     case FBC_FAULT_MODEL: return "model failure";
     case FBC_FAULT_NOT_STARTED: return "not started";
+    case FBC_FAULT_STALE_MEASUREMENT: return "stale measurement";
     }
     return "unknown fault";
 }
@@ -306,6 +318,20 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
         TRIP(c, FBC_FAULT_NONFINITE_MEAS, "t = %g, q = (%g, %g), qd = (%g, %g)", t, q[0], q[1],
              qd[0], qd[1]);
         return finish(c, o);
+    }
+    if (g->stale_steps > 0) {
+        /* a healthy sensor of a moving robot never repeats (q, qd) bit for bit */
+        const int same = q[0] == c->prev_q[0] && q[1] == c->prev_q[1] && qd[0] == c->prev_qd[0] &&
+                         qd[1] == c->prev_qd[1];
+        const double speed = fmax(fabs(qd[0]), fabs(qd[1]));
+        c->repeats = same && speed > g->stale_qd_min ? c->repeats + 1 : 0;
+        c->prev_q[0] = q[0]; c->prev_q[1] = q[1]; c->prev_qd[0] = qd[0]; c->prev_qd[1] = qd[1];
+        if (c->repeats >= g->stale_steps) {
+            TRIP(c, FBC_FAULT_STALE_MEASUREMENT, "t = %g: q = (%g, %g), qd = (%g, %g) unchanged for "
+                 "%d steps while |qd| = %g > %g", t, q[0], q[1], qd[0], qd[1], c->repeats + 1,
+                 speed, g->stale_qd_min);
+            return finish(c, o);
+        }
     }
     const double rv[] = {r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1], r.x, r.y};
     if (!all_finite(rv, 8)) {

@@ -35,6 +35,8 @@ static void test_config(void)
     b = c; b.blend = 2; expect_bad_config(&b, "blend = 2");
     b = c; b.model.I1 = -1; expect_bad_config(&b, "model.I1 = -1");
     b = c; b.following_error_max = 0; expect_bad_config(&b, "following_error_max = 0");
+    b = c; b.stale_steps = -1; expect_bad_config(&b, "stale_steps = -1");
+    b = c; b.stale_qd_min = -1; expect_bad_config(&b, "stale_qd_min = -1");
     b = c; CHECK(fbc_config_set_gains(&b, -60, 1, msg, sizeof msg) == -1 && strstr(msg, "wn = -60"),
                  "negative wn: %s", msg);
     CHECK(fbc_config_set_gains(&b, 50, 0.7, msg, sizeof msg) == 0 && fabs(b.kp[0] - 2500) < 1e-12 &&
@@ -239,6 +241,42 @@ static void test_faults(const fb_params *par)
     fbc_trajectory_free(tr);
 }
 
+/* A frozen sensor: (q, qd) repeated bit for bit while moving trips after stale_steps
+ * repeats; repeats at rest, fresh measurements and the default (off) never trip. */
+static void test_stale_measurement(const fb_params *par)
+{
+    size_t n;
+    fbc_trajectory *tr = vertical(par, 0.13, 0.10, 0.4, &n);
+    fbc_config c = fbc_config_default();
+    fbc_output o;
+    const double *r = rows + 100 * FBC_TRAJ_COLS;
+    for (int on = 0; on < 2; on++) {
+        c.stale_steps = on ? 5 : 0;
+        fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
+        int tripped_at = -1;
+        for (int k = 0; k < 20 && tripped_at < 0; k++)
+            if (step_fault(ctl, r[0] + k * 1e-3, r[7], r[8], r[9], r[10], &o)) tripped_at = k;
+        CHECK(on ? tripped_at == 5 : tripped_at == -1, "stale_steps %d: tripped at step %d",
+              c.stale_steps, tripped_at);
+        if (on)
+            expect_fault(ctl, &o, FBC_FAULT_STALE_MEASUREMENT, "unchanged for 6 steps while |qd| = ");
+        /* at rest a repeated measurement is normal */
+        fbc_reset(ctl);
+        for (int k = 0; k < 20; k++)
+            CHECK(step_fault(ctl, 0.0, rows[7], rows[8], 0.0, 0.0, &o) == 0, "rest tripped: %s",
+                  o.fault_message);
+        /* moving, fresh measurements */
+        fbc_reset(ctl);
+        for (size_t k = 0; k < n; k++) {
+            const double *rk = rows + k * FBC_TRAJ_COLS;
+            CHECK(step_fault(ctl, rk[0], rk[7], rk[8], rk[9], rk[10], &o) == 0, "fresh tripped: %s",
+                  o.fault_message);
+        }
+        fbc_destroy(ctl);
+    }
+    fbc_trajectory_free(tr);
+}
+
 /* Whatever comes in, the torque is finite and within the limits. */
 static void test_fuzz(const fb_params *par)
 {
@@ -306,6 +344,7 @@ int main(void)
     test_switching(&par);
     test_faults(&par);
     test_saturation(&par);
+    test_stale_measurement(&par);
     test_fuzz(&par);
     return tu_report("test_controller");
 }

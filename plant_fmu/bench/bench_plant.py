@@ -1,8 +1,10 @@
 """bench-plant: speed of the FiveBar plant FMU, with MuJoCo beside it on the same robot.
 
 Scenario: the free (coasting) crossing of a Type 2 singularity, 2 s at a 1 ms
-communication step, no friction, zero torque (FMU and MuJoCo alike), plus a
-co-simulation-like run whose torque changes at every step (the FMU restarts IDA then).
+communication step, no friction, zero torque (FMU and MuJoCo alike), plus co-simulation-like
+runs whose torque changes at every step (a sampled sinusoid, a PD law on the plant's output),
+each with both integrators (solver.method 1 = IDA, 2 = Dormand-Prince) side by side; the
+accuracy under changing torques is in bench_input_changes.py (run from here too).
 
     .venv/bin/python plant_fmu/bench/bench_plant.py [--build build] [--out results/plant/bench.json]
 """
@@ -55,12 +57,12 @@ def residual_cost(build: Path) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=([\d.]+)", out))
 
 
-def fmpy_loop(fmu_dir: Path, rtol: float, tau=None, repeat: int = 3) -> tuple[float, np.ndarray]:  # noqa: ANN001
+def fmpy_loop(fmu_dir: Path, rtol: float, method: int, tau=None, repeat: int = 3) -> tuple[float, np.ndarray]:  # noqa: ANN001
     """Low-level FMU2Slave master loop (set tau, doStep, get outputs); best wall time."""
     best, out = np.inf, None
     for _ in range(repeat):
         p = make_plant(fmu_dir, 2)
-        p.init({**FREE_CROSSING, "solver.rtol": rtol, "solver.atol": rtol * 1e-2})
+        p.init({**FREE_CROSSING, "solver.rtol": rtol, "solver.atol": rtol * 1e-2, "solver.method": method})
         t0 = time.perf_counter()
         _, o = run(p, STOP, H, ["qTrue[1]", "qTrue[2]", "kappa"],
                    tau=tau if tau is not None else (lambda t: (0.0, 0.0)))
@@ -142,28 +144,39 @@ def main() -> int:
     fmu_dir = Path(extract(str(a.build / "fmu" / "FiveBar.fmu")))
     res: dict = {"scenario": "free crossing, 2 s, 1 ms communication step, zero torque, no friction"}
 
-    # best of 10 runs each (the machine is shared: the best run is the least disturbed one)
-    res["c_driver_rtol1e-8"] = c_driver(a.build, "rtol=1e-8", "repeat=10")
-    res["c_driver_rtol1e-6"] = c_driver(a.build, "rtol=1e-6", "repeat=10")
-    res["c_driver_rtol1e-8_torque_changing_every_step"] = c_driver(a.build, "rtol=1e-8", "vary=0.01",
-                                                                   "repeat=10")
+    # best of 10 runs each (the machine is shared: the best run is the least disturbed one);
+    # both integrators in the same invocation, one after the other
+    for name, m in (("ida", "1"), ("dopri5", "2")):
+        meth = f"method={m}"
+        res[f"c_driver_{name}_rtol1e-8"] = c_driver(a.build, meth, "rtol=1e-8", "repeat=10")
+        res[f"c_driver_{name}_rtol1e-6"] = c_driver(a.build, meth, "rtol=1e-6", "repeat=10")
+        res[f"c_driver_{name}_rtol1e-8_torque_changing_every_step"] = c_driver(
+            a.build, meth, "rtol=1e-8", "vary=0.01", "repeat=10")
+        res[f"c_driver_{name}_rtol1e-8_pd_closed_loop"] = c_driver(
+            a.build, meth, "rtol=1e-8", "pd=0.5", "qd1=0", "qd2=0", "repeat=10")
     res["residual_cost"] = residual_cost(a.build)
-    n_free = instructions(a.build, "rtol=1e-8")
-    n_vary = instructions(a.build, "rtol=1e-8", "vary=0.01", "stop=0.5")
-    if n_free and n_vary:
-        res["instructions_per_comm_step"] = {"free_rtol1e-8": n_free / 2000,
-                                             "torque_changing_rtol1e-8": n_vary / 500}
-    wall, fmu_q = fmpy_loop(fmu_dir, 1e-8, repeat=5)
-    res["fmpy_low_level_loop_rtol1e-8"] = {"wall_s": wall, "realtime_factor": STOP / wall}
-
+    counts = {}
+    for name, m in (("ida", "1"), ("dopri5", "2")):
+        n_free = instructions(a.build, f"method={m}", "rtol=1e-8")
+        n_vary = instructions(a.build, f"method={m}", "rtol=1e-8", "vary=0.01", "stop=0.5")
+        if n_free and n_vary:
+            counts[f"free_{name}_rtol1e-8"] = n_free / 2000
+            counts[f"torque_changing_{name}_rtol1e-8"] = n_vary / 500
+    if counts:
+        res["instructions_per_comm_step"] = counts
+    for name, m in (("ida", 1), ("dopri5", 2)):
+        wall, q = fmpy_loop(fmu_dir, 1e-8, m, repeat=5)
+        res[f"fmpy_low_level_loop_{name}_rtol1e-8"] = {"wall_s": wall, "realtime_factor": STOP / wall}
+        if m == 2:
+            fmu_q = q
     # reference for joint errors: the FMU at rtol 1e-11
     p = make_plant(fmu_dir, 2)
-    p.init({**FREE_CROSSING, "solver.rtol": 1e-11, "solver.atol": 1e-13})
+    p.init({**FREE_CROSSING, "solver.rtol": 1e-11, "solver.atol": 1e-13, "solver.method": 1})
     p0 = p.get_many(["qTrue[1]", "qTrue[2]", "phi[1]", "phi[2]"])
     v0 = p.get_many(["qd[1]", "qd[2]", "phid[1]", "phid[2]"])
     _, ref = run(p, STOP, H, ["qTrue[1]", "qTrue[2]", "kappa"])
     p.free()
-    res["fmu_rtol1e-8_max_joint_error_rad"] = float(np.max(np.abs(fmu_q[:, :2] - ref[:, :2])))
+    res["fmu_dopri5_rtol1e-8_max_joint_error_rad"] = float(np.max(np.abs(fmu_q[:, :2] - ref[:, :2])))
     res["kappa_range_reference"] = [float(ref[:, 2].min()), float(ref[:, 2].max())]
     try:
         import mujoco
@@ -175,6 +188,12 @@ def main() -> int:
             res[key]["max_joint_error_rad"] = float(np.max(np.abs(mj["q"] - ref[:, :2])))
     except ImportError as e:
         res["mujoco"] = f"not available: {e}"
+    # torques changing at every step: speed through fmpy and accuracy against references
+    import bench_input_changes as bic
+    changing = a.out.with_name("bench_input_changes.json")
+    sys.argv = [sys.argv[0], "--build", str(a.build), "--out", str(changing)]
+    bic.main()
+    res["torque_changing_every_step"] = json.loads(changing.read_text())
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(res, indent=2))
     print(json.dumps(res, indent=2))

@@ -2,10 +2,13 @@
  * free or torque-driven motion at a fixed communication step and reports wall time,
  * real-time factor, solver steps, max constraint residual and energy drift.
  *
- * usage: fmu_driver SO_PATH [stop=2] [h=1e-3] [rtol=1e-8] [tau1=0] [tau2=0] [vary=0] [qd1=1]
- *                   [qd2=-1] [repeat=5] [csv=FILE]
+ * usage: fmu_driver SO_PATH [stop=2] [h=1e-3] [rtol=1e-8] [tau1=0] [tau2=0] [vary=0] [pd=0]
+ *                   [qd1=1] [qd2=-1] [method=2] [repeat=5] [csv=FILE]
  * vary=A adds A sin(20 t), -A cos(30 t) to the torques: a command that changes at every
- * communication step, as a controller's does (the FMU restarts IDA at each change).
+ * communication step, as a controller's does (IDA, method=1, restarts at each change).
+ * pd=KP adds a PD law on the plant's own output, KP (q_start + 0.3 (sin(6 t + i) - sin i) - q)
+ * - 0.05 KP qd (closed loop, changes at every step). method = solver.method (1 IDA, 2 DOPRI5;
+ * 0: leave the FMU's default, e.g. for an older FiveBar.so as a baseline).
  * Friction is switched off so that energy must be conserved when tau = 0. */
 #include <dlfcn.h>
 #include <math.h>
@@ -45,18 +48,19 @@ int main(int argc, char **argv)
 {
     if (argc < 2) {
         fprintf(stderr, "usage: %s FiveBar.so [stop=2] [h=1e-3] [rtol=1e-8] [tau1=0] [tau2=0] "
-                        "[qd1=1] [qd2=-1] [repeat=5] [csv=FILE]\n", argv[0]);
+                        "[vary=0] [pd=0] [qd1=1] [qd2=-1] [method=2] [repeat=5] [csv=FILE]\n", argv[0]);
         return 2;
     }
     void *so = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!so) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 1; }
     LOAD(fmi2Instantiate) LOAD(fmi2FreeInstance) LOAD(fmi2SetupExperiment)
     LOAD(fmi2EnterInitializationMode) LOAD(fmi2ExitInitializationMode) LOAD(fmi2DoStep)
-    LOAD(fmi2SetReal) LOAD(fmi2GetReal) LOAD(fmi2GetInteger) LOAD(fmi2Terminate)
+    LOAD(fmi2SetReal) LOAD(fmi2SetInteger) LOAD(fmi2GetReal) LOAD(fmi2GetInteger) LOAD(fmi2Terminate)
     const double stop = arg(argc, argv, "stop", 2.0), h = arg(argc, argv, "h", 1e-3);
     const double rtol = arg(argc, argv, "rtol", 1e-8);
     const double tau0[2] = {arg(argc, argv, "tau1", 0.0), arg(argc, argv, "tau2", 0.0)};
     const double vary = arg(argc, argv, "vary", 0.0);
+    const double pd = arg(argc, argv, "pd", 0.0); /* PD gain kp, N.m/rad (kd = 0.05 kp) */
     const int repeat = (int)arg(argc, argv, "repeat", 5);
     const char *csv = NULL;
     for (int i = 2; i < argc; i++)
@@ -75,22 +79,29 @@ int main(int argc, char **argv)
                            rtol * 1e-2};
         fmi2ValueReference tv[] = {FB_VR_TAU_1, FB_VR_TAU_2};
         fmi2ValueReference ov[] = {FB_VR_CONSTRAINT_RESIDUAL, FB_VR_ENERGY_TOTAL, FB_VR_KAPPA,
-                                   FB_VR_Q_1, FB_VR_Q_2};
-        fmi2Real out[5];
+                                   FB_VR_Q_1, FB_VR_Q_2, FB_VR_QD_1, FB_VR_QD_2};
+        fmi2Real out[7];
         FILE *f = (csv && rep == 0) ? fopen(csv, "w") : NULL;
         if (f) fprintf(f, "t,q1,q2,kappa,residual,energy\n");
-        if (fmi2SetReal(c, pv, 6, pval) || fmi2SetupExperiment(c, fmi2False, 0, 0, fmi2False, 0) ||
+        fmi2ValueReference mv[] = {FB_VR_SOLVER_METHOD};
+        fmi2Integer method[] = {(fmi2Integer)arg(argc, argv, "method", 2)};
+        if (fmi2SetReal(c, pv, 6, pval) || (method[0] != 0 && fmi2SetInteger(c, mv, 1, method)) ||
+            fmi2SetupExperiment(c, fmi2False, 0, 0, fmi2False, 0) ||
             fmi2EnterInitializationMode(c) || fmi2ExitInitializationMode(c))
             return 1;
-        fmi2GetReal(c, ov, 5, out);
+        fmi2GetReal(c, ov, 7, out);
         E0 = out[1];
+        const double q_start[2] = {out[3], out[4]};
         double t0 = now();
         for (long k = 0; k < n; k++) {
             /* a real master sets inputs and reads outputs at every communication point */
             double tau[2] = {tau0[0] + vary * sin(20.0 * k * h), tau0[1] - vary * cos(30.0 * k * h)};
+            for (int i = 0; i < 2 && pd > 0; i++) /* PD on the plant's own output, as a controller */
+                tau[i] += pd * (q_start[i] + 0.3 * sin(6.0 * k * h + i) - 0.3 * sin(i) - out[3 + i]) -
+                          0.05 * pd * out[5 + i];
             if (fmi2SetReal(c, tv, 2, tau) != fmi2OK) return 1;
             if (fmi2DoStep(c, k * h, h, fmi2True) != fmi2OK) return 1;
-            if (fmi2GetReal(c, ov, 5, out) != fmi2OK) return 1;
+            if (fmi2GetReal(c, ov, 7, out) != fmi2OK) return 1;
             if (out[0] > max_res) max_res = out[0];
             if (fabs(out[1] - E0) > Emax_dev) Emax_dev = fabs(out[1] - E0);
             if (out[2] < kmin) kmin = out[2];
@@ -106,9 +117,9 @@ int main(int argc, char **argv)
         fmi2Terminate(c);
         fmi2FreeInstance(c);
     }
-    printf("vary=%g stop=%g h=%g rtol=%g wall=%.6f s realtime_factor=%.1f ida_steps=%d us_per_comm_step=%.3f "
+    printf("method=%d vary=%g pd=%g stop=%g h=%g rtol=%g wall=%.6f s realtime_factor=%.1f solver_steps=%d us_per_comm_step=%.3f "
            "residual_evals=%d jacobian_evals=%d max_residual=%.3e energy_rel_drift=%.3e kappa=[%.3f, %.3f]\n",
-           vary, stop, h, rtol, best, stop / best, nsteps, 1e6 * best / n, stats[1], stats[2], max_res,
+           (int)arg(argc, argv, "method", 2), vary, pd, stop, h, rtol, best, stop / best, nsteps, 1e6 * best / n, stats[1], stats[2], max_res,
            E0 != 0 ? Emax_dev / fabs(E0) : Emax_dev, kmin, kmax);
     dlclose(so);
     return 0;

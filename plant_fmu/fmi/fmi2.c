@@ -118,11 +118,8 @@ EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                 fmi2String v[])
 {
-    (void)v;
     if (!fmu_layer_allowed(IN, GET_MASK, "fmi2GetString")) return fmi2Error;
-    if (n == 0) return fmi2OK;
-    fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi2GetString: value reference %u: this FMU has no String variables", vr ? vr[0] : 0u);
-    return fmi2Error;
+    return (fmi2Status)fmu_layer_get(IN, FMU_STRING, vr, n, v);
 }
 
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -149,11 +146,8 @@ EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                 const fmi2String v[])
 {
-    (void)v;
     if (!fmu_layer_allowed(IN, SET_MASK, "fmi2SetString")) return fmi2Error;
-    if (n == 0) return fmi2OK;
-    fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi2SetString: value reference %u: this FMU has no String variables", vr ? vr[0] : 0u);
-    return fmi2Error;
+    return (fmi2Status)fmu_layer_set(IN, FMU_STRING, vr, n, v);
 }
 
 #define STATE_MASK (FMU_ST_INSTANTIATED | FMU_ST_INIT | FMU_ST_STEP | FMU_ST_TERMINATED | FMU_ST_ERROR)

@@ -197,6 +197,22 @@ EXPORT fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference
     return fmi3OK;
 }
 
+EXPORT fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                fmi3String v[], size_t nv)
+{
+    if (!fmu_layer_allowed(IN, GET_MASK, "fmi3GetString") || !check_n(instance, nvr, nv, "fmi3GetString"))
+        return fmi3Error;
+    return (fmi3Status)fmu_layer_get(IN, FMU_STRING, vr, nvr, v);
+}
+
+EXPORT fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                                const fmi3String v[], size_t nv)
+{
+    if (!fmu_layer_allowed(IN, SET_MASK, "fmi3SetString") || !check_n(instance, nvr, nv, "fmi3SetString"))
+        return fmi3Error;
+    return (fmi3Status)fmu_layer_set(IN, FMU_STRING, vr, nvr, v);
+}
+
 /* types this FMU has no variables of: any non-empty request names the first value reference */
 #define NO_TYPE(fn, ctype, constness)                                                             \
     EXPORT fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,         \
@@ -217,7 +233,6 @@ NO_TYPE(fmi3GetUInt16, fmi3UInt16, )
 NO_TYPE(fmi3GetUInt32, fmi3UInt32, )
 NO_TYPE(fmi3GetInt64, fmi3Int64, )
 NO_TYPE(fmi3GetUInt64, fmi3UInt64, )
-NO_TYPE(fmi3GetString, fmi3String, )
 NO_TYPE(fmi3SetFloat32, fmi3Float32, const)
 NO_TYPE(fmi3SetInt8, fmi3Int8, const)
 NO_TYPE(fmi3SetUInt8, fmi3UInt8, const)
@@ -226,7 +241,6 @@ NO_TYPE(fmi3SetUInt16, fmi3UInt16, const)
 NO_TYPE(fmi3SetUInt32, fmi3UInt32, const)
 NO_TYPE(fmi3SetInt64, fmi3Int64, const)
 NO_TYPE(fmi3SetUInt64, fmi3UInt64, const)
-NO_TYPE(fmi3SetString, fmi3String, const)
 
 EXPORT fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                 size_t sizes[], fmi3Binary v[], size_t nv)

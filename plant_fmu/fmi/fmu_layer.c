@@ -44,6 +44,101 @@ static char *dup_str(const char *s)
     return d;
 }
 
+/* ---- String variables: the layer's copies ---- */
+
+/* Why s is not an acceptable String value (NULL if it is): NULL, too long, control
+ * characters or invalid UTF-8 (overlong forms, surrogates and > U+10FFFF included). */
+static const char *string_problem(const char *s)
+{
+    if (!s) return "NULL is not a String value";
+    const unsigned char *p = (const unsigned char *)s;
+    for (size_t n = 0; p[n];) {
+        if (n >= FMU_STRING_MAX - 1) return "too long (limit: FMU_STRING_MAX - 1 = 4095 bytes)";
+        unsigned c = p[n];
+        if (c < 0x20 || c == 0x7f) return "contains a control character";
+        int k = c < 0x80 ? 0 : c >= 0xc2 && c <= 0xdf ? 1 : (c & 0xf0) == 0xe0 ? 2
+              : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+        if (k < 0) return "not valid UTF-8";
+        for (int j = 1; j <= k; j++) /* stops at the NUL: 0 is no continuation byte */
+            if ((p[n + j] & 0xc0) != 0x80) return "not valid UTF-8";
+        unsigned c1 = p[n + (k > 0)];
+        if ((c == 0xe0 && c1 < 0xa0) || (c == 0xed && c1 >= 0xa0) || (c == 0xf0 && c1 < 0x90) ||
+            (c == 0xf4 && c1 >= 0x90))
+            return "not valid UTF-8";
+        n += (size_t)k + 1;
+    }
+    return NULL;
+}
+
+/* s quoted for a log message: printable ASCII as is, other bytes as \xNN, cut at ~120 chars */
+static void quote_string(char *dst, size_t size, const char *s)
+{
+    if (!s) {
+        snprintf(dst, size, "NULL");
+        return;
+    }
+    size_t k = 0;
+    dst[k++] = '"';
+    for (const unsigned char *p = (const unsigned char *)s; *p && k + 8 < size; p++) {
+        if (k > 120) {
+            k += (size_t)snprintf(dst + k, size - k, "...");
+            break;
+        }
+        if (*p >= 0x20 && *p < 0x7f && *p != '"' && *p != '\\') dst[k++] = (char)*p;
+        else k += (size_t)snprintf(dst + k, size - k, "\\x%02x", *p);
+    }
+    dst[k++] = '"';
+    dst[k] = '\0';
+}
+
+/* Copy every String start value and hand it to the model; 0 (logged) on failure. */
+static int strings_init(fmu_instance *in)
+{
+    const fmu_model_desc *md = in->md;
+    for (size_t i = 0; i < md->n_vars; i++) {
+        const fmu_var_info *v = &md->vars[i];
+        if (v->type != FMU_STRING) continue;
+        const char *start = v->string_start ? v->string_start : "";
+        const char *why = string_problem(start);
+        if (!md->set_string || why) {
+            fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "instantiate: String variable %s: %s",
+                     v->name, why ? why : "the model has no set_string callback");
+            return 0;
+        }
+        if (!in->strings && !(in->strings = calloc(md->n_vars, sizeof *in->strings))) return 0;
+        if (!(in->strings[i] = dup_str(start))) return 0;
+        if (md->set_string(in->model, v->vr, in->strings[i]) >= FMU_ERROR) return 0;
+    }
+    return 1;
+}
+
+static void strings_free(fmu_instance *in)
+{
+    if (!in->strings) return;
+    for (size_t i = 0; i < in->md->n_vars; i++) free(in->strings[i]);
+    free(in->strings);
+    in->strings = NULL;
+}
+
+/* Store a copy of an already checked value once the model accepted it. */
+static fmu_status set_string(fmu_instance *in, const fmu_var_info *v, const char *value)
+{
+    size_t i = (size_t)(v - in->md->vars);
+    char *copy = dup_str(value);
+    if (!copy) {
+        fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "Set: %s: out of memory", v->name);
+        return FMU_ERROR;
+    }
+    fmu_status st = in->md->set_string(in->model, v->vr, copy);
+    if (st >= FMU_ERROR) {
+        free(copy);
+        return st;
+    }
+    free(in->strings[i]);
+    in->strings[i] = copy;
+    return st;
+}
+
 fmu_instance *fmu_layer_new(const char *name, const char *token, const char *resource_dir,
                             fmu_sink sink, void *sink_ctx, int logging_on)
 {
@@ -79,6 +174,10 @@ fmu_instance *fmu_layer_new(const char *name, const char *token, const char *res
         fmu_layer_free(in);
         return NULL;
     }
+    if (!strings_init(in)) {
+        fmu_layer_free(in);
+        return NULL;
+    }
     in->state = FMU_ST_INSTANTIATED;
     fmu_logf(&in->env, FMU_OK, FMU_LOG_CALLS, "instantiated %s", md->model_identifier);
     return in;
@@ -88,6 +187,7 @@ void fmu_layer_free(fmu_instance *in)
 {
     if (!in) return;
     if (in->model) in->md->free_instance(in->model);
+    strings_free(in);
     free(in->env.instance_name);
     free(in->resource_dir);
     free(in);
@@ -191,8 +291,9 @@ fmu_status fmu_layer_do_step(fmu_instance *in, double t, double h, const char *f
 fmu_status fmu_layer_reset(fmu_instance *in)
 {
     in->md->free_instance(in->model);
+    strings_free(in);
     in->model = in->md->instantiate(&in->env, in->resource_dir);
-    if (!in->model) {
+    if (!in->model || !strings_init(in)) {
         fmu_logf(&in->env, FMU_FATAL, FMU_LOG_ERROR, "Reset: model could not be re-created");
         in->state = FMU_ST_ERROR;
         return FMU_FATAL;
@@ -202,7 +303,7 @@ fmu_status fmu_layer_reset(fmu_instance *in)
     return FMU_OK;
 }
 
-static const char *const type_names[] = {"Real/Float64", "Integer/Int32", "Boolean"};
+static const char *const type_names[] = {"Real/Float64", "Integer/Int32", "Boolean", "String"};
 
 static const fmu_var_info *check_var(fmu_instance *in, fmu_type type, uint32_t vr, const char *what)
 {
@@ -241,6 +342,14 @@ fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], s
             st = in->md->get_integer(in->model, vr[i], &((int32_t *)values)[i]);
         } else if (type == FMU_BOOLEAN && in->md->get_boolean) {
             st = in->md->get_boolean(in->model, vr[i], &((int *)values)[i]);
+        } else if (type == FMU_STRING) {
+            const char **out = &((const char **)values)[i];
+            if (in->md->get_string) {
+                st = in->md->get_string(in->model, vr[i], out);
+            } else {
+                *out = in->strings ? in->strings[v - in->md->vars] : ""; /* NULL after a failed reset */
+                st = FMU_OK;
+            }
         } else {
             fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "Get %s: the model has no getter for vr %u",
                      type_names[type], vr[i]);
@@ -280,11 +389,21 @@ fmu_status fmu_layer_set(fmu_instance *in, fmu_type type, const uint32_t vr[], s
                      "value rejected, previous value kept", v->name, ((const double *)values)[i]);
             return FMU_ERROR;
         }
+        const char *why;
+        if (type == FMU_STRING && (why = string_problem(((const char *const *)values)[i]))) {
+            char q[160];
+            quote_string(q, sizeof q, ((const char *const *)values)[i]);
+            fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "Set: %s (vr %u) = %s: %s; value "
+                     "rejected, previous value kept", v->name, vr[i], q, why);
+            return FMU_ERROR;
+        }
     }
     fmu_status worst = FMU_OK;
     for (size_t i = 0; i < n; i++) {
         fmu_status st = FMU_ERROR;
-        if (type == FMU_REAL && in->md->set_real)
+        if (type == FMU_STRING)
+            st = set_string(in, fmu_find_var(in->md, vr[i]), ((const char *const *)values)[i]);
+        else if (type == FMU_REAL && in->md->set_real)
             st = in->md->set_real(in->model, vr[i], ((const double *)values)[i]);
         else if (type == FMU_INTEGER && in->md->set_integer)
             st = in->md->set_integer(in->model, vr[i], ((const int32_t *)values)[i]);
@@ -372,7 +491,8 @@ static int hexval(char c)
     return -1;
 }
 
-char *fmu_uri_to_path(const char *uri)
+/* file URI -> path; as_dir: the resources folder (always ends in '/'), else a file */
+static char *uri_decode(const char *uri, int as_dir)
 {
     if (!uri || strncmp(uri, "file:", 5) != 0) return NULL;
     const char *p = uri + 5;
@@ -383,16 +503,26 @@ char *fmu_uri_to_path(const char *uri)
     char *out = malloc(n + 2);
     if (!out) return NULL;
     size_t k = 0;
+    int nul = 0;
     for (size_t i = 0; i < n; i++) {
         int a, b;
         if (p[i] == '%' && i + 2 <= n && (a = hexval(p[i + 1])) >= 0 && (b = hexval(p[i + 2])) >= 0) {
             out[k++] = (char)(a * 16 + b);
+            nul |= a == 0 && b == 0;
             i += 2;
         } else {
             out[k++] = p[i];
         }
     }
-    if (k == 0 || out[k - 1] != '/') out[k++] = '/';
+    if (!as_dir && (k == 0 || nul)) {
+        free(out);
+        return NULL;
+    }
+    if (as_dir && (k == 0 || out[k - 1] != '/')) out[k++] = '/';
     out[k] = '\0';
     return out;
 }
+
+char *fmu_uri_to_path(const char *uri) { return uri_decode(uri, 1); }
+
+char *fmu_file_uri_to_path(const char *uri) { return uri_decode(uri, 0); }

@@ -21,6 +21,11 @@
  *    state (parameters only before exitInitializationMode, outputs never) is
  *    rejected with a message naming the value reference and the variable;
  *  - rejecting NaN/inf for Real inputs and parameters, naming the variable;
+ *  - String variables (fixed parameters): the layer keeps a copy of each value
+ *    (start value from the table, then what the importer sets), rejects NULL,
+ *    over-long (>= FMU_STRING_MAX bytes) and invalid (not UTF-8, control
+ *    characters) strings naming the variable and value, answers the getters and
+ *    frees the copies on free/reset; the model sees them through set_string;
  *  - logging: categories, fmiSetDebugLogging, forwarding to the importer's
  *    logger; FMU state get/set/free/serialize/deserialize (via the model's
  *    flat state buffer), reset (free + instantiate again, keeping the name and
@@ -55,8 +60,11 @@ typedef enum {
 } fmu_status;
 
 /** Variable types. Real = fmi2Real / fmi3Float64, Integer = fmi2Integer / fmi3Int32,
- *  Boolean = fmi2Boolean / fmi3Boolean. */
-typedef enum { FMU_REAL = 0, FMU_INTEGER = 1, FMU_BOOLEAN = 2 } fmu_type;
+ *  Boolean = fmi2Boolean / fmi3Boolean, String = fmi2String / fmi3String (UTF-8). */
+typedef enum { FMU_REAL = 0, FMU_INTEGER = 1, FMU_BOOLEAN = 2, FMU_STRING = 3 } fmu_type;
+
+/** Longest String value the layer accepts is FMU_STRING_MAX - 1 bytes (a path fits). */
+#define FMU_STRING_MAX 4096
 
 /** Causality of a variable (as in the model description). */
 typedef enum {
@@ -84,6 +92,7 @@ typedef struct {
     fmu_type type;
     fmu_causality causality;
     fmu_variability variability;
+    const char *string_start;    /* String variables: start value ("" if none); NULL otherwise */
 } fmu_var_info;
 
 /** Log categories common to every FMU built on this layer (declared in both model
@@ -162,6 +171,15 @@ typedef struct {
     size_t (*state_size)(void *m);
     fmu_status (*state_save)(void *m, void *buf);
     fmu_status (*state_restore)(void *m, const void *buf);
+
+    /** String variables (NULL when the model has none; required when it has some).
+     *  set_string gets the layer's copy of an already checked value, which stays valid until
+     *  the variable is set again or the instance is reset/freed, so the model may keep the
+     *  pointer; it is called with every String start value right after instantiate. On an
+     *  error the model must keep (and the layer keeps) the previous value. */
+    fmu_status (*set_string)(void *m, uint32_t vr, const char *value);
+    /** Optional: answer a String get from the model; NULL = the layer returns its copy. */
+    fmu_status (*get_string)(void *m, uint32_t vr, const char **value);
 } fmu_model_desc;
 
 /** The one model of this shared object (defined by the model source). */
@@ -169,6 +187,10 @@ extern const fmu_model_desc FMU_MODEL;
 
 /** Helpers for models: look up a row of the table by value reference (NULL if unknown). */
 const fmu_var_info *fmu_find_var(const fmu_model_desc *md, uint32_t vr);
+
+/** Plain path of a file URI (file:///p, file://localhost/p, file:/p, percent-decoded), malloc'ed;
+ *  NULL if uri is not a file URI, names a remote host or decodes to an empty path or a NUL. */
+char *fmu_file_uri_to_path(const char *uri);
 
 #ifdef __cplusplus
 }

@@ -9,8 +9,14 @@
  *     Phi_p(p) v                    = 0    (2)  velocity constraint
  * lambda, mu are algebraic (IDASetId 0) and kept out of the error test (IDASetSuppressAlg).
  * Phi_p has full rank at Type 2 singularities, so the DAE stays regular through them.
- * Stepping: no stop time while the torques stay the same (outputs from IDA's interpolant);
- * a torque change restarts IDA at the communication point (see fb_do_step). */
+ * Two integrators (parameter solver.method):
+ *  - FB_METHOD_DOPRI5 (default): Dormand-Prince 5(4), a one-step method, on the index-1 ODE
+ *    p' = v, v' = a(p, v, tau) (a from the KKT system), state projected onto Phi = 0,
+ *    Phi_p v = 0 at every communication point. It has no history, so a torque change at a
+ *    communication point costs nothing (the 1 kHz controller case).
+ *  - FB_METHOD_IDA: IDA on the DAE above. No stop time while the torques stay the same
+ *    (outputs from IDA's interpolant); a torque change restarts IDA at the communication
+ *    point (see fb_do_step), ~20x the cost of a step with unchanged torques. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,7 +40,10 @@
 #endif
 
 #define NY 12
-#define STATE_MAGIC 0x4642504c414e5431ull /* "FBPLANT1" */
+#define STATE_MAGIC 0x4642504c414e5432ull /* "FBPLANT2" */
+#define FB_METHOD_IDA 1
+#define FB_METHOD_DOPRI5 2
+#define RK_MAX_STEPS 100000 /* per communication step, as IDASetMaxNumSteps */
 
 /* Everything that a saved FMU state must hold (plain data, copied as bytes). */
 typedef struct {
@@ -49,8 +58,11 @@ typedef struct {
     int32_t initialized; /* 1 after exit_init: y, yp are the integrator's state */
     int32_t consistent;  /* 1 when y, yp hold the consistent initial state of the current parameters */
     int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */
-    double tau_hist[2];   /* applied torques the integrator's current history was made with */
+    double tau_hist[2];   /* applied torques of IDA's current history / of d.yp (DOPRI5) */
     double res_solver;    /* |Phi| of IDA's solution at t before the projection, m */
+    int32_t method;       /* FB_METHOD_DOPRI5 or FB_METHOD_IDA */
+    double rk_h;          /* DOPRI5: next step size proposal, s (0 = none yet) */
+    int64_t rk_steps, rk_evals; /* DOPRI5: accepted steps, KKT (right-hand side) evaluations */
 } fb_data;
 
 typedef struct {
@@ -415,11 +427,12 @@ static double initial_step(const fb_model *m)
     return wrms > 0.0 ? fmin(1e-3, 0.5 * sqrt(2.0 / wrms)) : 0.0; /* 0: IDA's own estimate */
 }
 
-/* IDA's counters of the current run: steps, residual evaluations, Jacobian evaluations. */
+/* The integrator's counters of the current run: steps, residual (DOPRI5: KKT) evaluations,
+ * Jacobian evaluations. */
 static void ida_counts(const fb_model *m, int64_t c[3])
 {
     long n = 0, nre = 0, nreLS = 0, nje = 0;
-    if (m->ida && m->d.initialized) {
+    if (m->ida && m->d.initialized && m->d.method == FB_METHOD_IDA) {
         IDAGetNumSteps(m->ida, &n);
         IDAGetNumResEvals(m->ida, &nre);
         IDAGetNumLinResEvals(m->ida, &nreLS);
@@ -496,12 +509,29 @@ static fmu_status fb_exit_init(void *mv)
 {
     fb_model *m = mv;
     if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
-    if (!start_solver(m)) return FMU_ERROR;
+    if (m->d.method == FB_METHOD_IDA && !start_solver(m)) return FMU_ERROR;
+    applied(&m->d, m->d.tau_hist); /* DOPRI5: d.yp is the derivative for these torques */
+    m->d.rk_h = 0.0;
+    m->d.rk_steps = m->d.rk_evals = 0;
     m->d.initialized = 1;
     fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS,
-             "initialized at t = %g: q = (%g, %g) rad, phi = (%g, %g) rad, kappa = %g, rtol = %g, atol = %g",
-             m->d.t, m->d.y[0], m->d.y[1], m->d.y[2], m->d.y[3], fb_kappa(m->d.y + 2), m->d.rtol, m->d.atol);
+             "initialized at t = %g: q = (%g, %g) rad, phi = (%g, %g) rad, kappa = %g, rtol = %g, atol = %g, %s",
+             m->d.t, m->d.y[0], m->d.y[1], m->d.y[2], m->d.y[3], fb_kappa(m->d.y + 2), m->d.rtol, m->d.atol,
+             m->d.method == FB_METHOD_IDA ? "IDA (solver.method = 1)" : "Dormand-Prince 5(4) (solver.method = 2)");
     return FMU_OK;
+}
+
+static int rk_advance(fb_model *m, double t, double tout);
+
+/* Projects the state reached at tout onto the constraints (the residual before is kept for
+ * constraint.residualSolver). */
+static void finish_step(fb_model *m, double tout)
+{
+    double Phi[2];
+    fb_constraint(&m->d.par, m->d.y, Phi);
+    m->d.res_solver = hypot(Phi[0], Phi[1]);
+    fb_plant_project(&m->d.par, m->d.y);
+    m->d.t = tout;
 }
 
 static fmu_status fb_do_step(void *mv, double t, double h)
@@ -509,8 +539,25 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     fb_model *m = mv;
     double tout = t + h, tret = t, ta[2];
     applied(&m->d, ta);
+    if (m->d.method == FB_METHOD_DOPRI5) {
+        /* one-step method: it starts from the projected state, a torque change needs nothing */
+        if (rk_advance(m, t, tout) != 0) return FMU_ERROR;
+        finish_step(m, tout);
+        /* lambda and v' of the reported state; also the next step's first stage if the torques
+         * stay the same */
+        if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", tout);
+            return FMU_ERROR;
+        }
+        m->d.tau_hist[0] = ta[0];
+        m->d.tau_hist[1] = ta[1];
+        return FMU_OK;
+    }
     if (ta[0] != m->d.tau_hist[0] || ta[1] != m->d.tau_hist[1]) {
-        /* a torque step is a discontinuity of v': restart IDA from consistent (v', lambda) */
+        /* a torque step is a discontinuity of v': restart IDA from consistent (v', lambda).
+         * Measured alternatives (BENCHMARKS.part.md): no restart with a stop time at every
+         * communication point (IDA's error test then finds the jump itself) costs 1.4x more, a
+         * first step from IDA's last step or from a fraction of h no less. */
         if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", t);
             return FMU_ERROR;
@@ -532,12 +579,91 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     /* IDA's interpolant at tout closes the loop only to the local error (~1e-9 m at rtol 1e-8):
      * the reported state (and a restart from it) is projected back onto the constraints. The
      * integrator's own state is not touched. */
-    double Phi[2];
-    fb_constraint(&m->d.par, m->d.y, Phi);
-    m->d.res_solver = hypot(Phi[0], Phi[1]);
-    fb_plant_project(&m->d.par, m->d.y);
-    m->d.t = tout;
+    finish_step(m, tout);
     return FMU_OK;
+}
+
+/* ---- DOPRI5: Dormand-Prince 5(4) on the index-1 ODE ----------------------------------- */
+
+/* x = (p, v): x' = (v, a) with a from the KKT system (regular at Type 2 singularities). */
+static int rk_rhs(fb_model *m, const double ta[2], const double x[8], double f[8])
+{
+    double y[12] = {0}, yp[12];
+    memcpy(y, x, 8 * sizeof(double));
+    m->d.rk_evals++;
+    if (fb_plant_consistent_derivatives(&m->d.par, ta, y, yp) != 0) return -1;
+    memcpy(f, yp, 8 * sizeof(double));
+    return 0;
+}
+
+/* Integrates d.y's (p, v) from t to tout with the torques held (steps end exactly at tout),
+ * local error per step <= 1 in the weights of tolerance() (the same as IDA's), standard step
+ * control (Hairer, Norsett, Wanner I, II.4). Returns 0, or -1 with a logged message. */
+static int rk_advance(fb_model *m, double t, double tout)
+{
+    static const double A[7][6] = {
+        {0},
+        {1.0 / 5},
+        {3.0 / 40, 9.0 / 40},
+        {44.0 / 45, -56.0 / 15, 32.0 / 9},
+        {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
+        {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
+        {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}}; /* last = b */
+    static const double E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200,
+                                22.0 / 525, -1.0 / 40}; /* b - b_hat (order 4) */
+    double ta[2], x[8], k[7][8], xs[8];
+    applied(&m->d, ta);
+    memcpy(x, m->d.y, sizeof x);
+    double h = m->d.rk_h > 0.0 ? m->d.rk_h : tout - t; /* first call: the error test sizes it */
+    if (ta[0] == m->d.tau_hist[0] && ta[1] == m->d.tau_hist[1]) /* d.yp = f(x) for these torques */
+        memcpy(k[0], m->d.yp, sizeof k[0]);
+    else if (rk_rhs(m, ta, x, k[0]) != 0)
+        goto kkt_fail;
+    for (int n = 0, last = 0; !last; n++) {
+        if (n == RK_MAX_STEPS || !(h > 1e-14 * fmax(1.0, fabs(t)))) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                     "Dormand-Prince: step size %g s at t = %.9g (after %d tries) stepping from %.9g to "
+                     "%.9g; kappa = %g", h, t, n, m->d.t, tout, fb_kappa(x + 2));
+            return -1;
+        }
+        if (m->d.max_step > 0.0) h = fmin(h, m->d.max_step);
+        double hs = h;
+        last = t + hs >= tout - 1e-12 * fmax(1.0, fabs(tout));
+        if (last) hs = tout - t;
+        for (int s = 1; s < 7; s++) {
+            for (int i = 0; i < 8; i++) {
+                double acc = 0.0;
+                for (int j = 0; j < s; j++) acc += A[s][j] * k[j][i];
+                xs[i] = x[i] + hs * acc;
+            }
+            if (rk_rhs(m, ta, xs, k[s]) != 0) goto kkt_fail;
+        }
+        double err = 0.0;
+        for (int i = 0; i < 8; i++) {
+            double e = 0.0;
+            for (int j = 0; j < 7; j++) e += E[j] * k[j][i];
+            e *= hs / fmax(tolerance(m, i, x[i]), tolerance(m, i, xs[i]));
+            err += e * e;
+        }
+        err = sqrt(err / 8.0);
+        const double fac = err > 0.0 ? fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.2))) : 5.0;
+        if (err <= 1.0) {
+            memcpy(x, xs, sizeof x);
+            memcpy(k[0], k[6], sizeof k[0]); /* first same as last: same torques within the step */
+            t += hs;
+            m->d.rk_steps++;
+            if (!last || hs >= h) h = hs * fac; /* a step clipped at tout says little of the next */
+        } else {
+            last = 0; /* includes NaN: retried with a smaller step */
+            h = hs * (err > 1.0 ? fac : 0.2);
+        }
+    }
+    m->d.rk_h = h;
+    memcpy(m->d.y, x, sizeof x);
+    return 0;
+kkt_fail:
+    fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "Dormand-Prince at t = %.9g: singular KKT matrix", t);
+    return -1;
 }
 
 /* x -= J^T (J J^T)^-1 r: the smallest correction (in the Euclidean norm of p or v) that
@@ -614,6 +740,14 @@ static fmu_status fb_set_integer(void *mv, uint32_t vr, int32_t value)
             return FMU_ERROR;
         }
         m->d.amode0 = value;
+    } else if (vr == FB_VR_SOLVER_METHOD) {
+        if (value != FB_METHOD_IDA && value != FB_METHOD_DOPRI5) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                     "Set: solver.method = %d rejected (must be 1 = IDA or 2 = Dormand-Prince); previous "
+                     "value %d kept", (int)value, (int)m->d.method);
+            return FMU_ERROR;
+        }
+        m->d.method = value;
     } else if (vr == FB_VR_ENCODER_COUNTSPERREV) {
         if (value < 0) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
@@ -698,6 +832,11 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "GetReal: %s (vr %u) has no value", var_name(vr), vr);
         return FMU_ERROR;
     }
+    if (!isfinite(*value)) { /* e.g. qd0 = 1e300: the energies overflow; never an OK with NaN/inf */
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "GetReal: %s = %g is not finite (state at t = %g s)",
+                 var_name(vr), *value, m->d.t);
+        return FMU_ERROR;
+    }
     return FMU_OK;
 }
 
@@ -707,6 +846,7 @@ static fmu_status fb_get_integer(void *mv, uint32_t vr, int32_t *value)
     switch (vr) {
     case FB_VR_ASSEMBLYMODE0: *value = m->d.amode0; return FMU_OK;
     case FB_VR_ENCODER_COUNTSPERREV: *value = m->d.cpr; return FMU_OK;
+    case FB_VR_SOLVER_METHOD: *value = m->d.method; return FMU_OK;
     case FB_VR_ASSEMBLYMODE: {
         if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
         double k = fb_kappa(m->d.y + 2);
@@ -718,8 +858,8 @@ static fmu_status fb_get_integer(void *mv, uint32_t vr, int32_t *value)
     case FB_VR_SOLVER_NJACOBIANEVALS: {
         int64_t c[3];
         ida_counts(m, c);
-        *value = (int32_t)(vr == FB_VR_SOLVER_NSTEPS ? m->d.steps_before + c[0]
-                           : vr == FB_VR_SOLVER_NRESIDUALEVALS ? m->d.res_before + c[1]
+        *value = (int32_t)(vr == FB_VR_SOLVER_NSTEPS ? m->d.steps_before + c[0] + m->d.rk_steps
+                           : vr == FB_VR_SOLVER_NRESIDUALEVALS ? m->d.res_before + c[1] + m->d.rk_evals
                                                               : m->d.jac_before + c[2]);
         return FMU_OK;
     }
@@ -772,9 +912,9 @@ static fmu_status fb_state_restore(void *mv, const void *buf)
         return FMU_ERROR;
     }
     m->d = d;
-    if (d.initialized) {
-        /* the integrator restarts (order 1) from the saved y, yp: results equal the
-         * uninterrupted run within the solver tolerance, not bit for bit */
+    if (d.initialized && d.method == FB_METHOD_IDA) {
+        /* IDA restarts (order 1) from the saved y, yp: results equal the uninterrupted run
+         * within the solver tolerance, not bit for bit (DOPRI5 has no history: bit for bit) */
         if (!start_solver(m)) return FMU_ERROR;
         m->d.steps_before = d.steps_before; /* start_solver added the old run's counts */
         m->d.res_before = d.res_before;

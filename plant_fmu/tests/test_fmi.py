@@ -106,11 +106,12 @@ def test_sources_in_the_fmu_build_alone(path, tmp_path):
     assert {s for s in syms if s.startswith("fmi")} == declared_functions(path)
 
 
-def test_simulate_fmu_equals_low_level_loop(plant_factory):
-    """fmpy's simulate_fmu and a hand-written FMU2Slave loop give the same trajectory."""
-    res = simulate_fmu(str(FMU2), stop_time=0.5, output_interval=1e-3, start_values=FREE_CROSSING,
-                       output=OUT)
-    p = plant_factory(2)
+@pytest.mark.parametrize("version", [2, 3])
+def test_simulate_fmu_equals_low_level_loop(plant_factory, version):
+    """fmpy's simulate_fmu and a hand-written FMU2Slave / FMU3Slave loop give the same trajectory."""
+    res = simulate_fmu(str(FMU2 if version == 2 else FMU3), stop_time=0.5, output_interval=1e-3,
+                       start_values=FREE_CROSSING, output=OUT)
+    p = plant_factory(version)
     p.init(FREE_CROSSING)
     ts, out = run(p, 0.5, 1e-3, OUT)
     assert np.allclose(res["time"], ts, atol=1e-12)

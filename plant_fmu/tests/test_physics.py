@@ -15,19 +15,24 @@ OUT = ["q[1]", "q[2]", "qd[1]", "qd[2]", "kappa", "constraint.residual", "energy
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_energy_conserved_through_free_crossing(plant_factory, version):
-    """Zero torque, no friction: E = T + V constant (relative drift < 1e-6 over 2 s), while
-    the robot coasts through kappa = 0 (assembly mode changes) on inertia alone."""
+@pytest.mark.parametrize("tolerances,max_drift", [({}, 1e-6),
+                                                  ({"solver.rtol": 1e-10, "solver.atol": 1e-12}, 1e-8)],
+                         ids=["default-tolerances", "rtol1e-10"])
+def test_energy_conserved_through_free_crossing(plant_factory, version, tolerances, max_drift):
+    """Zero torque, no friction: E = T + V constant (relative drift < 1e-6 over 2 s at the
+    default tolerances, < 1e-8 at rtol 1e-10), while the robot coasts through kappa = 0
+    (the assembly mode changes) on inertia alone."""
     p = plant_factory(version)
-    p.init({**FREE_CROSSING, "solver.rtol": 1e-10, "solver.atol": 1e-12})
+    p.init({**FREE_CROSSING, **tolerances})
     _, out = run(p, 2.0, 1e-3, OUT)
     kappa, res, E = out[:, 4], out[:, 5], out[:, 6]
     assert kappa[0] > 0 and kappa.min() < 0, "the scenario must cross a Type 2 singularity"
     assert np.all(np.isfinite(out))
     drift = np.max(np.abs(E - E[0])) / abs(E[0])
-    assert drift < 1e-6, f"energy drift {drift:.3e}"
+    assert drift < max_drift, f"energy drift {drift:.3e}"
     assert res.max() < 1e-9, f"constraint residual {res.max():.3e} m"
-    assert out[:, 11].max() < 1e-9, f"solver's residual before projection {out[:, 11].max():.3e} m"
+    if tolerances:
+        assert out[:, 11].max() < 1e-9, f"solver's residual before projection {out[:, 11].max():.3e} m"
     assert np.allclose(out[:, 7] + out[:, 8], E, rtol=0, atol=1e-15)
 
 

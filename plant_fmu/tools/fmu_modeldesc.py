@@ -31,7 +31,8 @@ The table (TOML)::
 
     [[variable]]                           # one per variable, in value-reference order
     name = "tau[1]"                        # structured name
-    type = "Real"                          # Real | Integer | Boolean
+    type = "Real"                          # Real | Integer | Boolean | String
+                                           #   (String: fixed parameters only, start = "...")
     causality = "input"                    # parameter | calculatedParameter | input | output | local
     variability = "continuous"             # optional (default: fixed for parameters,
                                            #   continuous for Real, discrete otherwise)
@@ -49,8 +50,10 @@ The C header defines, for a prefix P (c_prefix or upper-case modelIdentifier):
 ``P_VR_<C_NAME>`` value references, ``P_INSTANTIATION_TOKEN``, ``P_MODEL_IDENTIFIER``,
 ``static const fmu_var_info P_VARS[]`` (the table fmu_model_desc.vars points to),
 ``P_N_VARS``, and ``static const struct {uint32_t vr; double start;} P_STARTS[]`` with
-``P_N_STARTS`` (every variable that has a start value; Integer/Boolean as doubles),
-so that a model sets its defaults from the table and never types them twice.
+``P_N_STARTS`` (every non-String variable that has a start value; Integer/Boolean as
+doubles), so that a model sets its defaults from the table and never types them twice.
+String start values are in the ``string_start`` column of ``P_VARS``: the FMI layer keeps
+the String values and hands them to the model (fmu_model.h, set_string).
 """
 from __future__ import annotations
 
@@ -94,11 +97,13 @@ LOG_CATEGORIES: list[tuple[str, str]] = [
 
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local")
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
-TYPES = ("Real", "Integer", "Boolean")
+TYPES = ("Real", "Integer", "Boolean", "String")
+STRING_MAX = 4096  # FMU_STRING_MAX in plant_fmu/fmi/fmu_model.h: longest value is 4095 bytes
 _C_CAUS = {"parameter": "FMU_PARAMETER", "calculatedParameter": "FMU_CALCULATED_PARAMETER",
            "input": "FMU_INPUT", "output": "FMU_OUTPUT", "local": "FMU_LOCAL",
            "independent": "FMU_INDEPENDENT"}
-_C_TYPE = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN"}
+_C_TYPE = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN",
+           "String": "FMU_STRING"}
 
 
 class TableError(ValueError):
@@ -114,7 +119,7 @@ class Variable:
     variability: str
     description: str = ""
     unit: str | None = None
-    start: float | int | bool | None = None
+    start: float | int | bool | str | None = None
     min: float | None = None
     max: float | None = None
     c_name: str = ""
@@ -184,6 +189,11 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
         var = v.get("variability", default_var)
         if var not in VARIABILITIES or (var == "continuous" and typ != "Real"):
             raise TableError(f"{where}: variability = {var!r} not allowed for a {typ}")
+        if typ == "String" and (caus, var) != ("parameter", "fixed"):
+            # the layer keeps Strings outside the model's FMU state: only values that cannot
+            # change after initialization are safe
+            raise TableError(f"{where}: a String must be a fixed parameter "
+                             f"(causality = {caus!r}, variability = {var!r})")
         unit = v.get("unit")
         if unit is not None and (typ != "Real" or unit not in UNITS):
             raise TableError(f"{where}: unit = {unit!r} unknown (known: {sorted(UNITS)}) or not Real")
@@ -206,7 +216,9 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
                   and math.isfinite(s),
                   "Integer": lambda s: isinstance(s, int) and not isinstance(s, bool)
                   and -2**31 <= s < 2**31,
-                  "Boolean": lambda s: isinstance(s, bool)}[typ]
+                  "Boolean": lambda s: isinstance(s, bool),
+                  "String": lambda s: isinstance(s, str) and len(s.encode()) < STRING_MAX
+                  and not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in s)}[typ]
             if not ok(start):
                 raise TableError(f"{where}: start = {start!r} is not a valid {typ}")
         c_name = v.get("c_name", _c_name(name))
@@ -223,7 +235,9 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
     return table
 
 
-def _fmt(x: float | int | bool) -> str:
+def _fmt(x: float | int | bool | str) -> str:
+    if isinstance(x, str):
+        return x
     if isinstance(x, bool):
         return "true" if x else "false"
     if isinstance(x, int):
@@ -335,7 +349,7 @@ def fmi3_xml(table: Table) -> str:
     out.append("  <ModelVariables>")
     out.append('    <Float64 name="time" valueReference="0" causality="independent" '
                'variability="continuous" description="Simulation time" unit="s"/>')
-    t3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+    t3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
     for v in table.variables:
         a = {"name": v.name, "valueReference": str(v.vr), "description": v.description,
              "causality": v.causality, "variability": v.variability, "initial": v.initial}
@@ -344,6 +358,10 @@ def fmi3_xml(table: Table) -> str:
         if v.type in ("Real", "Integer"):
             a["min"] = None if v.min is None else _fmt(v.min)
             a["max"] = None if v.max is None else _fmt(v.max)
+        if v.type == "String":  # FMI 3: the start value is a child element
+            start = "" if v.start is None else f"<Start value={quoteattr(str(v.start))}/>"
+            out.append(f"    <String{_attrs(a)}>{start}</String>")
+            continue
         if v.start is not None:
             a["start"] = _fmt(v.start)
         out.append(f"    <{t3[v.type]}{_attrs(a)}/>")
@@ -358,6 +376,13 @@ def fmi3_xml(table: Table) -> str:
     return "\n".join(out) + "\n"
 
 
+def _c_string(s: str) -> str:
+    """A C string literal of s (UTF-8 bytes beyond ASCII as octal escapes)."""
+    body = "".join(chr(b) if 0x20 <= b < 0x7f and chr(b) not in '"\\?' else f"\\{b:03o}"
+                   for b in s.encode())
+    return f'"{body}"'
+
+
 def c_header(table: Table, source: str = "") -> str:
     """C header: value references, token, variable table and start values."""
     P = table.prefix
@@ -370,12 +395,13 @@ def c_header(table: Table, source: str = "") -> str:
            f"#define {P}_VR_TIME 0u"]
     out += [f"#define {P}_VR_{v.c_name} {v.vr}u /* {v.name} */" for v in table.variables]
     out += ["", f"static const fmu_var_info {P}_VARS[] = {{",
-            '    {0u, "time", FMU_REAL, FMU_INDEPENDENT, FMU_CONTINUOUS},']
+            '    {0u, "time", FMU_REAL, FMU_INDEPENDENT, FMU_CONTINUOUS, NULL},']
     for v in table.variables:
+        sstart = _c_string(str(v.start or "")) if v.type == "String" else "NULL"
         out.append(f'    {{{v.vr}u, "{v.name}", {_C_TYPE[v.type]}, {_C_CAUS[v.causality]}, '
-                   f"FMU_{v.variability.upper()}}},")
+                   f"FMU_{v.variability.upper()}, {sstart}}},")
     out += ["};", f"#define {P}_N_VARS {len(table.variables) + 1}u", ""]
-    starts = [v for v in table.variables if v.start is not None]
+    starts = [v for v in table.variables if v.start is not None and v.type != "String"]
     out.append(f"static const struct {{ uint32_t vr; double start; }} {P}_STARTS[] = {{")
     out += [f"    {{{v.vr}u, {float(v.start)!r}}}, /* {v.name} */" for v in starts]
     out += ["};", f"#define {P}_N_STARTS {len(starts)}u", "", "#endif"]
@@ -388,6 +414,8 @@ def markdown_table(table: Table) -> str:
             "|---|---|---|---|---|---|---|"]
     for v in table.variables:
         start = "" if v.start is None else _fmt(v.start)
+        if v.type == "String":
+            start = f'"{start}"'
         rows.append(f"| {v.vr} | `{v.name}` | {v.causality} | {v.type} | {v.unit or ''} | {start} "
                     f"| {v.description} |")
     return "\n".join(rows) + "\n"

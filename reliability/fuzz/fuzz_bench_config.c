@@ -9,6 +9,11 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
+    /* Known, not ours: toml++ 3.3.0 (Debian) reaches __builtin_unreachable() on many non-ASCII
+     * code points where it checks for whitespace (upstream marzer/tomlplusplus#295, fixed by
+     * PR #305, not in Debian's 3.3.0). Reported; ASCII only here so the rest is still fuzzed. */
+    for (size_t i = 0; i < size; i++)
+        if (data[i] >= 0x80) return 0;
     char *text = malloc(size + 1);
     if (!text) return 0;
     memcpy(text, data, size);

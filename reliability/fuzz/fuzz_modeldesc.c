@@ -23,6 +23,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (int i = 0; i < N_OUT; ++i) (void)find_var(&md, out_names[i]);
         (void)find_var(&md, "tau[1]");
         if (!md.id[0]) abort(); /* accepted without a model identifier */
+        for (const char *c = md.id; *c; ++c) /* the identifier becomes a path: no '/', '.' */
+            if (*c == '/' || *c == '.') abort();
     } else if (!msg[0]) {
         abort(); /* a refusal must say why */
     }

@@ -15,13 +15,20 @@ from reliability.tests.fmi_ops import FmuInfo, fmu_info
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "build"
-FMUS = {"plant2": BUILD / "fmu" / "FiveBar.fmu", "plant3": BUILD / "fmu" / "FiveBar-fmi3.fmu",
-        "controller": BUILD / "fmu" / "FiveBarController.fmu"}
+# RELIABILITY_FMU_DIR: another tree's FMUs (make test-asan runs the FMI fuzzing on build/asan/fmu)
+FMU_DIR = Path(os.environ.get("RELIABILITY_FMU_DIR", BUILD / "fmu"))
+FMUS = {"plant2": FMU_DIR / "FiveBar.fmu", "plant3": FMU_DIR / "FiveBar-fmi3.fmu",
+        "controller": FMU_DIR / "FiveBarController.fmu"}
 
 
 def examples(default: int) -> int:
     """Hypothesis example count: `default` in make test, RELIABILITY_EXAMPLES in make fuzz."""
     return int(os.environ.get("RELIABILITY_EXAMPLES", default))
+
+
+def fixed_seed() -> bool:
+    """Hypothesis runs reproducibly (derandomize) unless RELIABILITY_RANDOM=1 (make fuzz)."""
+    return os.environ.get("RELIABILITY_RANDOM") != "1"
 
 
 def trajectory_start(csv_path: Path) -> tuple[float, float]:

@@ -17,24 +17,23 @@ import os
 import select
 import signal
 import time
-from ctypes import byref, c_double, c_size_t
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 from fmpy.fmi3 import FMU3Slave
 
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 SKIPPED = -1  # setstate / roundtrip before any state was saved: not called
 UNKNOWN_VR = 987654
-SETTERS = {2: {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean"},
-           3: {"Real": "setFloat64", "Integer": "setInt32", "Boolean": "setBoolean"}}
-GETTERS = {2: {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"},
-           3: {"Real": "getFloat64", "Integer": "getInt32", "Boolean": "getBoolean"}}
+SETTERS = {2: {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean", "String": "setString"},
+           3: {"Real": "setFloat64", "Integer": "setInt32", "Boolean": "setBoolean", "String": "setString"}}
+GETTERS = {2: {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean", "String": "getString"},
+           3: {"Real": "getFloat64", "Integer": "getInt32", "Boolean": "getBoolean", "String": "getString"}}
 LOG_CATEGORIES = ["logStatusError", "logStatusWarning", "logCalls", "logEvents"]
 
 
@@ -42,7 +41,7 @@ LOG_CATEGORIES = ["logStatusError", "logStatusWarning", "logCalls", "logEvents"]
 class Var:
     name: str
     vr: int
-    type: str  # Real, Integer, Boolean
+    type: str  # Real, Integer, Boolean, String
     causality: str
     variability: str
 
@@ -93,7 +92,6 @@ class _Runner:
 
             self._cb = fmi2CallbackFunctions()
             self._cb.logger = fmi2CallbackLoggerTYPE(logger)
-            from fmpy.fmi2 import calloc, free
             self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self.fmu.instantiate(callbacks=self._cb, loggingOn=False)
@@ -124,12 +122,16 @@ class _Runner:
                 value = float(value)
             elif typ == "Boolean":
                 value = bool(value)
+            elif typ == "String":
+                value = str(value)
             st, _ = self._call(fn, [vr], [value])
         elif kind == "get":
             _, typ, vrs = op
             fn = getattr(f, GETTERS[self.info.fmi][typ])
             st, values = self._call(fn, list(vrs))
-            values = [float(v) for v in values] if values is not None else None
+            if values is not None:  # strings as text, numbers as floats (JSON for the parent)
+                values = [v.decode("utf-8", "replace") if isinstance(v, bytes) else
+                          (None if v is None else float(v)) for v in values]
         elif kind == "setup":  # FMI 2 SetupExperiment
             _, tol, start, stop = op
             st, _ = self._call(f.setupExperiment, tol, start, stop)
@@ -276,7 +278,7 @@ class Oracle:
             faults.append(f"{op!r}: fatal status")
         if must_fail and st < ERROR:
             faults.append(f"{op!r}: status {st}, expected an error ({must_fail})")
-        if op[0] == "get" and st <= WARNING and res["values"] is not None:
+        if op[0] == "get" and op[1] == "Real" and st <= WARNING and res["values"] is not None:
             bad = [(self.vars[vr].name if vr in self.vars else vr, x) for vr, x in zip(op[2], res["values"]) if not math.isfinite(x)]
             if bad:
                 faults.append(f"{op!r}: status {st} with non-finite values {bad} in state {self.state}")

@@ -10,7 +10,6 @@ drives process killed with SIGKILL while the robot moves.
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import zipfile

@@ -6,7 +6,8 @@ FMU states), run on a fresh instance in a forked child and followed by Reset and
 simulation. Properties (fmi_ops.Oracle): the right status for every call the state machine or
 the input checks forbid, an error log message with every error status, no fatal status, no
 non-finite output after an OK status, normal simulation after Reset, and no crash or hang
-(reported as a failure with the call sequence). Example counts: RELIABILITY_EXAMPLES.
+(reported as a failure with the call sequence). Example counts: RELIABILITY_EXAMPLES; a fixed
+seed unless RELIABILITY_RANDOM=1 (make fuzz).
 """
 from __future__ import annotations
 
@@ -16,41 +17,49 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reliability.tests.conftest import examples
+from reliability.tests.conftest import examples, fixed_seed
 from reliability.tests.fmi_ops import (LOG_CATEGORIES, UNKNOWN_VR, FmuInfo, Oracle, check_sequence,
                                        recovery_ops, run_forked)
 
 NASTY = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e-300, 5e-324, 0.0, -0.0, -1.0, 1.0e6]
 reals = st.one_of(st.sampled_from(NASTY), st.floats(-10, 10), st.floats(allow_nan=True, allow_infinity=True))
+finite = st.one_of(st.sampled_from([x for x in NASTY if math.isfinite(x)]), st.floats(-10, 10),
+                   st.floats(allow_nan=False, allow_infinity=False))
 ints = st.one_of(st.sampled_from([0, 1, -1, 2, -2, 2**31 - 1, -(2**31)]), st.integers(-(2**31), 2**31 - 1))
 steps_h = st.one_of(st.just(1e-3), st.just(1e-3), st.sampled_from([0.0, -1e-3, math.nan, math.inf, 1e-12,
                                                                      0.05, 2.0]))
+texts = st.one_of(st.text(max_size=40), st.sampled_from(["", "/nonexistent.csv", "file:///nonexistent/x.csv",
+                                                     "../../x.csv", "file:", "a" * 5000, "\u00e9\u4e2d"]))
 experiments = st.tuples(st.one_of(st.none(), st.sampled_from([1e-6, 0.0, -1.0, math.nan])),
                         st.sampled_from([0.0, 0.0, 1.5, -2.0, math.nan, math.inf]),
                         st.one_of(st.none(), st.sampled_from([10.0, -5.0, math.nan])))
 
 
 def operations(info: FmuInfo) -> st.SearchStrategy[list]:
-    """One FMI call with its arguments, as a JSON-able list."""
+    """One FMI call with its arguments, as a JSON-able list (weighted towards calls that can
+    succeed, so that sequences get deep into step mode)."""
     settable = [v for v in info.variables if v.causality in ("input", "parameter")]
+    inputs = [v for v in settable if v.causality == "input"]
     every = info.variables
-    var = st.one_of(st.sampled_from(settable), st.sampled_from(every))
+    any_var = st.sampled_from(every)
 
-    def set_op(v, wrong_type: bool, unknown: bool) -> st.SearchStrategy[list]:
-        typ = st.sampled_from(["Real", "Integer", "Boolean"]) if wrong_type else st.just(v.type)
-        vr = UNKNOWN_VR if unknown else v.vr
-        return typ.flatmap(lambda t: (reals if t == "Real" else ints).map(lambda x: ["set", t, vr, x]))
+    def set_op(v, typ: str, vr: int, values: st.SearchStrategy) -> st.SearchStrategy[list]:
+        vals = values if typ == "Real" else texts if typ == "String" else ints
+        return vals.map(lambda x: ["set", typ, vr, x])
 
-    sets = st.one_of(
-        var.flatmap(lambda v: set_op(v, False, False)),
-        var.flatmap(lambda v: set_op(v, True, False)),
-        var.flatmap(lambda v: set_op(v, False, True)),
-    )
-    gets = st.lists(st.one_of(st.sampled_from(every).map(lambda v: (v.type, v.vr)),
-                              st.just(("Real", UNKNOWN_VR))), min_size=1, max_size=4).map(
-        lambda vs: ["get", vs[0][0], [vr for _, vr in vs]])
-    step = st.builds(lambda t, h: ["step", t, h],
-                     st.sampled_from(["now", "now", "now", "later", math.nan]), steps_h)
+    good_set = st.sampled_from(settable).flatmap(lambda v: set_op(v, v.type, v.vr, finite))
+    input_set = st.sampled_from(inputs).flatmap(lambda v: set_op(v, "Real", v.vr, st.floats(-2, 2)))
+    bad_set = st.one_of(
+        st.sampled_from(settable).flatmap(lambda v: set_op(v, v.type, v.vr, reals)),       # NaN, inf
+        any_var.flatmap(lambda v: st.sampled_from(["Real", "Integer", "Boolean", "String"]).flatmap(
+            lambda t: set_op(v, t, v.vr, reals))),                                           # wrong type
+        any_var.flatmap(lambda v: set_op(v, v.type, UNKNOWN_VR, reals)))                     # unknown vr
+    gets = st.lists(st.one_of(any_var.map(lambda v: (v.type, v.vr)), st.just(("Real", UNKNOWN_VR))),
+                    min_size=1, max_size=4).map(lambda vs: ["get", vs[0][0], [vr for _, vr in vs]])
+    outs = [v.vr for v in every if v.causality == "output" and v.type == "Real"]
+    get_outputs = st.just(["get", "Real", outs])
+    good_step = st.just(["step", "now", 1e-3])
+    step = st.builds(lambda t, h: ["step", t, h], st.sampled_from(["now", "now", "later", math.nan]), steps_h)
     life = st.one_of(
         experiments.map(lambda e: ["setup", *e]) if info.fmi == 2 else experiments.map(lambda e: ["enter", *e]),
         st.just(["enter", None, 0.0, None]), st.just(["exit"]), st.just(["terminate"]), st.just(["reset"]))
@@ -59,7 +68,8 @@ def operations(info: FmuInfo) -> st.SearchStrategy[list]:
         st.just(["getstate"]), st.integers(0, 5).map(lambda i: ["setstate", i]),
         st.integers(0, 5).map(lambda i: ["roundtrip", i]),
         st.binary(min_size=0, max_size=96).map(lambda b: ["garbage", b.hex()]))
-    return st.one_of(sets, sets, gets, step, step, step, life, misc)
+    return st.one_of(good_set, good_set, input_set, input_set, bad_set, gets, get_outputs,
+                     good_step, good_step, good_step, step, life, misc)
 
 
 def init_ops(info: FmuInfo) -> list[list]:
@@ -68,12 +78,14 @@ def init_ops(info: FmuInfo) -> list[list]:
 
 
 def sequences(info: FmuInfo) -> st.SearchStrategy[list[list]]:
-    return st.tuples(st.booleans(), st.lists(operations(info), min_size=1, max_size=25)).map(
+    return st.tuples(st.booleans(), st.lists(operations(info), min_size=1, max_size=40)).map(
         lambda a: (init_ops(info) if a[0] else []) + a[1])
 
 
 def _fuzz(info: FmuInfo, n: int) -> None:
-    @settings(max_examples=n, deadline=None, database=None, derandomize=False,
+    # make test: a fixed seed (reproducible); make fuzz (RELIABILITY_RANDOM=1): random
+    @settings(max_examples=n, deadline=None, database=None,
+              derandomize=fixed_seed(),
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(ops=sequences(info))
     def run(ops: list[list]) -> None:
@@ -87,7 +99,7 @@ def _fuzz(info: FmuInfo, n: int) -> None:
 @pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
 def test_fmi_call_sequences(fmus: dict[str, FmuInfo], key: str) -> None:
     """Random legal and illegal FMI call sequences: right status, logged, finite, recoverable."""
-    _fuzz(fmus[key], examples(60))
+    _fuzz(fmus[key], examples(400))
 
 
 @pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
@@ -126,7 +138,8 @@ def test_crash_is_reported_not_fatal(fmus: dict[str, FmuInfo], monkeypatch: pyte
 
     monkeypatch.setattr(ops_mod, "_child", boom)
     faults = check_sequence(fmus["plant2"], [["exit"]])
-    assert any("SIGSEGV" in f for f in faults), faults
+    # a plain run reports the signal; under ASan its handler turns the SEGV into exit status 1
+    assert any("died at call 0" in f and ("SIGSEGV" in f or "exit status 1" in f) for f in faults), faults
 
 
 @pytest.mark.parametrize("key", ["plant2", "controller"])
@@ -139,3 +152,15 @@ def test_reset_forgets_setup_experiment(fmus: dict[str, FmuInfo], key: str) -> N
     out = run_forked(info, ops)
     assert out.crashed is None
     assert out.results[-1]["status"] == 0 and out.results[-1]["values"] == [0.0]
+
+
+@pytest.mark.parametrize("key", ["plant2", "plant3"])
+def test_huge_initial_velocity_never_reads_nan_with_ok(fmus: dict[str, FmuInfo], key: str) -> None:
+    """Found by the fuzzer (make fuzz): qd0[1] = 1e300, then GetReal of the outputs before
+    initialization answered OK with energy.kinetic = lambda = NaN. Now: an error with a message."""
+    info = fmus[key]
+    outs = [v.vr for v in info.variables if v.causality == "output" and v.type == "Real"]
+    ops = [["set", "Real", info.by_name("qd0[1]").vr, 1e300], ["get", "Real", outs]]
+    assert check_sequence(info, ops) == []
+    out = run_forked(info, ops)
+    assert out.results[1]["status"] >= 3 or all(math.isfinite(x) for x in out.results[1]["values"])

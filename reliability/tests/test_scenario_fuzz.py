@@ -10,14 +10,13 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from co_sim import scenario
-from reliability.tests.conftest import ROOT, examples
+from reliability.tests.conftest import ROOT, examples, fixed_seed
 
 SCEN_DIR = ROOT / "co_sim" / "scenarios"
 SHIPPED = {p.name: tomllib.loads(p.read_text()) for p in sorted(SCEN_DIR.glob("*.toml"))}
@@ -60,7 +59,7 @@ def _accepts_or_names_the_file(call) -> None:
         assert str(e).strip(), "empty ScenarioError message"
 
 
-@settings(max_examples=examples(300), deadline=None, database=None,
+@settings(max_examples=examples(300), deadline=None, database=None, derandomize=fixed_seed(),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(raw=mutated())
 def test_mutated_scenarios_accept_or_raise_scenario_error(raw: dict) -> None:
@@ -74,7 +73,7 @@ def test_mutated_scenarios_accept_or_raise_scenario_error(raw: dict) -> None:
     _accepts_or_names_the_file(call)
 
 
-@settings(max_examples=examples(150), deadline=None, database=None,
+@settings(max_examples=examples(150), deadline=None, database=None, derandomize=fixed_seed(),
           suppress_health_check=[HealthCheck.too_slow])
 @given(text=st.one_of(st.text(max_size=200),
                       st.sampled_from(sorted(SHIPPED)).flatmap(

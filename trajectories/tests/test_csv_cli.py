@@ -1,10 +1,8 @@
 """CSV contract round trip, reader errors, command line (report, errors, nothing written)."""
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest

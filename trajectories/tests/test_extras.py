@@ -11,10 +11,13 @@ import trajectories
 from trajectories import model
 from trajectories.workspace import workspace_map
 
+from .conftest import REPO
+
 
 def test_round_trip_crosses_twice_with_criterion(cfg, params):
-    c = cfg.with_changes(end=cfg.start, via=((0.5, *cfg.end),), crossings=(0.25, 0.75),
-                         duration=2 * cfg.duration, n_samples=120)
+    """The shipped round-trip config: + -> - -> + through the default end pose."""
+    c = trajectories.load_config(REPO / "trajectories" / "roundtrip.toml")
+    assert c.start == c.end == cfg.start and c.via[0][1:] == cfg.end
     tr = trajectories.plan("criterion", c)
     e = tr.evaluate(np.linspace(0, tr.duration, 4001))
     k = e["kappa"][:, 0]

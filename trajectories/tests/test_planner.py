@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import trajectories
-from trajectories import model
 from trajectories.planner import PlanningError, SolverFailure
 
 

@@ -3,8 +3,8 @@ parameters) through the planned crossing.
 
 Tolerance: the FMU holds each torque over a 1 ms step (zero-order hold); sampling the
 planned torque at mid-step makes the open-loop path error second order in the step,
-so halving the step must cut the error by well over 2 (measured: 3.3 um at 1 ms,
-0.84 um at 0.5 ms). 50 um bounds the 1 ms run with an order of magnitude of margin,
+so halving the step must cut the error by well over 2 (measured: 3.4 um at 1 ms,
+0.79 um at 0.5 ms, 0.24 um at 0.25 ms). 50 um bounds the 1 ms run with an order of margin,
 and the horizon is the plan's own 0.35 s: open loop, model errors would grow
 without bound, here there are none (same nominal parameters on both sides).
 """

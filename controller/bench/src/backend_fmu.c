@@ -1,6 +1,7 @@
 /* The plant FMU backend (FMI 2.0 Co-Simulation) loaded in-process: unzip with
  * libzip, model description with libxml2, dlopen (see bench_backend.h). */
 #define _GNU_SOURCE
+#include <ctype.h>
 #include <dlfcn.h>
 #include <errno.h>
 #include <ftw.h>
@@ -182,6 +183,12 @@ static int read_model_description(const char *dir, model_desc *md, char *msg, si
         snprintf(msg, msg_len, "FMU modelDescription.xml: no <CoSimulation modelIdentifier=...>");
         goto out;
     }
+    for (const char *c = md->id; *c; ++c) /* it names binaries/linux64/<id>.so: no '/', no ".." */
+        if (!(isalnum((unsigned char)*c) || *c == '_') || (c == md->id && isdigit((unsigned char)*c))) {
+            snprintf(msg, msg_len, "FMU modelDescription.xml: modelIdentifier = \"%s\" is not a C identifier",
+                     md->id);
+            goto out;
+        }
     rc = 0;
 out:
     xmlFree(guid);

@@ -74,9 +74,10 @@ def base_config(backend: str = "fmu", timing: str = "free") -> dict[str, dict[st
     else:
         cfg["cia402"] = {"transport": "udp", "udp_port": 0, "udp_peer_port": 0, "node_ids": [1, 2],
                          "counts_per_rev": 131072, "gear_ratio": 1.0, "max_torque": "1.5 N.m",
-                         "heartbeat_period": "20 ms", "heartbeat_timeout": "100 ms",
+                         # generous waits: the Python drives stall on a loaded machine
+                         "heartbeat_period": "20 ms", "heartbeat_timeout": "300 ms",
                          "sdo_timeout": "500 ms", "boot_timeout": "10 s", "enable_timeout": "2 s",
-                         "tpdo_timeout": "100 ms", "tpdo_max_missed": 3}
+                         "tpdo_timeout": "200 ms", "tpdo_max_missed": 3}
     return cfg
 
 

@@ -91,9 +91,10 @@ FAULTS = {
     "drive fault": (["--fault", "fault@0.25:2"], 102, ["node 2", "Fault", "EMCY 0x2310"]),
     "EMCY while enabled": (["--fault", "emcy@0.25:1"], 106, ["node 1", "EMCY 0x4210"]),
     "lost TPDOs": (["--fault", "tpdo-loss@0.25:1"], 103, ["node 1", "missing or late for 3"]),
-    # 50 ms late = more than tpdo_max_missed windows of tpdo_timeout = 10 ms. (TPDOs carry no
+    # 300 ms late = more than tpdo_max_missed windows of tpdo_timeout = 50 ms. (TPDOs carry no
     # cycle counter: a TPDO late by less than that lands in a later window and passes as fresh.)
-    "late TPDOs": (["--fault", "tpdo-late@0.25:2x6"], 103, ["node 2", "missing or late for 3"]),
+    "late TPDOs": (["--fault", "tpdo-late@0.25:2x6", "--late-delay", "0.3"], 103,
+                   ["node 2", "missing or late for 3"]),
     "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),
     "heartbeat loss": (["--fault", "heartbeat-loss@0.005:2"], 104, ["node 2", "heartbeat lost"]),
 }
@@ -103,9 +104,10 @@ FAULTS = {
 def test_hil_fault_stops_safely(crossing: Path, tmp_path: Path, name: str) -> None:
     extra, code, words = FAULTS[name]
     cfg = base_config("cia402", "free")
-    cfg["cia402"]["tpdo_timeout"] = "10 ms"  # the TPDO window when running free
+    if name == "late TPDOs":
+        cfg["cia402"]["tpdo_timeout"] = "50 ms"  # the TPDO window when running free
     if name == "heartbeat loss":  # wall-clock supervision: short, the run takes > 0.15 s
-        cfg["cia402"].update(heartbeat_period="10 ms", heartbeat_timeout="30 ms")
+        cfg["cia402"].update(heartbeat_period="10 ms", heartbeat_timeout="60 ms")
     run, events = _hil(tmp_path, crossing, cfg, extra)
     assert run.returncode == 1, run.stderr
     for w in words:

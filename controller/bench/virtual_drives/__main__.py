@@ -30,6 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fault", action="append", default=[],
                     help="inject KIND@TIME[:NODE][xCYCLES] (fault, emcy, tpdo-loss, tpdo-late, "
                          "heartbeat-loss, nan)")
+    ap.add_argument("--late-delay", type=float, default=0.3, help="tpdo-late: delay (s)")
     ap.add_argument("--events", type=Path, help="write JSON lines of drive events here")
     ap.add_argument("--max-time", type=float, default=60.0, help="exit after this long (s)")
     a = ap.parse_args(argv)
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     events = open(a.events, "w") if a.events else None
     vd = VirtualDrives(a.port, a.peer_port, a.fmu, (a.q0[0], a.q0[1]), a.assembly_mode, nodes,
                        a.rated_torque_mNm, a.counts, a.gear, (a.offsets[0], a.offsets[1]), a.period,
-                       injections, events)
+                       injections, events, a.late_delay)
     print("ready", flush=True)
     try:
         stop.wait(a.max_time)

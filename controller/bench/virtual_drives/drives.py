@@ -229,10 +229,11 @@ class VirtualDrives:
                  assembly_mode: int, node_ids: tuple[int, int] = (1, 2), rated_mNm: int = 1500,
                  counts: int = 131072, gear: float = 1.0, offsets: tuple[float, float] = (0.0, 0.0),
                  period: float = 1e-3, injections: list[Injection] | None = None,
-                 events: IO[str] | None = None) -> None:
+                 events: IO[str] | None = None, late_delay: float = 0.3) -> None:
         self.events = EventLog(events)
         self.plant = Plant(fmu, q0, assembly_mode)
         self.default_period = period
+        self.late_delay = late_delay
         self.injections = injections or []
         self.active: set[str] = set()
         self.late: list[threading.Timer] = []
@@ -311,13 +312,13 @@ class VirtualDrives:
             self.plant.step((self.drives[0].tau, self.drives[1].tau), self._period())
 
     def _late(self, d: Drive, t: float, q: float, qd: float) -> bool:
-        """tpdo-late: send this cycle's TPDOs only after 3 periods, for the injected cycles."""
+        """tpdo-late: send this cycle's TPDOs late_delay seconds late, for the injected cycles."""
         for inj in self.injections:
             if inj.kind == "tpdo-late" and inj.node == d.id and f"tpdo-late:{d.id}" in self.active:
                 if inj.cycles <= 0:
                     return False
                 inj.cycles -= 1
-                timer = threading.Timer(0.05, d.send_tpdos, args=(q, qd))
+                timer = threading.Timer(self.late_delay, d.send_tpdos, args=(q, qd))
                 timer.start()
                 self.late.append(timer)
                 return True

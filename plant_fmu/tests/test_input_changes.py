@@ -1,0 +1,123 @@
+"""Torques that change at every 1 ms communication step (a 1 kHz controller): both
+integrators (solver.method 1 = IDA, 2 = Dormand-Prince, the default) stay within the accuracy
+documented in plant_fmu/README.md against a reference run at rtol 1e-11 with the same
+piecewise-constant inputs, open loop (a sampled sinusoid, through Type 2 crossings) and closed
+loop (a PD law on the plant's own output)."""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from .conftest import FREE_CROSSING, Plant
+
+STOP, H = 2.0, 1e-3
+OUT = ["qTrue[1]", "qTrue[2]", "qd[1]", "qd[2]", "kappa", "constraint.residual"]
+REFERENCE = {"solver.method": 1, "solver.rtol": 1e-11, "solver.atol": 1e-13}
+# documented bounds (README "Solver"): max |q - q_ref| over the 2 s at default tolerances
+BOUND = {1: 5e-5, 2: 1e-7}
+
+Law = Callable[[float, np.ndarray], tuple[float, float]]
+
+
+def sine(t: float, _y: np.ndarray) -> tuple[float, float]:
+    return 0.01 * math.sin(20.0 * t), -0.01 * math.cos(30.0 * t)
+
+
+def pd(q_start: np.ndarray) -> Law:
+    def law(t: float, y: np.ndarray) -> tuple[float, float]:
+        ref = q_start + 0.3 * (np.sin(6.0 * t + np.arange(2)) - np.sin(np.arange(2)))
+        tau = 0.5 * (ref - y[:2]) - 0.025 * y[2:4]
+        return float(tau[0]), float(tau[1])
+    return law
+
+
+def drive(p: Plant, params: dict, law_name: str, stop: float = STOP) -> np.ndarray:
+    """Master loop: the law's torque from the last outputs, held over each step."""
+    p.init(params)
+    y = p.get_many(OUT)
+    law = sine if law_name == "sine" else pd(y[:2].copy())
+    rows = [y]
+    for k in range(int(round(stop / H))):
+        tau = law(k * H, y)
+        p.set({"tau[1]": tau[0], "tau[2]": tau[1]})
+        p.step(k * H, H)
+        y = p.get_many(OUT)
+        rows.append(y)
+    return np.array(rows)
+
+
+@pytest.fixture(scope="module")
+def references(fmu_dirs) -> dict[str, np.ndarray]:  # noqa: ANN001
+    from .conftest import make_plant
+    refs = {}
+    for law in ("sine", "pd"):
+        p = make_plant(fmu_dirs[2], 2)
+        refs[law] = drive(p, {**FREE_CROSSING, **REFERENCE}, law)
+        p.free()
+    return refs
+
+
+@pytest.mark.parametrize("law", ["sine", "pd"])
+@pytest.mark.parametrize("method", [1, 2], ids=["ida", "dopri5"])
+def test_changing_torque_within_documented_accuracy(plant_factory, references, law, method):
+    p = plant_factory(2)
+    params = dict(FREE_CROSSING)
+    if method != 2:
+        params["solver.method"] = method  # 2 must be the default: not set
+    out = drive(p, params, law)
+    assert p.get("solver.method") == method
+    ref = references[law]
+    assert ref[:, 4].min() < 0 < ref[:, 4].max(), "the run must cross a Type 2 singularity"
+    err = np.max(np.abs(out[:, :2] - ref[:, :2]))
+    assert err < BOUND[method], f"{law}, method {method}: joint error {err:.3g} rad"
+    assert np.max(out[:, 5]) < 1e-12, "projected onto the loop closure"
+    if method == 2:  # one step per communication step: the torque change costs nothing
+        assert p.get("solver.nSteps") <= 1.1 * STOP / H
+
+
+def test_accuracy_check_detects_a_wrong_model(plant_factory, references):
+    """The comparison can fail: 0.5 % more payload leaves the documented bound."""
+    p = plant_factory(2)
+    out = drive(p, {**FREE_CROSSING, "payload.mp": 0.201}, "pd")
+    assert np.max(np.abs(out[:, :2] - references["pd"][:, :2])) > BOUND[2]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_dopri5_replay_is_bit_identical(plant_factory, version):
+    """Dormand-Prince keeps no history besides its next step size, which is in the FMU
+    state: a replay from a restored state equals the uninterrupted run bit for bit."""
+    p = plant_factory(version)
+    p.init(FREE_CROSSING)
+    for k in range(200):
+        p.set({"tau[1]": 0.01 * math.sin(20 * k * H)})
+        p.step(k * H, H)
+    fmu = p.fmu
+    state = fmu.getFMUstate() if version == 2 else fmu.getFMUState()
+
+    def cont() -> np.ndarray:
+        rows = []
+        for k in range(200, 400):
+            p.set({"tau[1]": 0.01 * math.sin(20 * k * H)})
+            p.step(k * H, H)
+            rows.append(p.get_many(OUT))
+        return np.array(rows)
+
+    first = cont()
+    (fmu.setFMUstate if version == 2 else fmu.setFMUState)(state)
+    assert np.array_equal(first, cont())
+    (fmu.freeFMUstate if version == 2 else fmu.freeFMUState)(state)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_invalid_method_rejected(plant_factory, version):
+    p = plant_factory(version)
+    n = len(p.log)
+    with pytest.raises(Exception):
+        p.set({"solver.method": 3})
+    assert "solver.method = 3" in "\n".join(m for _, _, m in p.log[n:])
+    assert p.get("solver.method") == 2, "previous value kept"
+    p.init()
+    p.step(0.0, H)
