@@ -1,10 +1,12 @@
-# Plant FMU: one model (model/fivebar_model.c) on SUNDIALS IDA, two FMUs
+# Plant FMU: one model (model/fivebar_model.c) on SUNDIALS IDA and ARKODE, two FMUs
 # (build/fmu/FiveBar.fmu FMI 2.0 CS, build/fmu/FiveBar-fmi3.fmu FMI 3.0 CS).
 add_subdirectory(fmi)
 include(fmi/FmuHelpers.cmake)
 
-# SUNDIALS IDA, static (it holds core, serial N_Vector, dense matrix and solver)
+# SUNDIALS IDA and ARKODE (ERKStep), static; each archive holds the same core, serial N_Vector
+# and dense objects, the linker takes them once
 find_library(SUNDIALS_IDA_STATIC NAMES libsundials_ida.a REQUIRED)
+find_library(SUNDIALS_ARKODE_STATIC NAMES libsundials_arkode.a REQUIRED)
 find_path(SUNDIALS_INCLUDE_DIR ida/ida.h REQUIRED)
 
 set(FB_GEN ${CMAKE_BINARY_DIR}/generated/plant_fmu)
@@ -14,10 +16,10 @@ fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NA
 add_library(fivebar_plant_model STATIC model/fivebar_model.c model/small_dense_ls.c)
 add_dependencies(fivebar_plant_model FiveBar_variables)
 target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN} PRIVATE ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} m)
+target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} ${SUNDIALS_ARKODE_STATIC} m)
 set_target_properties(fivebar_plant_model PROPERTIES C_VISIBILITY_PRESET hidden)
 
-# what goes into sources/ of both FMUs (builds with SUNDIALS IDA 6 or 7 installed)
+# what goes into sources/ of both FMUs (builds with SUNDIALS 6 IDA + ARKODE installed)
 set(FB_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.c ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.h
   ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.c ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.h

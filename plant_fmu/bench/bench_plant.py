@@ -7,6 +7,8 @@ each with both integrators (solver.method 1 = IDA, 2 = Dormand-Prince) side by s
 accuracy under changing torques is in bench_input_changes.py (run from here too).
 
     .venv/bin/python plant_fmu/bench/bench_plant.py [--build build] [--out results/plant/bench.json]
+    .venv/bin/python plant_fmu/bench/bench_plant.py --baseline OTHER/FiveBar.so --out FILE
+        (only: solver.method 2 of this build against another binary, side by side)
 """
 from __future__ import annotations
 
@@ -29,14 +31,14 @@ from plant_fmu.tests.conftest import FREE_CROSSING, make_plant, run  # noqa: E40
 STOP, H = 2.0, 1e-3
 
 
-def c_driver(build: Path, *args: str) -> dict[str, str]:
+def c_driver(build: Path, *args: str, so: Path | None = None) -> dict[str, str]:
     out = subprocess.run([str(build / "plant_fmu" / "fivebar_fmu_driver"),
-                          str(build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), *args],
+                          str(so or build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), *args],
                          capture_output=True, text=True, check=True).stdout
     return dict(re.findall(r"(\w+)=(\S+)", out))
 
 
-def instructions(build: Path, *args: str) -> int | None:
+def instructions(build: Path, *args: str, so: Path | None = None) -> int | None:
     """Instructions executed by the C driver under callgrind: a load-independent cost figure."""
     import shutil
     import tempfile
@@ -45,10 +47,38 @@ def instructions(build: Path, *args: str) -> int | None:
     with tempfile.TemporaryDirectory() as d:
         out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={d}/cg.out",
                               str(build / "plant_fmu" / "fivebar_fmu_driver"),
-                              str(build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), "repeat=1", *args],
+                              str(so or build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), "repeat=1", *args],
                              capture_output=True, text=True, check=True).stderr
     m = re.search(r"I\s+refs:\s+([\d,]+)", out)
     return int(m.group(1).replace(",", "")) if m else None
+
+
+def compare_with(build: Path, baseline: Path, rounds: int = 10) -> dict:
+    """solver.method 2 of this build against another FMI 2 FiveBar.so (e.g. a copy of the
+    previous build) in the C driver: rounds interleaved (the machine is shared), best
+    us/step of each, and instructions per step (callgrind)."""
+    current = build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"
+    cases = {"free": [], "torque_changing_every_step": ["vary=0.01"],
+             "pd_closed_loop": ["pd=0.5", "qd1=0", "qd2=0"]}
+    res: dict = {"baseline": str(baseline)}
+    for case, args in cases.items():
+        best = {"baseline": np.inf, "current": np.inf}
+        for _ in range(rounds):
+            for tag, so in (("baseline", baseline), ("current", current)):
+                r = c_driver(build, "method=2", "rtol=1e-8", *args, "repeat=3", so=so)
+                best[tag] = min(best[tag], float(r["us_per_comm_step"]))
+        row = {f"{tag}_us_per_step": v for tag, v in best.items()}
+        row["wall_ratio_current_over_baseline"] = best["current"] / best["baseline"]
+        stop = [] if case == "free" else ["stop=0.5"]
+        n_steps = 2000 if case == "free" else 500
+        for tag, so in (("baseline", baseline), ("current", current)):
+            n = instructions(build, "method=2", "rtol=1e-8", *args, *stop, so=so)
+            row[f"{tag}_instructions_per_step"] = n / n_steps if n else None
+        if row["baseline_instructions_per_step"] and row["current_instructions_per_step"]:
+            row["instruction_ratio_current_over_baseline"] = (row["current_instructions_per_step"]
+                                                              / row["baseline_instructions_per_step"])
+        res[case] = row
+    return res
 
 
 def residual_cost(build: Path) -> dict[str, str]:
@@ -139,7 +169,15 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", type=Path, default=ROOT / "build")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "plant" / "bench.json")
+    ap.add_argument("--baseline", type=Path, help="another FMI 2 FiveBar.so: compare solver.method 2 "
+                    "with it (C driver, interleaved) and stop")
     a = ap.parse_args()
+    if a.baseline:
+        res = compare_with(a.build, a.baseline)
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(json.dumps(res, indent=2))
+        print(json.dumps(res, indent=2))
+        return 0
     from fmpy import extract
     fmu_dir = Path(extract(str(a.build / "fmu" / "FiveBar.fmu")))
     res: dict = {"scenario": "free crossing, 2 s, 1 ms communication step, zero torque, no friction"}

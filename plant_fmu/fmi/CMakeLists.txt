@@ -20,12 +20,13 @@ foreach(v 2 3)
 endforeach()
 
 # Unit test of String variables in both layers (a tiny in-process model), under valgrind when
-# available so that the layer's copies are checked for leaks and invalid accesses.
+# available so that the layer's copies are checked for leaks and invalid accesses (not in the
+# sanitizer tree: ASan and valgrind cannot run together).
 if(TARGET fmu_fmi2 AND TARGET fmu_fmi3)
   add_executable(test_fmu_layer_strings tests/test_strings.c)
   target_link_libraries(test_fmu_layer_strings PRIVATE fmu_fmi2 fmu_fmi3)
   find_program(FMU_VALGRIND valgrind)
-  if(FMU_VALGRIND)
+  if(FMU_VALGRIND AND NOT RELIABILITY_SANITIZED)
     add_test(NAME plant_fmu_layer_strings COMMAND ${FMU_VALGRIND} --quiet --leak-check=full
       --errors-for-leak-kinds=definite,indirect,possible --error-exitcode=1
       $<TARGET_FILE:test_fmu_layer_strings>)

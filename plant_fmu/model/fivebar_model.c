@@ -1,4 +1,4 @@
-/* FiveBar plant model: full-coordinate DAE of the five-bar robot on SUNDIALS IDA,
+/* FiveBar plant model: full-coordinate DAE of the five-bar robot on SUNDIALS (IDA, ARKODE),
  * behind the generic fmu_model.h interface (packaged as FMI 2.0 and 3.0 by plant_fmu/fmi/).
  *
  * Unknowns y = (p[4], v[4], lambda[2], mu[2]), p = (q1, q2, phi1, phi2).
@@ -10,10 +10,11 @@
  * lambda, mu are algebraic (IDASetId 0) and kept out of the error test (IDASetSuppressAlg).
  * Phi_p has full rank at Type 2 singularities, so the DAE stays regular through them.
  * Two integrators (parameter solver.method):
- *  - FB_METHOD_DOPRI5 (default): Dormand-Prince 5(4), a one-step method, on the index-1 ODE
- *    p' = v, v' = a(p, v, tau) (a from the KKT system), state projected onto Phi = 0,
- *    Phi_p v = 0 at every communication point. It has no history, so a torque change at a
- *    communication point costs nothing (the 1 kHz controller case).
+ *  - FB_METHOD_DOPRI5 (default): Dormand-Prince 5(4) (ARKODE ERKStep), a one-step method, on
+ *    the index-1 ODE p' = v, v' = a(p, v, tau) (a from the KKT system), stop time at every
+ *    communication point, state projected onto Phi = 0, Phi_p v = 0 there and ERKStep reset
+ *    from it with its last step size. No history, so a torque change at a communication point
+ *    costs nothing (the 1 kHz controller case).
  *  - FB_METHOD_IDA: IDA on the DAE above. No stop time while the torques stay the same
  *    (outputs from IDA's interpolant); a torque change restarts IDA at the communication
  *    point (see fb_do_step), ~20x the cost of a step with unchanged torques. */
@@ -22,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <arkode/arkode_erkstep.h>
 #include <ida/ida.h>
 #include <ida/ida_ls.h>
 #include <nvector/nvector_serial.h>
@@ -58,10 +60,11 @@ typedef struct {
     int32_t initialized; /* 1 after exit_init: y, yp are the integrator's state */
     int32_t consistent;  /* 1 when y, yp hold the consistent initial state of the current parameters */
     int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */
-    double tau_hist[2];   /* applied torques of IDA's current history / of d.yp (DOPRI5) */
+    double tau_hist[2];   /* applied torques of IDA's current history */
     double res_solver;    /* |Phi| of IDA's solution at t before the projection, m */
     int32_t method;       /* FB_METHOD_DOPRI5 or FB_METHOD_IDA */
-    double rk_h;          /* DOPRI5: next step size proposal, s (0 = none yet) */
+    double rk_h;          /* DOPRI5: ERKStep's next step size at the last communication point, s
+                           * (0 = none yet: ERKStep estimates it) */
     int64_t rk_steps, rk_evals; /* DOPRI5: accepted steps, KKT (right-hand side) evaluations */
 } fb_data;
 
@@ -73,6 +76,8 @@ typedef struct {
     N_Vector yv, ypv, idv;
     SUNMatrix A;
     SUNLinearSolver LS;
+    void *erk;   /* ARKODE ERKStep (solver.method 2), created on first use */
+    N_Vector xv; /* its state (p, v) */
 } fb_model;
 
 /* ---- the residual ---------------------------------------------------------------- */
@@ -352,6 +357,10 @@ static void free_solver(fb_model *m)
     m->LS = NULL;
     m->A = NULL;
     m->yv = m->ypv = m->idv = NULL;
+    if (m->erk) ERKStepFree(&m->erk);
+    if (m->xv) N_VDestroy(m->xv);
+    m->erk = NULL;
+    m->xv = NULL;
 }
 
 static void fb_free(void *mv)
@@ -510,7 +519,7 @@ static fmu_status fb_exit_init(void *mv)
     fb_model *m = mv;
     if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
     if (m->d.method == FB_METHOD_IDA && !start_solver(m)) return FMU_ERROR;
-    applied(&m->d, m->d.tau_hist); /* DOPRI5: d.yp is the derivative for these torques */
+    applied(&m->d, m->d.tau_hist);
     m->d.rk_h = 0.0;
     m->d.rk_steps = m->d.rk_evals = 0;
     m->d.initialized = 1;
@@ -543,14 +552,11 @@ static fmu_status fb_do_step(void *mv, double t, double h)
         /* one-step method: it starts from the projected state, a torque change needs nothing */
         if (rk_advance(m, t, tout) != 0) return FMU_ERROR;
         finish_step(m, tout);
-        /* lambda and v' of the reported state; also the next step's first stage if the torques
-         * stay the same */
+        /* lambda and v' of the reported state */
         if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", tout);
             return FMU_ERROR;
         }
-        m->d.tau_hist[0] = ta[0];
-        m->d.tau_hist[1] = ta[1];
         return FMU_OK;
     }
     if (ta[0] != m->d.tau_hist[0] || ta[1] != m->d.tau_hist[1]) {
@@ -583,87 +589,93 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     return FMU_OK;
 }
 
-/* ---- DOPRI5: Dormand-Prince 5(4) on the index-1 ODE ----------------------------------- */
+/* ---- DOPRI5: ARKODE ERKStep, Dormand-Prince 5(4), on the index-1 ODE ------------------- */
 
-/* x = (p, v): x' = (v, a) with a from the KKT system (regular at Type 2 singularities). */
-static int rk_rhs(fb_model *m, const double ta[2], const double x[8], double f[8])
+/* x = (p, v): x' = (v, a) with a from the KKT system (regular at Type 2 singularities), the
+ * torques held over the communication step. */
+static int erk_rhs(sunrealtype t, N_Vector xv, N_Vector fv, void *user)
 {
-    double y[12] = {0}, yp[12];
-    memcpy(y, x, 8 * sizeof(double));
+    (void)t;
+    fb_model *m = user;
+    double ta[2], y[12] = {0}, yp[12];
+    applied(&m->d, ta);
+    memcpy(y, N_VGetArrayPointer(xv), 8 * sizeof(double));
     m->d.rk_evals++;
     if (fb_plant_consistent_derivatives(&m->d.par, ta, y, yp) != 0) return -1;
-    memcpy(f, yp, 8 * sizeof(double));
+    memcpy(N_VGetArrayPointer(fv), yp, 8 * sizeof(double));
     return 0;
 }
 
-/* Integrates d.y's (p, v) from t to tout with the torques held (steps end exactly at tout),
- * local error per step <= 1 in the weights of tolerance() (the same as IDA's), standard step
- * control (Hairer, Norsett, Wanner I, II.4). Returns 0, or -1 with a logged message. */
+/* The error weights of tolerance() (the same as IDA's) on x = (p, v). */
+static int erk_ewt(N_Vector xv, N_Vector ewt, void *user)
+{
+    const fb_model *m = user;
+    const double *x = N_VGetArrayPointer(xv);
+    double *w = N_VGetArrayPointer(ewt);
+    for (int i = 0; i < 8; i++) w[i] = 1.0 / tolerance(m, i, x[i]);
+    return 0;
+}
+
+/* ERKStep memory of this instance, created on first use. Options: the Dormand-Prince table; the
+ * I controller (no error history: all ERKStep carries from one communication step to the next
+ * is the step size, which is in the FMU state, so a replay is bit-identical); fused vector
+ * operations (one loop per stage sum); the Lagrange interpolant: ERKStep returns y(tstop) by
+ * interpolation from a step that ends 4 ulp short of it, and Hermite would cost one more
+ * right-hand side per step (measured: 8 instead of 7). */
+static int erk_create(fb_model *m, double t)
+{
+    if (m->erk) return 1;
+    m->xv = N_VNew_Serial(8, m->ctx);
+    if (m->xv) {
+        N_VEnableFusedOps_Serial(m->xv, SUNTRUE); /* one loop per stage sum, not one per term */
+        memcpy(N_VGetArrayPointer(m->xv), m->d.y, 8 * sizeof(double));
+        m->erk = ERKStepCreate(erk_rhs, t, m->xv, m->ctx);
+    }
+    const int ok =
+        m->erk && ida_ok(m, ERKStepSetErrHandlerFn(m->erk, err_fn, m), "ERKStepSetErrHandlerFn") &&
+        ida_ok(m, ERKStepSetUserData(m->erk, m), "ERKStepSetUserData") &&
+        ida_ok(m, ERKStepSetTableNum(m->erk, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum") &&
+        ida_ok(m, ERKStepSetAdaptivityMethod(m->erk, ARK_ADAPT_I, 1, 0, NULL), "ERKStepSetAdaptivityMethod") &&
+        ida_ok(m, ERKStepWFtolerances(m->erk, erk_ewt), "ERKStepWFtolerances") &&
+        ida_ok(m, ERKStepSetInterpolantType(m->erk, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType") &&
+        ida_ok(m, ERKStepSetMaxNumSteps(m->erk, RK_MAX_STEPS), "ERKStepSetMaxNumSteps");
+    if (!ok) { /* not half set up: the next step tries again */
+        if (!m->erk) fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "ERKStepCreate failed (out of memory?)");
+        if (m->erk) ERKStepFree(&m->erk);
+        if (m->xv) N_VDestroy(m->xv);
+        m->erk = NULL;
+        m->xv = NULL;
+    }
+    return ok;
+}
+
+/* Integrates d.y's (p, v) from t to tout with the torques held: ERKStep restarted (Reset) from
+ * the projected state at t with the step size it proposed at the end of the last communication
+ * step, stop time tout. Returns 0, or -1 with a logged message. */
 static int rk_advance(fb_model *m, double t, double tout)
 {
-    static const double A[7][6] = {
-        {0},
-        {1.0 / 5},
-        {3.0 / 40, 9.0 / 40},
-        {44.0 / 45, -56.0 / 15, 32.0 / 9},
-        {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
-        {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
-        {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}}; /* last = b */
-    static const double E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200,
-                                22.0 / 525, -1.0 / 40}; /* b - b_hat (order 4) */
-    double ta[2], x[8], k[7][8], xs[8];
-    applied(&m->d, ta);
-    memcpy(x, m->d.y, sizeof x);
-    double h = m->d.rk_h > 0.0 ? m->d.rk_h : tout - t; /* first call: the error test sizes it */
-    if (ta[0] == m->d.tau_hist[0] && ta[1] == m->d.tau_hist[1]) /* d.yp = f(x) for these torques */
-        memcpy(k[0], m->d.yp, sizeof k[0]);
-    else if (rk_rhs(m, ta, x, k[0]) != 0)
-        goto kkt_fail;
-    for (int n = 0, last = 0; !last; n++) {
-        if (n == RK_MAX_STEPS || !(h > 1e-14 * fmax(1.0, fabs(t)))) {
-            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
-                     "Dormand-Prince: step size %g s at t = %.9g (after %d tries) stepping from %.9g to "
-                     "%.9g; kappa = %g", h, t, n, m->d.t, tout, fb_kappa(x + 2));
-            return -1;
-        }
-        if (m->d.max_step > 0.0) h = fmin(h, m->d.max_step);
-        double hs = h;
-        last = t + hs >= tout - 1e-12 * fmax(1.0, fabs(tout));
-        if (last) hs = tout - t;
-        for (int s = 1; s < 7; s++) {
-            for (int i = 0; i < 8; i++) {
-                double acc = 0.0;
-                for (int j = 0; j < s; j++) acc += A[s][j] * k[j][i];
-                xs[i] = x[i] + hs * acc;
-            }
-            if (rk_rhs(m, ta, xs, k[s]) != 0) goto kkt_fail;
-        }
-        double err = 0.0;
-        for (int i = 0; i < 8; i++) {
-            double e = 0.0;
-            for (int j = 0; j < 7; j++) e += E[j] * k[j][i];
-            e *= hs / fmax(tolerance(m, i, x[i]), tolerance(m, i, xs[i]));
-            err += e * e;
-        }
-        err = sqrt(err / 8.0);
-        const double fac = err > 0.0 ? fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.2))) : 5.0;
-        if (err <= 1.0) {
-            memcpy(x, xs, sizeof x);
-            memcpy(k[0], k[6], sizeof k[0]); /* first same as last: same torques within the step */
-            t += hs;
-            m->d.rk_steps++;
-            if (!last || hs >= h) h = hs * fac; /* a step clipped at tout says little of the next */
-        } else {
-            last = 0; /* includes NaN: retried with a smaller step */
-            h = hs * (err > 1.0 ? fac : 0.2);
-        }
+    if (!erk_create(m, t)) return -1;
+    memcpy(N_VGetArrayPointer(m->xv), m->d.y, 8 * sizeof(double));
+    long n0 = 0, n1 = 0;
+    double tret = t;
+    if (!ida_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset") ||
+        !ida_ok(m, ERKStepSetInitStep(m->erk, m->d.rk_h), "ERKStepSetInitStep") ||
+        !ida_ok(m, ERKStepSetMaxStep(m->erk, m->d.max_step), "ERKStepSetMaxStep") ||
+        !ida_ok(m, ERKStepSetStopTime(m->erk, tout), "ERKStepSetStopTime"))
+        return -1;
+    ERKStepGetNumSteps(m->erk, &n0);
+    int flag = ERKStepEvolve(m->erk, tout, m->xv, &tret, ARK_NORMAL);
+    ERKStepGetNumSteps(m->erk, &n1);
+    m->d.rk_steps += n1 - n0;
+    if (flag < 0) {
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                 "ERKStepEvolve (Dormand-Prince) failed (flag %d) at t = %.9g stepping from %.9g to %.9g; "
+                 "kappa = %g", flag, tret, t, tout, fb_kappa(N_VGetArrayPointer(m->xv) + 2));
+        return -1;
     }
-    m->d.rk_h = h;
-    memcpy(m->d.y, x, sizeof x);
+    ERKStepGetCurrentStep(m->erk, &m->d.rk_h);
+    memcpy(m->d.y, N_VGetArrayPointer(m->xv), 8 * sizeof(double));
     return 0;
-kkt_fail:
-    fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "Dormand-Prince at t = %.9g: singular KKT matrix", t);
-    return -1;
 }
 
 /* x -= J^T (J J^T)^-1 r: the smallest correction (in the Euclidean norm of p or v) that

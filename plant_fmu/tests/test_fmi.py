@@ -91,16 +91,18 @@ def test_binary_exports_only_fmi_and_needs_only_libc_libm(path, platform, tmp_pa
 
 @pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
 def test_sources_in_the_fmu_build_alone(path, tmp_path):
-    """sources/ holds everything needed to rebuild the binary (with SUNDIALS IDA)."""
+    """sources/ holds everything needed to rebuild the binary (with SUNDIALS IDA and ARKODE);
+    --no-undefined: a missing library is a link error, not a broken .so."""
     with zipfile.ZipFile(path) as z:
         z.extractall(tmp_path)
     src = tmp_path / "sources"
-    ida = subprocess.run(["gcc", "-print-file-name=libsundials_ida.a"], capture_output=True,
-                         text=True, check=True).stdout.strip()
+    libs = [subprocess.run(["gcc", f"-print-file-name={lib}"], capture_output=True, text=True,
+                           check=True).stdout.strip()
+            for lib in ("libsundials_ida.a", "libsundials_arkode.a")]
     so = tmp_path / "rebuilt.so"
     subprocess.run(["gcc", "-std=c11", "-O1", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
                     "-fvisibility=hidden", f"-I{src}", *map(str, sorted(src.glob("*.c"))), "-o", str(so),
-                    ida, "-lm", "-Wl,--exclude-libs,ALL"], check=True)
+                    *libs, "-lm", "-Wl,--exclude-libs,ALL", "-Wl,--no-undefined"], check=True)
     syms = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True,
                           check=True).stdout.split()
     assert {s for s in syms if s.startswith("fmi")} == declared_functions(path)
