@@ -60,7 +60,7 @@ class FbcConfig(C.Structure):
                 ("tau_max", D2), ("q_min", D2), ("q_max", D2), ("qd_max", D2),
                 ("following_error_max", C.c_double), ("type1_min", C.c_double),
                 ("b1b2_min", C.c_double), ("traj_tol", C.c_double), ("ff_advance", C.c_double),
-                ("stale_steps", C.c_int), ("stale_qd_min", C.c_double)]
+                ("stale_steps", C.c_int), ("stale_qd_ref_min", C.c_double)]
 
 
 class FbcOutput(C.Structure):
@@ -315,7 +315,7 @@ class Config:
     traj_tol: float
     ff_advance: float
     stale_steps: int
-    stale_qd_min: float
+    stale_qd_ref_min: float
 
     @classmethod
     def default(cls, model: Params | None = None) -> "Config":
@@ -336,7 +336,7 @@ class Config:
                    qd_max=t2(c.qd_max), following_error_max=c.following_error_max,
                    type1_min=c.type1_min, b1b2_min=c.b1b2_min, traj_tol=c.traj_tol,
                    ff_advance=c.ff_advance, stale_steps=int(c.stale_steps),
-                   stale_qd_min=c.stale_qd_min)
+                   stale_qd_ref_min=c.stale_qd_ref_min)
 
     def with_changes(self, **changes) -> "Config":
         """A copy with some fields replaced (validated when used)."""
@@ -360,7 +360,7 @@ class Config:
         for name in ("kp", "kd", "tau_max", "q_min", "q_max", "qd_max"):
             setattr(c, name, _d(getattr(self, name), 2, name))
         for name in ("kappa_on", "kappa_off", "following_error_max", "type1_min", "b1b2_min",
-                     "traj_tol", "ff_advance", "stale_qd_min"):
+                     "traj_tol", "ff_advance", "stale_qd_ref_min"):
             setattr(c, name, float(getattr(self, name)))
         c.stale_steps = int(self.stale_steps)
         c.blend = 1 if self.blend else 0

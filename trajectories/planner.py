@@ -40,6 +40,11 @@ Progress = Callable[[str], None]
 # adaptive mu: the band solves of robust converged in every setting tried with it,
 # with the monotone default some stalled (e.g. tol = 1e-8: 500 iterations).
 _IPOPT_OPTIONS: dict = {"mu_init": 1e-3, "mu_strategy": "adaptive"}
+# Band solves of robust: warm start from the previous solve's primal-dual point. Pushes
+# and mu_init 1e-5 keep IPOPT near it (cold, the band solve took 80-180 iterations, and
+# varied with round-off: the first steps threw the near-optimal start far away).
+_WARM_OPTIONS: dict = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-5,
+                       "warm_start_mult_bound_push": 1e-5, "mu_init": 1e-5}
 
 
 class PlanningError(ValueError):
@@ -238,38 +243,71 @@ class _Problem:
         free, *_ = np.linalg.lstsq(N[:, 3:-3], rhs, rcond=None)
         return free
 
+    def _sample_function(self, tau_max: float) -> tuple[ca.Function, list[tuple[str, int, float, float]]]:
+        """One grid sample's constraint rows and effort terms, as a function of its
+        lifted z = (X, Xd, Xdd) and its assembly mode: mapped over the grid for the
+        NLP, differentiated once (not once per sample) for the Hessian."""
+        cfg, mf, inf = self.cfg, self.mf, math.inf
+        z, mode = ca.SX.sym("z", 6), ca.SX.sym("mode")
+        out = dict(zip(model.SAMPLE_OUTPUTS, mf.sample(z[0:2], z[2:4], z[4:6])))
+        sgn1 = ca.DM(np.sign(_pose(mf, tuple(cfg.start))["type1"]))
+        band = f"band |kappa| < {cfg.kappa_band}"
+        # (the multiplied form |num| <= tau_deg_max |kappa| was tried: more iterations)
+        rows = [("ideal torque |tau|/tau_max <= 1", out["tau"] / tau_max, -1.0, 1.0),
+                ("joint speed |qd|/limits.qd_max <= 1", out["qd"] / cfg.qd_max, -1.0, 1.0),
+                ("Type 1 clearance limits.type1_min", sgn1 * out["type1"], cfg.type1_min, inf),
+                ("B1 = B2 clearance limits.elbow_gap_min", out["elbow_gap"], cfg.elbow_gap_min, inf),
+                ("assembly mode between crossings (sign of kappa)", out["kappa"] * mode, 0.0, inf),
+                (f"{band}: |J^T w_p| <= robust.tau_deg_max", out["tau_deg"],
+                 -cfg.tau_deg_max, cfg.tau_deg_max),
+                (f"{band}: |t_s^T w_p| <= robust.band_criterion_tol",
+                 ca.dot(out["t_s"], out["w_p"]), -cfg.band_criterion_tol, cfg.band_criterion_tol)]
+        f = ca.Function("sample_nlp", [z, mode],
+                        [ca.vertcat(*(e for _, e, _, _ in rows)), ca.sumsqr(out["tau"]),
+                         ca.sumsqr(out["tau_deg"])], ["z", "mode"], ["g", "tau2", "tau_deg2"])
+        return f, [(name, e.numel(), lb, ub) for name, e, lb, ub in rows]
+
     def _build(self) -> None:
-        """The NLP, once per problem: criterion and robust differ only in bounds/parameters."""
+        """The NLP, once per problem: criterion and robust differ only in bounds/parameters.
+
+        Built in SX directly; its Hessian is assembled from one sample's Hessian mapped
+        over the grid plus the small Hessian of the control-point part (letting CasADi
+        differentiate the 80 unrolled samples as one graph cost ~0.6 s per build)."""
         cfg, mf = self.cfg, self.mf
         p = mf.params
         tau_max = cfg.tau_max if cfg.tau_max > 0 else p.tau_max
         n = self.s.size
-        free = ca.MX.sym("free", cfg.n_ctrl - 6, 2)
-        T = ca.MX.sym("T") if cfg.free_duration else ca.MX(cfg.duration)
+        free = ca.SX.sym("free", cfg.n_ctrl - 6, 2)
+        Tsym = ca.SX.sym("T")
+        T = Tsym if cfg.free_duration else ca.SX(cfg.duration)
         # Lifted: the samples' (X, Xd, Xdd) are variables tied to P by equalities,
         # so the model's derivatives are block-diagonal (cheap).
-        Z = ca.MX.sym("Z", 6, n)
-        band_mask = ca.MX.sym("band_mask", n)      # 1 on band samples (robust), else 0
+        Z = ca.SX.sym("Z", 6, n)
+        band_mask = ca.SX.sym("band_mask", n)      # 1 on band samples (robust), else 0
         P = self.ctrl_points(free)
         N0, N1, N2 = (ca.DM(b) for b in self.B)
-        groups: list[tuple[str, ca.MX, float, float]] = []
+        groups: list[tuple[str, ca.SX, float, float]] = []
         inf = math.inf
 
-        def bound(name: str, expr: ca.MX, lb: float, ub: float) -> None:
+        def bound(name: str, expr: ca.SX, lb: float, ub: float) -> None:
             groups.append((name, ca.vec(expr), lb, ub))
 
         bound("lifting", Z - ca.horzcat(N0 @ P, N1 @ P / T, N2 @ P / T**2).T, 0.0, 0.0)
-        out = dict(zip(model.SAMPLE_OUTPUTS, mf.sample.map(n)(Z[0:2, :], Z[2:4, :], Z[4:6, :])))
-        bound("ideal torque |tau|/tau_max <= 1", out["tau"] / tau_max, -1.0, 1.0)
-        bound("joint speed |qd|/limits.qd_max <= 1", out["qd"] / cfg.qd_max, -1.0, 1.0)
-        sgn1 = np.sign(_pose(mf, tuple(cfg.start))["type1"])
-        bound("Type 1 clearance limits.type1_min", ca.diag(ca.DM(sgn1)) @ out["type1"],
-              cfg.type1_min, inf)
-        bound("B1 = B2 clearance limits.elbow_gap_min", out["elbow_gap"], cfg.elbow_gap_min, inf)
+        fs, rows = self._sample_function(tau_max)
         mode = ca.DM(np.array([self.modes[j] for j in self.seg], float)).T
-        bound("assembly mode between crossings (sign of kappa)", out["kappa"] * mode, 0.0, inf)
+        gs, tau2, deg2 = fs.map(n)(Z, mode)
+        # per-sample rows -> one group each; (group index, first row in fs's g, rows)
+        sample_groups, r0 = [], 0
+        for name, size, lb, ub in rows:
+            if name.startswith("band"):
+                continue          # appended last (their bounds are switched per solve)
+            sample_groups.append((len(groups), r0, size))
+            bound(name, gs[r0:r0 + size, :], lb, ub)
+            r0 += size
+        n_rest = len(groups)
         C0, C1, C2, C3 = (ca.DM(b) for b in self.Bc)
         Xc, Xdc, Xddc, Xdddc = C0 @ P, C1 @ P / T, C2 @ P / T**2, C3 @ P / T**3
+        rest = [0]                 # groups depending on (free, T) only, or linearly on Z
         for j, sc in enumerate(cfg.crossings):
             c = dict(zip(model.CROSSING_OUTPUTS,
                          mf.crossing(Xc[j, :].T, Xdc[j, :].T, Xddc[j, :].T, Xdddc[j, :].T)))
@@ -284,35 +322,130 @@ class _Problem:
             Xv = ca.DM(self.Bv) @ P
             for j, (s, x, y) in enumerate(cfg.via):
                 bound(f"via point {j + 1} at s = {s}", (Xv[j, :].T - ca.DM([x, y])) / p.l1, 0.0, 0.0)
-        # (the multiplied form |num| <= tau_deg_max |kappa| was tried: more iterations)
+        rest += list(range(n_rest, len(groups)))
         self.band_groups = (len(groups), len(groups) + 1)
-        bound(f"band |kappa| < {cfg.kappa_band}: |J^T w_p| <= robust.tau_deg_max", out["tau_deg"],
-              -cfg.tau_deg_max, cfg.tau_deg_max)
-        bound(f"band |kappa| < {cfg.kappa_band}: |t_s^T w_p| <= robust.band_criterion_tol",
-              ca.sum1(out["t_s"] * out["w_p"]), -cfg.band_criterion_tol, cfg.band_criterion_tol)
-        w = ca.DM(self.w)
-        scale = T / (tau_max**2 * cfg.duration)
-        effort = ca.dot(w, ca.sum1(out["tau"] ** 2).T) * scale
-        J = effort if cfg.objective == "effort" else T / cfg.duration + 1e-3 * effort
-        J += cfg.band_weight * ca.dot(w * band_mask, ca.sum1(out["tau_deg"] ** 2).T) * scale
-        xs = [ca.vec(free)] + ([T] if cfg.free_duration else []) + [ca.vec(Z)]
+        for name, size, lb, ub in rows:
+            if name.startswith("band"):
+                sample_groups.append((len(groups), r0, size))
+                bound(name, gs[r0:r0 + size, :], lb, ub)
+                r0 += size
+        # objective = T * (sum_k a_k tau2_k + b_k mask_k deg2_k) [+ T / duration]
+        k_eff = 1.0 if cfg.objective == "effort" else 1e-3
+        a = k_eff * self.w / (tau_max**2 * cfg.duration)
+        b = cfg.band_weight * self.w / (tau_max**2 * cfg.duration)
+        J = T * (ca.dot(ca.DM(a), tau2.T) + ca.dot(ca.DM(b) * band_mask, deg2.T))
+        if cfg.objective != "effort":
+            J += T / cfg.duration
+        xs = [ca.vec(free)] + ([Tsym] if cfg.free_duration else []) + [ca.vec(Z)]
         self.groups = groups
         self.g_sizes = [e.size1() for _, e, _, _ in groups]
         x, g = ca.vertcat(*xs), ca.vertcat(*(e for _, e, _, _ in groups))
         self.n_free = free.numel()
+        nlp = ca.Function("nlp", [x, band_mask], [J, g], ["x", "p"], ["f", "g"])
+        derivatives = self._derivatives(fs, sample_groups, rest, xs, nlp, mode, a, b)
         self.iteration_report = _IterationReport(x.numel(), g.numel(), band_mask.numel())
-        self.solver = ca.nlpsol("planner", "ipopt", {"x": x, "f": J, "g": g, "p": band_mask},
-                                {"print_time": False, "expand": True, "error_on_fail": False,
-                                 "show_eval_warnings": False,
-                                 "iteration_callback": self.iteration_report,
-                                 "ipopt": {"print_level": 0, "sb": "yes", "max_iter": cfg.max_iter,
-                                           "tol": cfg.tol, "constr_viol_tol": 1e-12, **_IPOPT_OPTIONS}})
+        opts = {"print_time": False, "error_on_fail": False, **derivatives,
+                "show_eval_warnings": False, "iteration_callback": self.iteration_report}
+        ipopt = {"print_level": 0, "sb": "yes", "max_iter": cfg.max_iter, "tol": cfg.tol,
+                 "constr_viol_tol": 1e-12, **_IPOPT_OPTIONS}
+        self.solver = ca.nlpsol("planner", "ipopt", nlp, {**opts, "ipopt": ipopt})
+        # the band solves start from the previous solution, multipliers included
+        self.solver_warm = ca.nlpsol("planner_warm", "ipopt", nlp,
+                                     {**opts, "ipopt": {**ipopt, **_WARM_OPTIONS}})
         self.g_fun = ca.Function("g", [x, band_mask], [g])
         self.P_fun = ca.Function("P", [x], [P, T])
 
+    def _derivatives(self, fs: ca.Function, sample_groups: list[tuple[int, int, int]],
+                     rest: list[int], xs: list[ca.SX], nlp: ca.Function, mode: ca.DM,
+                     a: np.ndarray, b: np.ndarray) -> dict[str, ca.Function]:
+        """IPOPT's derivatives, assembled from one sample's derivatives mapped over the grid.
+
+        Block structure of x = (free, [T], Z): the sample rows depend on their own z
+        only, the objective on the z's and on T (a factor T); the other groups
+        (lifting, crossings, via points) on (free, T) and linearly on Z. Returns the
+        gradient of f, the Jacobian of g and the upper triangle of the Hessian of the
+        Lagrangian sigma f + lam^T g, with the signatures nlpsol expects."""
+        cfg = self.cfg
+        n, nT = self.s.size, (1 if cfg.free_duration else 0)
+        off = [int(o) for o in np.cumsum([0] + self.g_sizes)]
+        x_sx = ca.vertcat(*xs)
+        nr = x_sx.numel() - 6 * n                  # (free, [T])
+        # one sample: rows g(z), objective T (a_k tau2 + b_k mask_k deg2)
+        z, md, Ts = ca.SX.sym("z", 6), ca.SX.sym("mode"), ca.SX.sym("T")
+        lam = ca.SX.sym("lam", fs.size1_out(0))
+        sa, sb = ca.SX.sym("a"), ca.SX.sym("b")    # sigma a_k, sigma b_k mask_k
+        g1, t2, d2 = fs(z, md)
+        obj = sa * t2 + sb * d2
+        v = ca.vertcat(z, Ts) if nT else z
+        jac1 = ca.Function("sample_jac", [z, md], [ca.jacobian(g1, z)]).map(n)
+        grad1 = ca.Function("sample_grad", [z, md], [t2, d2, ca.gradient(t2, z),
+                                                   ca.gradient(d2, z)]).map(n)
+        h1 = ca.Function("sample_d2", [z, md, Ts, lam, sa, sb],
+                         [ca.triu(ca.hessian(ca.dot(lam, g1) + Ts * obj, v)[0])]).map(n)
+        # the other groups: small, differentiated directly (T / duration in f is linear)
+        xr = ca.vertcat(xs[0], *(xs[1:2] if nT else []))
+        g_rest = ca.vertcat(*(self.groups[k][1] for k in rest))
+        lam_r = ca.SX.sym("lam_r", g_rest.numel())
+        jr = ca.Function("rest_d1", [x_sx], [ca.jacobian(g_rest, x_sx)])
+        hr = ca.Function("rest_d2", [x_sx, lam_r],
+                         [ca.triu(ca.hessian(ca.dot(lam_r, g_rest), xr)[0])])
+
+        x, pm = ca.MX.sym("x", x_sx.numel()), ca.MX.sym("p", n)
+        sig, lg = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", off[-1])
+        Zm = ca.reshape(x[nr:], 6, n)
+        Tm = x[nr - 1] if nT else ca.MX(cfg.duration)
+        A, Bm = ca.DM(a).T, ca.DM(b).T * pm.T       # per-sample objective weights (1 x n)
+
+        # gradient of f: z_k part T (a_k dtau2 + b_k m_k ddeg2); T part the bracket + 1/duration
+        tau2, deg2, dt2, dd2 = grad1(Zm, mode)
+        gz = ca.vec(Tm * (dt2 * ca.repmat(A, 6, 1) + dd2 * ca.repmat(Bm, 6, 1)))
+        gT = [ca.dot(A, tau2) + ca.dot(Bm, deg2)
+              + (1.0 / cfg.duration if cfg.objective != "effort" else 0.0)] if nT else []
+        grad_f = ca.densify(ca.vertcat(ca.MX(nr - nT, 1), *gT, gz))   # IPOPT takes it dense
+
+        # Jacobian of g, group by group in g's order
+        Jr, Jg = jr(x), jac1(Zm, mode)
+        rows, r_off = [], {}
+        i0 = 0
+        for k in rest:
+            r_off[k] = i0
+            i0 += self.g_sizes[k]
+        by_group = {k: (r0, size) for k, r0, size in sample_groups}
+        for k in range(len(self.groups)):
+            if k in r_off:
+                rows.append(Jr[r_off[k]:r_off[k] + self.g_sizes[k], :])
+            else:
+                r0, size = by_group[k]
+                blk = ca.diagcat(*(Jg[r0:r0 + size, 6 * j:6 * j + 6] for j in range(n)))
+                rows.append(ca.horzcat(ca.MX(size * n, nr), blk))
+        jac_g = ca.vertcat(*rows)
+
+        # Hessian: sample blocks on the diagonal (+ their T row), the rest's (free, T) block
+        order = sorted(by_group, key=lambda k: by_group[k][0])      # fs's row order
+        lam_s = ca.vertcat(*(ca.reshape(lg[off[k]:off[k + 1]], by_group[k][1], n) for k in order))
+        H = h1(Zm, mode, Tm, lam_s, sig * A, sig * Bm)
+        nv = 6 + nT
+        blocks = [H[:, nv * j:nv * (j + 1)] for j in range(n)]
+        Hr = hr(x, ca.vertcat(*(lg[off[k]:off[k + 1]] for k in rest)))
+        zz = ca.diagcat(*(blk[0:6, 0:6] for blk in blocks))
+        if nT:
+            top = ca.vertcat(ca.MX(nr - 1, 6 * n), ca.horzcat(*(blk[0:6, 6].T for blk in blocks)))
+            Hr += ca.vertcat(ca.MX(nr - 1, nr),
+                             ca.horzcat(ca.MX(1, nr - 1), sum(blk[6, 6] for blk in blocks)))
+        else:
+            top = ca.MX(nr, 6 * n)
+        hess = ca.blockcat([[Hr, top], [ca.MX(6 * n, nr), zz]])
+        return {"grad_f": ca.Function("nlp_grad_f", [x, pm], [nlp(x, pm)[0], grad_f], ["x", "p"],
+                                      ["f", "grad_f_x"]),
+                "jac_g": ca.Function("nlp_jac_g", [x, pm], [nlp(x, pm)[1], jac_g], ["x", "p"],
+                                     ["g", "jac_g_x"]),
+                "hess_lag": ca.Function("nlp_hess_l", [x, pm, sig, lg], [hess],
+                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])}
+
     def solve(self, variant: str, guess: np.ndarray, T0: float, band: np.ndarray | None,
-              progress: Progress | None) -> tuple[_Solve, dict[str, np.ndarray]]:
-        """Solve one variant from a guess of the free control points (and T)."""
+              progress: Progress | None, warm: dict | None = None) -> tuple[_Solve, dict]:
+        """Solve one variant from a guess of the free control points (and T), or warm
+        from a previous solve's raw IPOPT result ``warm`` (x, lam_g, lam_x)."""
         if not hasattr(self, "solver"):
             self._build()
         cfg = self.cfg
@@ -340,9 +473,14 @@ class _Problem:
                      f"{sum(self.g_sizes)} constraints)")
         self.iteration_report.start(variant, progress)
         t0 = time.perf_counter()
-        r = self.solver(x0=x0, p=mask, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+        if warm is None:
+            solver, start = self.solver, {"x0": x0}
+        else:   # the previous solve's primal-dual point (the guess is its control points)
+            solver, start = self.solver_warm, {"x0": warm["x"], "lam_g0": warm["lam_g"],
+                                               "lam_x0": warm["lam_x"]}
+        r = solver(**start, p=mask, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
         seconds = time.perf_counter() - t0
-        stats = self.solver.stats()
+        stats = solver.stats()
         status = str(stats.get("return_status", "unknown"))
         iters = int(stats.get("iter_count", -1))
         x = np.asarray(r["x"], float).ravel()
@@ -370,7 +508,7 @@ class _Problem:
         Z = x[self.n_free + (1 if cfg.free_duration else 0):].reshape((6, n), order="F")
         kap = np.asarray(self.mf.sample.map(n)(Z[0:2], Z[2:4], Z[4:6])[
             model.SAMPLE_OUTPUTS.index("kappa")], float).ravel()
-        return _Solve(ctrl, dur, status, iters, seconds), {"kappa": kap}
+        return _Solve(ctrl, dur, status, iters, seconds), {"kappa": kap, "raw": r}
 
 
 @lru_cache(maxsize=16)
@@ -415,7 +553,8 @@ def plan(variant: str = "robust", config: PlannerConfig | str | Path | None = No
                 band = np.union1d(band, inside)
                 if progress:
                     progress(f"robust: band |kappa| < {cfg.kappa_band} holds {band.size} samples")
-                res, sol = prob.solve("robust", res.ctrl[3:-3], res.duration, band, progress)
+                res, sol = prob.solve("robust", res.ctrl[3:-3], res.duration, band, progress,
+                                      warm=sol["raw"])
                 iters += res.iterations
                 rounds += 1
             else:

@@ -8,7 +8,7 @@ pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 find_package(Threads REQUIRED)
 
 add_library(fivebar_bench_core STATIC
-  src/bench_config.cpp src/bench_rt.c src/bench_log.c src/can_udp.c src/can_socketcan.c
+  src/bench_config.cpp src/bench_format.cpp src/bench_rt.c src/bench_log.c src/can_udp.c src/can_socketcan.c
   src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c)
 target_include_directories(fivebar_bench_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -19,6 +19,11 @@ target_link_libraries(fivebar_bench_core PUBLIC fivebar_controller_static PkgCon
 add_executable(fivebar-bench src/main.c)
 target_link_libraries(fivebar-bench PRIVATE fivebar_bench_core)
 set_target_properties(fivebar-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# benchmark of the log writer (make bench-runtime)
+add_executable(bench_log_writer tools/bench_log_writer.c)
+target_link_libraries(bench_log_writer PRIVATE fivebar_bench_core)
+set_target_properties(bench_log_writer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)

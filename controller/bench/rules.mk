@@ -7,6 +7,7 @@ bench: bench-runtime
 
 bench-runtime: build
 	$(PY) $(ROOT)/controller/bench/tools/bench_runtime.py --out $(BUILD)/bench-runtime
+	$(BUILD)/bin/bench_log_writer $(BUILD)/bench-runtime/log_writer.csv
 
 test-bench: build
 	$(CTEST) --test-dir $(BUILD) --output-on-failure -R bench_units

@@ -67,7 +67,7 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_TYPE1MIN: return &c->type1_min;
     case FBC_VR_B1B2MIN: return &c->b1b2_min;
     case FBC_VR_TRAJTOL: return &c->traj_tol;
-    case FBC_VR_STALEQDMIN: return &c->stale_qd_min;
+    case FBC_VR_STALEQDREFMIN: return &c->stale_qd_ref_min;
     case FBC_VR_MODEL_GEOMETRY_D: return &p->d;
     case FBC_VR_MODEL_GEOMETRY_L1: return &p->l1;
     case FBC_VR_MODEL_GEOMETRY_L2: return &p->l2;

@@ -28,8 +28,9 @@ extern "C" {
 
 /** Version of this API; bumped on every compatible extension
  *  (2: fbc_forward_dynamics, fbc_config.ff_advance, fbc_state_*;
- *   3: stale-measurement supervision, fbc_config.stale_steps/stale_qd_min). */
-#define FBC_API_VERSION 3
+ *   3: stale-measurement supervision, fbc_config.stale_steps/stale_qd_min;
+ *   4: stale check on the reference speed, stale_qd_ref_min, on by default). */
+#define FBC_API_VERSION 4
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -181,7 +182,7 @@ typedef enum {
     FBC_FAULT_B1B2 = 8,             /* measured elbows closer than b1b2_min */
     FBC_FAULT_MODEL = 9,            /* model singular or non-finite torque demand */
     FBC_FAULT_NOT_STARTED = 10,     /* reserved: step on a controller that failed init */
-    FBC_FAULT_STALE_MEASUREMENT = 11 /* q, qd bitwise frozen for stale_steps steps while moving */
+    FBC_FAULT_STALE_MEASUREMENT = 11 /* q_i bitwise frozen stale_steps steps, reference moving */
 } fbc_fault;
 
 /** Controller configuration. Start from fbc_config_default() and change fields. */
@@ -200,9 +201,10 @@ typedef struct {
     double traj_tol;            /* tolerance of q vs IGM(x, y) at trajectory load (rad) */
     double ff_advance;          /* the feedforward qdd_ref is read at t + ff_advance (s, >= 0):
                                    (delay + 1/2) periods centres it on the torque's hold interval */
-    int stale_steps;            /* trip when (q, qd) repeat bitwise this many steps in a row while
-                                   some |qd_i| > stale_qd_min (a frozen sensor); 0 = off (default) */
-    double stale_qd_min;        /* rad/s, >= 0 */
+    int stale_steps;            /* trip when some q_i repeats bit for bit this many steps in a row
+                                   while |qd_ref_i| > stale_qd_ref_min (a frozen sensor); 0 = off;
+                                   default 20 */
+    double stale_qd_ref_min;    /* rad/s, >= 0; default 0.05 */
 } fbc_config;
 
 /** Output of one control step. */

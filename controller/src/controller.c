@@ -16,8 +16,8 @@ struct fbc_controller {
     char fault_msg[FBC_MSG_LEN];
     int use_full;      /* hysteresis state of the switching law; -1 = not yet decided */
     unsigned long sat_count[2], steps;
-    double prev_q[2], prev_qd[2]; /* last measurement, for the stale-measurement check */
-    int repeats;                  /* consecutive bitwise repeats of it while moving */
+    double prev_q[2];  /* last measured q, for the stale-measurement check */
+    int repeats[2];    /* consecutive steps q_i repeated bit for bit while |qd_ref_i| is high */
 };
 
 fbc_config fbc_config_default(void)
@@ -41,8 +41,10 @@ fbc_config fbc_config_default(void)
     c.b1b2_min = 0.005;
     c.traj_tol = 1e-6;
     c.ff_advance = 0.0; /* textbook CTC; 1.5e-3 centres it for 1 kHz + one sample of delay */
-    c.stale_steps = 0;
-    c.stale_qd_min = 0.05;
+    /* on: 20 steps at > 0.05 rad/s is ~1 mrad of reference motion, ~20 counts of a 17-bit
+     * encoder at 1 kHz (5 at 4 kHz); a reference at rest (qd_ref = 0) never trips it */
+    c.stale_steps = 20;
+    c.stale_qd_ref_min = 0.05;
     return c;
 }
 
@@ -103,7 +105,7 @@ int fbc_config_check(const fbc_config *c, char *msg, size_t n)
         check_pos("b1b2_min", c->b1b2_min, 0, msg, n) ||
         check_pos("traj_tol", c->traj_tol, 1, msg, n) ||
         check_pos("ff_advance", c->ff_advance, 0, msg, n) ||
-        check_pos("stale_qd_min", c->stale_qd_min, 0, msg, n) ||
+        check_pos("stale_qd_ref_min", c->stale_qd_ref_min, 0, msg, n) ||
         check_pos("kappa_off", c->kappa_off, 0, msg, n))
         return -1;
     if (!isfinite(c->kappa_on) || !(c->kappa_on > c->kappa_off) || !(c->kappa_on < 1.0)) {
@@ -194,8 +196,8 @@ void fbc_reset(fbc_controller *c)
     c->use_full = -1;
     c->sat_count[0] = c->sat_count[1] = 0;
     c->steps = 0;
-    c->prev_q[0] = c->prev_q[1] = c->prev_qd[0] = c->prev_qd[1] = NAN; /* never equal */
-    c->repeats = 0;
+    c->prev_q[0] = c->prev_q[1] = NAN; /* never equal */
+    c->repeats[0] = c->repeats[1] = 0;
 }
 
 int fbc_fault_code(const fbc_controller *c) { return c->fault; }
@@ -319,25 +321,29 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
              qd[0], qd[1]);
         return finish(c, o);
     }
-    if (g->stale_steps > 0) {
-        /* a healthy sensor of a moving robot never repeats (q, qd) bit for bit */
-        const int same = q[0] == c->prev_q[0] && q[1] == c->prev_q[1] && qd[0] == c->prev_qd[0] &&
-                         qd[1] == c->prev_qd[1];
-        const double speed = fmax(fabs(qd[0]), fabs(qd[1]));
-        c->repeats = same && speed > g->stale_qd_min ? c->repeats + 1 : 0;
-        c->prev_q[0] = q[0]; c->prev_q[1] = q[1]; c->prev_qd[0] = qd[0]; c->prev_qd[1] = qd[1];
-        if (c->repeats >= g->stale_steps) {
-            TRIP(c, FBC_FAULT_STALE_MEASUREMENT, "t = %g: q = (%g, %g), qd = (%g, %g) unchanged for "
-                 "%d steps while |qd| = %g > %g", t, q[0], q[1], qd[0], qd[1], c->repeats + 1,
-                 speed, g->stale_qd_min);
-            return finish(c, o);
-        }
-    }
     const double rv[] = {r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1], r.x, r.y};
     if (!all_finite(rv, 8)) {
         TRIP(c, FBC_FAULT_NONFINITE_REF, "at t = %g: q_ref = (%g, %g), qd_ref = (%g, %g), "
              "qdd_ref = (%g, %g)", t, r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1]);
         return finish(c, o);
+    }
+    if (g->stale_steps > 0) {
+        /* A joint whose reference moves faster than stale_qd_ref_min cannot keep the same
+         * reading (not one count) for stale_steps steps: its sensor is frozen. On the
+         * reference, not on the measured qd: a frozen encoder with difference velocity reads
+         * qd = 0. A reference at rest never trips it. */
+        for (int i = 0; i < 2; i++) {
+            const int moving = fabs(r.qd[i]) > g->stale_qd_ref_min;
+            c->repeats[i] = q[i] == c->prev_q[i] && moving ? c->repeats[i] + 1 : 0;
+            c->prev_q[i] = q[i];
+        }
+        for (int i = 0; i < 2; i++)
+            if (c->repeats[i] >= g->stale_steps) {
+                TRIP(c, FBC_FAULT_STALE_MEASUREMENT, "t = %g: q%d = %.17g the same in %d readings in a "
+                     "row while |qd%d_ref| = %g > %g", t, i + 1, q[i], c->repeats[i] + 1, i + 1,
+                     fabs(r.qd[i]), g->stale_qd_ref_min);
+                return finish(c, o);
+            }
     }
     for (int i = 0; i < 2; i++) {
         o->error[i] = r.q[i] - q[i];

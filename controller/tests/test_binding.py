@@ -108,3 +108,24 @@ def test_controller_faults_and_step(params):
     # a reference outside the configured limits is refused at creation
     with pytest.raises(b.ControllerError, match=r"reference row 1 \(t = 0\): q1 ="):
         b.Controller(b.Config.default(params).with_changes(q_max=(r[7] - 0.1, 7.0)), tr)
+
+
+def test_stale_measurement_on_the_reference_speed(params):
+    """A frozen encoder read with difference velocity (q held, qd = 0) while the reference moves
+    trips fault 11 after stale_steps repeats (default on: 20); stale_steps = 0 turns it off."""
+    cfg = b.Config.default(params)
+    assert cfg.stale_steps == 20 and cfg.stale_qd_ref_min == 0.05
+    with pytest.raises(b.ControllerError, match="stale_qd_ref_min = -1"):
+        cfg.with_changes(stale_qd_ref_min=-1.0).to_c()
+    tr = b.Trajectory.from_array(quintic_rows(params, (-0.02, 0.13), (0.03, 0.115), 0.3), params)
+    rows = tr.rows()
+    k0 = 100
+    assert np.all(np.abs(rows[k0:k0 + 30, 9]) > 0.05)  # the reference moves there
+    for steps in (20, 0):
+        ctrl = b.Controller(cfg.with_changes(stale_steps=steps), tr)
+        faults = [ctrl.step(rows[k, 0], rows[k0, 7:9], (0.0, 0.0)).fault for k in range(k0, k0 + 30)]
+        if steps:
+            assert faults.index(11) == 20 and b.fault_name(11) == "stale measurement"
+            assert "the same in 21 readings in a row while |qd" in ctrl.step(0.0, rows[0, 7:9], (0, 0)).fault_message
+        else:
+            assert set(faults) == {0}

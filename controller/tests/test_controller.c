@@ -36,7 +36,7 @@ static void test_config(void)
     b = c; b.model.I1 = -1; expect_bad_config(&b, "model.I1 = -1");
     b = c; b.following_error_max = 0; expect_bad_config(&b, "following_error_max = 0");
     b = c; b.stale_steps = -1; expect_bad_config(&b, "stale_steps = -1");
-    b = c; b.stale_qd_min = -1; expect_bad_config(&b, "stale_qd_min = -1");
+    b = c; b.stale_qd_ref_min = -1; expect_bad_config(&b, "stale_qd_ref_min = -1");
     b = c; CHECK(fbc_config_set_gains(&b, -60, 1, msg, sizeof msg) == -1 && strstr(msg, "wn = -60"),
                  "negative wn: %s", msg);
     CHECK(fbc_config_set_gains(&b, 50, 0.7, msg, sizeof msg) == 0 && fabs(b.kp[0] - 2500) < 1e-12 &&
@@ -241,39 +241,62 @@ static void test_faults(const fb_params *par)
     fbc_trajectory_free(tr);
 }
 
-/* A frozen sensor: (q, qd) repeated bit for bit while moving trips after stale_steps
- * repeats; repeats at rest, fresh measurements and the default (off) never trip. */
+/* A frozen sensor: q_i repeated bit for bit while its reference moves trips after
+ * stale_steps repeats, also with qd = 0 (difference velocity of a frozen encoder) and with
+ * one joint only; on by default; a reference at rest, fresh (17-bit quantized) measurements of
+ * a slow motion and stale_steps = 0 never trip. */
+static double quantize17(double q) { const double c = 2.0 * M_PI / 131072; return round(q / c) * c; }
+
 static void test_stale_measurement(const fb_params *par)
 {
     size_t n;
     fbc_trajectory *tr = vertical(par, 0.13, 0.10, 0.4, &n);
     fbc_config c = fbc_config_default();
+    CHECK(c.stale_steps == 20 && c.stale_qd_ref_min == 0.05, "stale check default: %d, %g",
+          c.stale_steps, c.stale_qd_ref_min);
     fbc_output o;
-    const double *r = rows + 100 * FBC_TRAJ_COLS;
-    for (int on = 0; on < 2; on++) {
-        c.stale_steps = on ? 5 : 0;
+    const size_t k0 = 100;
+    for (size_t k = k0; k < k0 + 40; k++) /* the window moves fast enough to count */
+        CHECK(fabs(rows[k * FBC_TRAJ_COLS + 9]) > 0.05, "row %zu: |qd1_ref| too small", k);
+    const double *r = rows + k0 * FBC_TRAJ_COLS;
+    for (int mode = 0; mode < 3; mode++) { /* 0: both frozen, qd = 0; 1: q1 only; 2: off */
+        c.stale_steps = mode == 2 ? 0 : 20;
         fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
         int tripped_at = -1;
-        for (int k = 0; k < 20 && tripped_at < 0; k++)
-            if (step_fault(ctl, r[0] + k * 1e-3, r[7], r[8], r[9], r[10], &o)) tripped_at = k;
-        CHECK(on ? tripped_at == 5 : tripped_at == -1, "stale_steps %d: tripped at step %d",
-              c.stale_steps, tripped_at);
-        if (on)
-            expect_fault(ctl, &o, FBC_FAULT_STALE_MEASUREMENT, "unchanged for 6 steps while |qd| = ");
-        /* at rest a repeated measurement is normal */
-        fbc_reset(ctl);
-        for (int k = 0; k < 20; k++)
-            CHECK(step_fault(ctl, 0.0, rows[7], rows[8], 0.0, 0.0, &o) == 0, "rest tripped: %s",
-                  o.fault_message);
-        /* moving, fresh measurements */
-        fbc_reset(ctl);
-        for (size_t k = 0; k < n; k++) {
-            const double *rk = rows + k * FBC_TRAJ_COLS;
-            CHECK(step_fault(ctl, rk[0], rk[7], rk[8], rk[9], rk[10], &o) == 0, "fresh tripped: %s",
-                  o.fault_message);
+        for (int k = 0; k < 40 && tripped_at < 0; k++) {
+            const double *rk = r + k * FBC_TRAJ_COLS;
+            const double q2 = mode == 1 ? rk[8] : r[8];
+            if (step_fault(ctl, rk[0], r[7], q2, 0.0, mode == 1 ? rk[10] : 0.0, &o))
+                tripped_at = k;
         }
+        CHECK(mode < 2 ? tripped_at == 20 : tripped_at == -1, "mode %d: tripped at step %d (%s)",
+              mode, tripped_at, o.fault_message);
+        if (mode < 2)
+            expect_fault(ctl, &o, FBC_FAULT_STALE_MEASUREMENT,
+                         "the same in 21 readings in a row while |qd1_ref| = ");
         fbc_destroy(ctl);
     }
+    /* at rest a repeated measurement is normal (qd_ref = 0 before the start) */
+    c.stale_steps = 1;
+    fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
+    for (int k = 0; k < 100; k++)
+        CHECK(step_fault(ctl, rows[0] - 1.0 + k * 1e-3, rows[7], rows[8], 0.0, 0.0, &o) == 0,
+              "rest tripped: %s", o.fault_message);
+    fbc_destroy(ctl);
+    fbc_trajectory_free(tr);
+    /* a slow motion (|qd_ref| up to ~0.1 rad/s) read by 17-bit encoders: the default never trips */
+    c = fbc_config_default();
+    tr = vertical(par, 0.13, 0.11, 1.9, &n);
+    ctl = fbc_create(&c, tr, msg, sizeof msg);
+    double qd_max = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        const double *rk = rows + k * FBC_TRAJ_COLS;
+        qd_max = fmax(qd_max, fmax(fabs(rk[9]), fabs(rk[10])));
+        CHECK(step_fault(ctl, rk[0], quantize17(rk[7]), quantize17(rk[8]), rk[9], rk[10], &o) == 0,
+              "slow quantized motion tripped: %s", o.fault_message);
+    }
+    CHECK(qd_max > 0.05, "slow motion: max |qd_ref| = %g does not exercise the check", qd_max);
+    fbc_destroy(ctl);
     fbc_trajectory_free(tr);
 }
 

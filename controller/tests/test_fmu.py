@@ -137,3 +137,30 @@ def test_fmu_errors_are_clear(md, params):
         assert any("q[1]" in m for m in c.messages), c.messages
     finally:
         c.close()
+
+
+def test_fmu_stale_check_parameters(md, params):
+    """staleSteps (default 20) / staleQdRefMin: a frozen q while the reference moves trips
+    faultCode 11 after staleSteps repeats; staleSteps = 0 turns the check off."""
+    start = {v.name: v.start for v in md.modelVariables}
+    assert int(start["staleSteps"]) == 20 and float(start["staleQdRefMin"]) == 0.05
+    rows = quintic_rows(params, (-0.02, 0.13), (0.03, 0.115), 0.3)
+    k0 = 100
+    for steps in (20, 0):
+        c = ControllerFmu(md, rows, {"staleSteps": steps})
+        c.start()
+        vin = [c.vr[n] for n in ("q[1]", "q[2]", "qd[1]", "qd[2]")]
+        faults = []
+        try:
+            for k in range(k0 + 30):
+                q = rows[min(k, k0), 7:9]  # frozen from row k0 on, difference velocity 0
+                qd = rows[k, 9:11] if k < k0 else (0.0, 0.0)
+                c.fmu.setReal(vin, [q[0], q[1], qd[0], qd[1]])
+                faults.append(c.fmu.getInteger([c.vr["faultCode"]])[0])
+                c.fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+        finally:
+            c.close()
+        if steps:
+            assert faults.index(11) == k0 + 20 and set(faults[:k0 + 20]) == {0}, faults
+        else:
+            assert set(faults) == {0}, faults

@@ -1,6 +1,8 @@
-/* libFuzzer harness: the bench runtime's TOML config reader (bench_config_parse). What it
- * accepts must pass the controller's own configuration check (no value out of range slips
- * through to the runtime). */
+/* libFuzzer harness: the bench runtime's TOML config reader (bench_config_parse), on arbitrary
+ * bytes. What it accepts must pass the controller's own configuration check (no value out of
+ * range slips through to the runtime). toml++ 3.3.0 (Debian) reaches __builtin_unreachable() on
+ * some non-ASCII input (marzer/tomlplusplus#190, #295): the reader refuses any non-ASCII or
+ * control byte before toml++ sees the text, so everything is fuzzed. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,11 +11,6 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    /* Known, not ours: toml++ 3.3.0 (Debian) reaches __builtin_unreachable() on many non-ASCII
-     * code points where it checks for whitespace (upstream marzer/tomlplusplus#295, fixed by
-     * PR #305, not in Debian's 3.3.0). Reported; ASCII only here so the rest is still fuzzed. */
-    for (size_t i = 0; i < size; i++)
-        if (data[i] >= 0x80) return 0;
     char *text = malloc(size + 1);
     if (!text) return 0;
     memcpy(text, data, size);

@@ -34,9 +34,8 @@ FAULTS = {
     "encoder slip (controller fault)": ("jump@0.3:0.2", {}, 4, ["controller", "velocity"]),
     "lost sample": ("lose@0.3", {}, 108, ["fmi2GetReal failed"]),
 }
-# A frozen measurement (finite values that stop changing) is not detected by the runtime: see
-# test_stale_measurement_is_detected below and reliability/README.md.
-STALE = ("stale@0.3", {}, None, [])
+# A frozen measurement (finite values that stop changing): the controller's stale check (fault 11)
+STALE = ("stale@0.3", {}, 11, ["controller", "stale measurement", "readings in a row"])
 
 
 @pytest.fixture(scope="module")
@@ -120,13 +119,16 @@ def test_plant_fault_ends_in_a_defined_state(tmp_path: Path, crossing: Path, fau
     assert np.all(np.abs(log["tau1"][before]) <= 1.5) and np.all(np.abs(log["tau2"][before]) <= 1.5)
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: the fmu backend has no stale-measurement supervision; "
-                   "a frozen encoder mid-crossing runs to 'completed' (exit 0) while the real plant is "
-                   "driven open loop (reliability/README.md)")
 def test_stale_measurement_is_detected(tmp_path: Path, crossing: Path, fault_fmu: Path) -> None:
-    spec, params, code, _ = STALE
+    """Encoders frozen at t = 0.3 s (the crossing, where the joints are momentarily at rest):
+    the controller's stale check (default on) trips once the reference moves again."""
+    spec, params, code, words = STALE
     run = run_with_fault(tmp_path, crossing, fault_fmu, spec, params)
-    check_defined_stop(run, code, T_FAULT)
+    log = check_defined_stop(run, code, T_FAULT)
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    first = int(np.argmax(log["fault_code"] != 0))
+    assert log["t"][first] < T_FAULT + 0.1, f"detected late, at t = {log['t'][first]}"
 
 
 def test_killed_virtual_drive_ends_in_a_defined_state(tmp_path: Path, crossing: Path) -> None:

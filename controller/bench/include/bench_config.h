@@ -81,10 +81,12 @@ typedef struct {
     bench_cia402_config cia402;
 } bench_config;
 
-/** Parse a TOML config file; 0, or -1 with "file: [section] key = value: reason" in msg. */
+/** Parse a TOML config file; 0, or -1 with "file: [section] key = value: reason" in msg.
+ *  Plain ASCII only (tab, CR, LF, 0x20..0x7E): any other byte is "file:line: column N: byte ...". */
 int bench_config_load(const char *path, bench_config *cfg, char *msg, size_t msg_len);
 
-/** Parse TOML text ('origin' names it in messages, relative paths resolve from base_dir). */
+/** Parse TOML text ('origin' names it in messages, relative paths resolve from base_dir);
+ *  same ASCII-only rule as bench_config_load. */
 int bench_config_parse(const char *text, const char *origin, const char *base_dir,
                        bench_config *cfg, char *msg, size_t msg_len);
 

@@ -31,8 +31,13 @@ typedef struct bench_logger bench_logger;
 bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_t msg_len);
 
 /** Push one record (lock-free, no allocation, never blocks); -1 when the ring is full
- *  (the record is dropped and counted). */
+ *  (the record is dropped and counted). For the real-time loop. */
 int bench_log_push(bench_logger *lg, const bench_record *r);
+
+/** Push one record, waiting for the writer while the ring is full (sleeps of 50 us, no drop);
+ *  -1 (dropped and counted) only when the writer made no progress for timeout_s. For the
+ *  free-running loop, which has no deadline and may outrun the writer. */
+int bench_log_push_wait(bench_logger *lg, const bench_record *r, double timeout_s);
 
 /** Hand a short text line (<= 255 chars) to the writer thread, which prints it on stderr
  *  (the real-time thread never blocks on I/O); dropped when 8 are pending. */
@@ -45,8 +50,13 @@ uint64_t bench_log_dropped(const bench_logger *lg);
  *  with "# ", may be NULL), flush, fsync and close; frees lg. 0, or -1 on an I/O error. */
 int bench_log_close(bench_logger *lg, const char *trailer);
 
-/** Format a record as one CSV line with newline (round-trip exact doubles); returns length. */
+/** Format a record as one CSV line with newline (shortest round-trip exact doubles); returns
+ *  the length, or -1 when buf is too short (512 bytes always suffice). */
 int bench_log_format(const bench_record *r, char *buf, size_t len);
+
+/** Write x at p as the shortest text that reads back as x (C++ std::to_chars); returns the end,
+ *  or NULL when [p, end) is too short. */
+char *bench_format_double(char *p, char *end, double x);
 
 #ifdef __cplusplus
 }

@@ -267,6 +267,8 @@ void parse_controller(Section &c, fbc_config &k, const std::string &where) {
     k.b1b2_min = c.num_d("b1b2_min", "length", 0, 1, k.b1b2_min);
     k.traj_tol = c.num_d("traj_tol", "angle", 0, 1, k.traj_tol, true);
     k.ff_advance = c.num_d("ff_advance", "time", 0, 0.1, k.ff_advance);
+    k.stale_steps = int(c.integer_d("stale_steps", 0, 1000000, k.stale_steps));
+    k.stale_qd_ref_min = c.num_d("stale_qd_ref_min", "rate", 0, 1e4, k.stale_qd_ref_min);
     const toml::table *mt = c.subtable("model");
     Section m(mt, "controller.model", where);
     parse_model(m, k.model);
@@ -335,6 +337,28 @@ void parse_cia402(Section &c, bench_cia402_config &d) {
     c.finish();
 }
 
+// The stale-measurement check trips when q_i keeps one reading for stale_steps periods while
+// |qd_ref_i| > stale_qd_ref_min: that much reference motion must span more than one encoder
+// count, or a legitimate slow motion trips it.
+void check_stale(Section &ctrl, const bench_config &cfg) {
+    const fbc_config &k = cfg.ctrl;
+    if (k.stale_steps == 0) return;
+    for (int i = 0; i < 2; ++i) {
+        double counts = cfg.backend == BENCH_BACKEND_FMU ? cfg.fmu.encoder_counts
+                                                          : cfg.cia402.counts_per_rev[i] * cfg.cia402.gear_ratio[i];
+        if (!(counts > 0)) continue;  // exact measurement
+        double count = 2.0 * M_PI / counts, motion = k.stale_steps * cfg.period * k.stale_qd_ref_min;
+        if (motion <= count) {
+            char r[320];
+            std::snprintf(r, sizeof r, " = %d: %d periods of %g s at stale_qd_ref_min = %g rad/s is "
+                          "%.3g rad of motion, not more than one encoder count of joint %d (%.3g rad): a slow "
+                          "motion would trip it; raise stale_steps or stale_qd_ref_min (0 = off)",
+                          k.stale_steps, k.stale_steps, cfg.period, k.stale_qd_ref_min, motion, i + 1, count);
+            ctrl.fail("stale_steps", r);
+        }
+    }
+}
+
 void parse_all(const toml::table &root, const std::string &where, const std::string &base_dir,
                bench_config &cfg) {
     static const std::set<std::string> sections = {"run", "start", "controller", "fmu", "cia402"};
@@ -377,6 +401,27 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
         Section c(root["cia402"].as_table(), "cia402", where);
         parse_cia402(c, cfg.cia402);
     }
+    check_stale(ctrl, cfg);
+}
+
+// Plain ASCII text only, before toml++ sees it: Debian's toml++ 3.3.0 reaches
+// __builtin_unreachable() on some non-ASCII input (marzer/tomlplusplus#190, #295).
+// Any byte >= 0x80, DEL or a control character other than tab, CR, LF is refused.
+bool check_ascii(const char *text, size_t n, const char *origin, char *msg, size_t msg_len) {
+    unsigned line = 1, col = 1;
+    for (size_t i = 0; i < n; ++i, ++col) {
+        unsigned char b = static_cast<unsigned char>(text[i]);
+        if (b == '\n') {
+            ++line;
+            col = 0;
+        } else if (b >= 0x80 || b == 0x7F || (b < 0x20 && b != '\t' && b != '\r')) {
+            std::snprintf(msg, msg_len, "%s:%u: column %u: byte 0x%02X: %s (the config must be plain "
+                          "ASCII text)", origin, line, col, b,
+                          b >= 0x80 ? "not ASCII" : b == 0 ? "a NUL byte" : "a control character");
+            return false;
+        }
+    }
+    return true;
 }
 
 }  // namespace
@@ -386,6 +431,7 @@ extern "C" int bench_config_parse(const char *text, const char *origin, const ch
     std::memset(cfg, 0, sizeof *cfg);
     cfg->ctrl = fbc_config_default();
     std::snprintf(cfg->source, sizeof cfg->source, "%s", origin);
+    if (!check_ascii(text, std::strlen(text), origin, msg, msg_len)) return -1;
     try {
         toml::table root = toml::parse(std::string_view(text), std::string_view(origin));
         parse_all(root, origin, base_dir ? base_dir : "", *cfg);
@@ -411,6 +457,7 @@ extern "C" int bench_config_load(const char *path, bench_config *cfg, char *msg,
     size_t n;
     while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
     std::fclose(f);
+    if (!check_ascii(text.data(), text.size(), path, msg, msg_len)) return -1;  // NUL bytes too
     std::string dir(path);
     size_t slash = dir.find_last_of('/');
     dir = slash == std::string::npos ? "." : dir.substr(0, slash);

@@ -15,6 +15,8 @@ const char *const bench_log_header =
     "t,q1,q2,qd1,qd2,q1_ref,q2_ref,qd1_ref,qd2_ref,x,y,x_ref,y_ref,kappa,kappa_ref,"
     "tau1_demand,tau2_demand,tau1,tau2,model_weight,saturated,fault_code";
 
+#define LOG_IOBUF (1 << 20)
+
 struct bench_logger {
     bench_record *ring;
     size_t mask;
@@ -26,17 +28,24 @@ struct bench_logger {
     _Atomic size_t note_head, note_tail;
     int io_error;
     FILE *f;
+    char *iobuf; /* stdio buffer of the log file (1 MiB: fewer write(2) calls) */
     pthread_t thread;
 };
 
 int bench_log_format(const bench_record *r, char *buf, size_t len) {
-    return snprintf(buf, len,
-                    "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                    "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n",
-                    r->t, r->q[0], r->q[1], r->qd[0], r->qd[1], r->q_ref[0], r->q_ref[1], r->qd_ref[0],
-                    r->qd_ref[1], r->x, r->y, r->x_ref, r->y_ref, r->kappa, r->kappa_ref,
-                    r->tau_demand[0], r->tau_demand[1], r->tau[0], r->tau[1], r->model_weight,
-                    r->saturated, r->fault_code);
+    const double v[20] = {r->t, r->q[0], r->q[1], r->qd[0], r->qd[1], r->q_ref[0], r->q_ref[1],
+                          r->qd_ref[0], r->qd_ref[1], r->x, r->y, r->x_ref, r->y_ref, r->kappa,
+                          r->kappa_ref, r->tau_demand[0], r->tau_demand[1], r->tau[0], r->tau[1],
+                          r->model_weight};
+    char *p = buf, *end = buf + len;
+    for (int i = 0; i < 20; ++i) {
+        p = bench_format_double(p, end, v[i]);
+        if (!p || p == end) return -1;
+        *p++ = ',';
+    }
+    int n = snprintf(p, (size_t)(end - p), "%d,%d\n", r->saturated, r->fault_code);
+    if (n < 0 || n >= end - p) return -1;
+    return (int)(p - buf) + n;
 }
 
 /* Write every record available; returns how many. */
@@ -45,9 +54,13 @@ static size_t drain(bench_logger *lg) {
     size_t head = atomic_load_explicit(&lg->head, memory_order_acquire);
     size_t n = head - tail;
     char line[1024];
-    for (; tail != head; ++tail) {
+    while (tail != head) {
         int len = bench_log_format(&lg->ring[tail & lg->mask], line, sizeof line);
-        if (fwrite(line, 1, (size_t)len, lg->f) != (size_t)len) lg->io_error = errno ? errno : EIO;
+        if (len < 0 || fwrite(line, 1, (size_t)len, lg->f) != (size_t)len)
+            lg->io_error = errno ? errno : EIO;
+        ++tail;
+        /* free the slots as we go: a producer waiting on a full ring resumes at once */
+        if ((tail & 255u) == 0) atomic_store_explicit(&lg->tail, tail, memory_order_release);
     }
     atomic_store_explicit(&lg->tail, tail, memory_order_release);
     return n;
@@ -77,7 +90,10 @@ static void *writer(void *arg) {
         size_t n = drain(lg);
         print_notes(lg);
         if (stop) break;
-        if (n == 0) nanosleep(&nap, NULL);
+        if (n == 0) { /* idle: hand the rows to the file now (the buffer is large) */
+            if (fflush(lg->f) != 0) lg->io_error = errno ? errno : EIO;
+            nanosleep(&nap, NULL);
+        }
     }
     return NULL;
 }
@@ -102,6 +118,8 @@ bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_
         free(lg);
         return NULL;
     }
+    lg->iobuf = malloc(LOG_IOBUF);
+    if (lg->iobuf) setvbuf(lg->f, lg->iobuf, _IOFBF, LOG_IOBUF); /* else stdio's own buffer */
     fprintf(lg->f, "%s\n", bench_log_header);
     /* touch every page now so the real-time thread never page-faults on the ring */
     memset(lg->ring, 0, capacity * sizeof *lg->ring);
@@ -109,11 +127,27 @@ bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_
     if (err) {
         snprintf(msg, msg_len, "log %s: cannot start the writer thread: %s", path, strerror(err));
         fclose(lg->f);
+        free(lg->iobuf);
         free(lg->ring);
         free(lg);
         return NULL;
     }
     return lg;
+}
+
+int bench_log_push_wait(bench_logger *lg, const bench_record *r, double timeout_s) {
+    const struct timespec nap = {.tv_sec = 0, .tv_nsec = 50000};
+    const long max_naps = (long)(timeout_s / 50e-6) + 1;
+    size_t tail = atomic_load_explicit(&lg->tail, memory_order_acquire);
+    long naps = 0;
+    while (atomic_load_explicit(&lg->head, memory_order_relaxed) - tail > lg->mask) {
+        if (naps++ >= max_naps) break; /* the writer is stuck: count the drop */
+        nanosleep(&nap, NULL);
+        size_t now = atomic_load_explicit(&lg->tail, memory_order_acquire);
+        if (now != tail) naps = 0; /* progress: the bound is on a stalled writer only */
+        tail = now;
+    }
+    return bench_log_push(lg, r);
 }
 
 int bench_log_push(bench_logger *lg, const bench_record *r) {
@@ -146,8 +180,10 @@ int bench_log_close(bench_logger *lg, const char *trailer) {
         }
     }
     int rc = lg->io_error ? -1 : 0;
-    if (fflush(lg->f) != 0 || fsync(fileno(lg->f)) != 0) rc = -1;
+    if (fflush(lg->f) != 0) rc = -1;
+    else if (fsync(fileno(lg->f)) != 0 && errno != EINVAL) rc = -1; /* EINVAL: a pipe, nothing to sync */
     if (fclose(lg->f) != 0) rc = -1;
+    free(lg->iobuf);
     free(lg->ring);
     free(lg);
     return rc;

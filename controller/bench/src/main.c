@@ -288,10 +288,14 @@ int main(int argc, char **argv) {
             }
             bench_record r;
             fill_record(&r, t, &m, &out, tau, fault);
-            if (bench_log_push(lg, &r) != 0 && !fault) {
+            /* real time: never block, a full ring is a fault; free running: no deadline, so
+             * wait for the writer (bounded: a writer stalled for 10 s is a fault too) */
+            const int lost = realtime ? bench_log_push(lg, &r) : bench_log_push_wait(lg, &r, 10.0);
+            if (lost != 0 && !fault) {
                 fault = BENCH_FAULT_LOG;
-                snprintf(fault_msg, sizeof fault_msg, "t = %.4f s: log ring full (log_capacity = %d): "
-                         "ramping to zero torque", t, cfg.log_capacity);
+                snprintf(fault_msg, sizeof fault_msg, "t = %.4f s: log ring full (log_capacity = %d)%s: "
+                         "ramping to zero torque", t, cfg.log_capacity,
+                         realtime ? "" : ", the writer stalled for 10 s");
                 if (phase == RUN) {
                     phase = RAMP;
                     memcpy(tau_ramp0, tau, sizeof tau);

@@ -137,6 +137,12 @@ BAD_CONFIGS = {
     "bad type": (_with("run", "settle", True), ["[run] settle", "number"]),
     "hysteresis": (_with("controller", "kappa_off", 0.3), ["kappa_off"]),
     "both gain forms": (_with("controller", "kp", 3600.0), ["kp", "not both"]),
+    "stale steps": (_with("controller", "stale_steps", -3), ["[controller] stale_steps = -3", "out of range"]),
+    "stale speed unit": (_with("controller", "stale_qd_ref_min", "0.1 m"),
+                         ["[controller] stale_qd_ref_min", "unit 'm'"]),
+    # 20 periods of 1 ms at 0.001 rad/s = 2e-5 rad: under one count of the 17-bit encoders
+    "stale check below one count": (_with("controller", "stale_qd_ref_min", "0.001 rad/s"),
+                                    ["[controller] stale_steps = 20", "not more than one encoder count"]),
 }
 
 
@@ -158,6 +164,24 @@ def test_toml_syntax_error_names_the_line(crossing: Path, tmp_path: Path) -> Non
     path.write_text('[run]\nbackend = "fmu"\nperiod = = 1\n')
     run = run_bench(path, crossing, tmp_path / "never.csv")
     assert run.returncode == 2 and f"{path}:3" in run.stderr, run.stderr
+
+
+@pytest.mark.parametrize("where", ["comment", "string", "multi-line string"])
+def test_non_ascii_config_rejected_naming_line_and_column(crossing: Path, tmp_path: Path,
+                                                          where: str) -> None:
+    """Any byte >= 0x80 is refused before toml++ 3.3.0 sees it: the multi-line string case
+    reaches __builtin_unreachable() inside it (marzer/tomlplusplus#190)."""
+    path = write_toml(tmp_path / "base.toml", base_config("fmu", "free"))
+    text = path.read_bytes()
+    extra = {"comment": b"# r\xc3\xa9glage\n", "string": b'# x\nname = "\xc2\xb5s"\n',
+             "multi-line string": b'# x\ns = """\\\n\xc2\xa7"""\n'}[where]
+    path.write_bytes(extra + text)
+    log = tmp_path / "never.csv"
+    run = run_bench(path, crossing, log)
+    line, col = (1, 4) if where == "comment" else (2, 9) if where == "string" else (3, 1)
+    assert run.returncode == 2, run.stderr
+    assert f"{path}:{line}: column {col}: byte 0x" in run.stderr and "not ASCII" in run.stderr, run.stderr
+    assert not log.exists()
 
 
 def _corrupt(crossing: Path, tmp: Path, how: str) -> tuple[Path, str]:
@@ -203,3 +227,40 @@ def test_command_line_is_checked(tmp_path: Path) -> None:
     assert p.returncode == 2 and "required" in p.stderr
     p = subprocess.run([str(BENCH), "--frobnicate"], capture_output=True, text=True, timeout=10)
     assert p.returncode == 2 and "--frobnicate" in p.stderr
+
+
+def test_free_running_waits_for_a_slow_log_writer(tmp_path: Path) -> None:
+    """Free running has no deadline: when the log ring is full the loop waits for the writer
+    instead of stopping with fault 109 (log overflow). The log is a FIFO read slowly by the test
+    (a slow disk), the ring is the smallest allowed (1024 records), the run ~10 000 cycles: it
+    completes with every row logged and nothing dropped."""
+    import os
+    import threading
+    from .bench_trajectory import write_crossing
+
+    traj = write_crossing(tmp_path / "long.csv", duration=10.0)
+    cfg = base_config("fmu", "free")
+    cfg["run"]["log_capacity"] = 1024
+    path = write_toml(tmp_path / "slow.toml", cfg)
+    fifo, copy = tmp_path / "log.fifo", tmp_path / "log.csv"
+    os.mkfifo(fifo)
+
+    def slow_reader() -> None:  # ~3 MB/s, well below the loop's ~40 000 rows/s
+        with open(fifo, "rb") as src, open(copy, "wb") as dst:
+            while chunk := src.read(16384):
+                dst.write(chunk)
+                time.sleep(0.005)
+
+    reader = threading.Thread(target=slow_reader, daemon=True)
+    reader.start()
+    p = subprocess.run([str(BENCH), "--config", str(path), "--trajectory", str(traj), "--log", str(fifo)],
+                       capture_output=True, text=True, timeout=RUN_TIMEOUT)
+    if reader.is_alive() and not copy.exists():  # the bench never opened the log: unblock the reader
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+    reader.join(timeout=60)
+    run = Run(p.returncode, p.stderr, copy)
+    assert p.returncode == 0, p.stderr
+    log = check_log_complete(run)
+    assert log["t"][-1] >= 10.0 and np.all(log["fault_code"] == 0)
+    trailer = run.trailer()
+    assert "log_dropped 0" in trailer and any(ln.startswith("result completed") for ln in trailer), trailer

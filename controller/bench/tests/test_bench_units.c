@@ -31,12 +31,23 @@ static const char *GOOD =
     "[controller.model]\nmp = \"150 g\"\n"
     "[cia402]\ntransport = \"udp\"\nudp_port = 40000\nudp_peer_port = 40001\nnode_ids = [3, 4]\n"
     "counts_per_rev = 4096\ngear_ratio = [2.0, 3.0]\nmax_torque = \"1.5 N.m\"\n";
+/* 4000 counts per joint revolution at 4 kHz: the default stale check (20 periods at 0.05 rad/s =
+ * 0.25 mrad) spans less than one count (1.5 mrad), refused; 200 periods span 2.5 mrad */
+static const char *STALE_GOOD = "stale_steps = 200\nstale_qd_ref_min = \"0.05 rad/s\"\n";
 
 static void test_config(void) {
     bench_config c;
     char msg[512];
+    char good[2048];
+    const char *ins = strstr(GOOD, "[controller.model]");
+    snprintf(good, sizeof good, "%.*s%s%s", (int)(ins - GOOD), GOOD, STALE_GOOD, ins);
     int rc = bench_config_parse(GOOD, "good.toml", "/base", &c, msg, sizeof msg);
+    CHECK(rc != 0 && strstr(msg, "good.toml: [controller] stale_steps = 20: ") &&
+              strstr(msg, "not more than one encoder count of joint 1"), "default stale check: '%s'", msg);
+    rc = bench_config_parse(good, "good.toml", "/base", &c, msg, sizeof msg);
     CHECK(rc == 0, "good config rejected: %s", msg);
+    CHECK(c.ctrl.stale_steps == 200 && c.ctrl.stale_qd_ref_min == 0.05, "stale keys %d %g",
+          c.ctrl.stale_steps, c.ctrl.stale_qd_ref_min);
     CHECK(c.backend == BENCH_BACKEND_CIA402 && c.timing == BENCH_TIMING_REALTIME, "backend/timing");
     CHECK(fabs(c.period - 250e-6) < 1e-15, "period %g", c.period);
     const double wn = 2 * M_PI * 10;
@@ -56,13 +67,23 @@ static void test_config(void) {
         {"mp = \"150 g\"", "mp = \"150 m\"", "[controller.model] mp = \"150 m\": unit 'm'"},
         {"[run]", "[runn]\n[run]", "unknown section [runn]"},
         {"zeta = 0.7", "zeta = 0.7\nkd = 5.0", "not both"},
+        {"stale_steps = 200", "stale_steps = -1", "good.toml:9: [controller] stale_steps = -1: out of range"},
+        {"stale_steps = 200", "stale_steps = 2.5", "[controller] stale_steps = 2.5: must be an integer"},
+        {"\"0.05 rad/s\"", "\"0.05 m\"", "[controller] stale_qd_ref_min = \"0.05 m\": unit 'm'"},
+        {"\"0.05 rad/s\"", "-1", "[controller] stale_qd_ref_min = -1: out of range"},
+        /* not ASCII or a control character: refused before toml++ sees it (tomlplusplus#295) */
+        {"zeta = 0.7", "zeta = 0.7 # \xC2\xB0", "good.toml:7: column 14: byte 0xC2: not ASCII"},
+        {"[run]", "\xEF\xBB\xBF[run]", "good.toml:1: column 1: byte 0xEF: not ASCII"},
+        {"zeta = 0.7", "zeta\xC2\xA0= 0.7", "good.toml:7: column 5: byte 0xC2"},
+        {"zeta = 0.7", "zeta = \x01.7", "good.toml:7: column 8: byte 0x01: a control character"},
+        {"zeta = 0.7", "zeta = 0.7\x7F", "good.toml:7: column 11: byte 0x7F"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         char text[2048];
-        const char *p = strstr(GOOD, bad[i].edit);
+        const char *p = strstr(good, bad[i].edit);
         CHECK(p != NULL, "case %zu: edit not found", i);
         if (!p) continue;
-        snprintf(text, sizeof text, "%.*s%s%s", (int)(p - GOOD), GOOD, bad[i].with, p + strlen(bad[i].edit));
+        snprintf(text, sizeof text, "%.*s%s%s", (int)(p - good), good, bad[i].with, p + strlen(bad[i].edit));
         rc = bench_config_parse(text, "good.toml", "/base", &c, msg, sizeof msg);
         CHECK(rc != 0 && strstr(msg, bad[i].expect), "case %zu: rc %d, message '%s', expected '%s'", i, rc,
               msg, bad[i].expect);
@@ -79,6 +100,21 @@ static void test_shipped_configs(void) {
     CHECK(c.backend == BENCH_BACKEND_CIA402 && c.cia402.udp_port == 47000, "cia402.toml values");
     CHECK(bench_config_load("/nonexistent.toml", &c, msg, sizeof msg) != 0 && strstr(msg, "/nonexistent.toml"),
           "missing file: %s", msg);
+    /* a file with a NUL byte (which a C string would hide) and one with UTF-8 */
+    const struct { const char *bytes; size_t n; const char *expect; } files[] = {
+        {"[run]\nbackend = \"fmu\"\0\n", 23, ":2: column 16: byte 0x00: a NUL byte"},
+        {"[run]\r\nbackend = \"fm\xC3\xBC\"\n", 24, ":2: column 14: byte 0xC3: not ASCII"},
+    };
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
+        char path[] = "/tmp/bench_units_XXXXXX";
+        int fd = mkstemp(path);
+        CHECK(fd >= 0 && write(fd, files[i].bytes, files[i].n) == (ssize_t)files[i].n, "temp file");
+        close(fd);
+        int rc = bench_config_load(path, &c, msg, sizeof msg);
+        CHECK(rc != 0 && strncmp(msg, path, strlen(path)) == 0 && strstr(msg, files[i].expect),
+              "file %zu: rc %d, '%s', expected '%s'", i, rc, msg, files[i].expect);
+        unlink(path);
+    }
 }
 
 static void test_rt(void) {
@@ -114,6 +150,14 @@ static void test_log(void) {
         while (bench_log_push(lg, &r) != 0) usleep(100);
         pushed++;
     }
+    /* 40x the ring as fast as the producer can: bench_log_push_wait waits, never drops */
+    const uint64_t dropped0 = bench_log_dropped(lg); /* the refused pushes above count */
+    for (int i = 3000; i < 3000 + 40 * 1024; ++i) {
+        r.t = i * 1e-3;
+        CHECK(bench_log_push_wait(lg, &r, 10.0) == 0, "push_wait dropped record %d", i);
+        pushed++;
+    }
+    CHECK(bench_log_dropped(lg) == dropped0, "dropped %llu", (unsigned long long)(bench_log_dropped(lg) - dropped0));
     CHECK(bench_log_close(lg, "line one\nline two") == 0, "close");
     FILE *f = fopen(path, "r");
     char line[1024];
@@ -144,6 +188,19 @@ static void test_log(void) {
         p++;
     }
     CHECK(v[1] == 0.1 + 0.2 && v[18] == -1.0 / 3.0, "round trip %.17g %.17g", v[1], v[18]);
+    /* shortest round-trip text: extremes come back bit for bit, too short a buffer is -1 */
+    const double x[] = {5e-324, -1.7976931348623157e308, 2.2250738585072014e-308, -0.0, 1e23, 123456.789};
+    for (size_t i = 0; i < sizeof x / sizeof x[0]; ++i) {
+        r.q[1] = x[i];
+        CHECK(bench_log_format(&r, line, sizeof line) > 0, "format %g", x[i]);
+        p = line;
+        for (int j = 0; j < 3; ++j) {
+            v[j] = strtod(p, &p);
+            p++;
+        }
+        CHECK(memcmp(&v[2], &x[i], sizeof(double)) == 0, "round trip of %.17g: %.17g", x[i], v[2]);
+    }
+    CHECK(bench_log_format(&r, line, 40) == -1, "short buffer not refused");
 }
 
 static void test_can(void) {
