@@ -17,7 +17,7 @@ from pathlib import Path
 
 from . import scenario as sc
 from .fmu import Fmu
-from .master import CONTROLLER_FMU, PLANT_FMU, PLANT_INPUTS, PLANT_OUTPUTS, simulate
+from .master import CONTROLLER_FMUS, PLANT_FMU, PLANT_INPUTS, PLANT_OUTPUTS, simulate
 from .montecarlo import sweep
 
 
@@ -53,7 +53,7 @@ def main() -> None:
              "loop real-time factor | plant alone (s) |", "|---|---|---|---|---|---|---|---|"]
     for fmi in (2, 3):
         for impl in ("binding", "fmu"):
-            if not PLANT_FMU[fmi].exists() or (impl == "fmu" and not CONTROLLER_FMU.exists()):
+            if not PLANT_FMU[fmi].exists() or (impl == "fmu" and not CONTROLLER_FMUS[fmi].exists()):
                 lines.append(f"| FMI {fmi} | {impl} | (FMU not built) | | |")
                 continue
             s = base.with_changes("plant", fmi_version=fmi).with_changes("controller", implementation=impl)

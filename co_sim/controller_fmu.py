@@ -1,7 +1,8 @@
-"""The FiveBarController FMU (FMI 2.0 CS) as a controller of the master loop.
+"""The FiveBarController FMU (FMI 2.0 CS or FMI 3.0 CS) as a controller of the master loop.
 
-Same C library as the binding; it reads its trajectory from resources/trajectory.csv,
-so the FMU is extracted with the scenario's trajectory put there. One doStep from t
+Same C library as the binding; the scenario's trajectory is given to it by its String
+parameter trajectory.file (an absolute path: the FMU resolves a relative one against the
+process's current directory), nothing is copied into the extracted FMU. One doStep from t
 to t + period = one control step at t with the measurement set before it.
 """
 from __future__ import annotations
@@ -27,10 +28,11 @@ MODEL_PARAMETERS = {
 }
 
 
-def fmu_parameters(model: Params, settings: dict[str, Any]) -> dict[str, Any]:
-    """Start values of the controller FMU for a model and the scenario's settings."""
+def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) -> dict[str, Any]:
+    """Start values of the controller FMU for a model, the scenario's settings and trajectory."""
     wn, zeta = settings["wn"], settings["zeta"]
     start: dict[str, Any] = {name: getattr(model, f) for f, name in MODEL_PARAMETERS.items()}
+    start["trajectory.file"] = str(Path(trajectory).resolve())
     start.update({
         "model.workingMode[1]": model.working_mode[0], "model.workingMode[2]": model.working_mode[1],
         "variant": VARIANTS[settings["variant"]], "kappaOn": settings["kappa_on"],
@@ -50,11 +52,13 @@ class FmuController:
     def __init__(self, fmu: Path, model: Params, settings: dict[str, Any], trajectory: Path,
                  period: float, start_time: float) -> None:
         self.period = period
+        if not Path(trajectory).is_file():
+            raise FmuError(f"trajectory {trajectory} for {fmu}: does not exist")
         try:
-            self.fmu = Fmu(fmu, INPUTS, OUTPUTS, fmu_parameters(model, settings), "controller",
-                           start_time=start_time, resources={"trajectory.csv": Path(trajectory)})
+            self.fmu = Fmu(fmu, INPUTS, OUTPUTS, fmu_parameters(model, settings, trajectory),
+                           "controller", start_time=start_time)
         except FmuError as e:
-            raise FmuError(f"{e} (its resources/trajectory.csv is {trajectory})") from None
+            raise FmuError(f"{e} (its trajectory.file is {trajectory})") from None
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
         return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2)))

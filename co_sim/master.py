@@ -28,7 +28,9 @@ from .sensors import Actuator, Encoder
 
 FMU_DIR = REPO_ROOT / "build" / "fmu"
 PLANT_FMU = {2: FMU_DIR / "FiveBar.fmu", 3: FMU_DIR / "FiveBar-fmi3.fmu"}
-CONTROLLER_FMU = FMU_DIR / "FiveBarController.fmu"
+# the controller FMU of the plant's FMI version (the same model source and variable table)
+CONTROLLER_FMUS = {2: FMU_DIR / "FiveBarController.fmu", 3: FMU_DIR / "FiveBarController-fmi3.fmu"}
+CONTROLLER_FMU = CONTROLLER_FMUS[2]
 PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual")
 PLANT_INPUTS = ("tau[1]", "tau[2]")
 # What every controller adapter returns from step(), in this order.
@@ -108,13 +110,15 @@ class BindingController:
 
 
 def make_controller(implementation: str, model: Params, settings: dict[str, Any],
-                    trajectory: Path, period: float, start_time: float) -> ControllerAdapter:
-    """The controller adapter for 'binding' or 'fmu'."""
+                    trajectory: Path, period: float, start_time: float,
+                    fmi_version: int = 2) -> ControllerAdapter:
+    """The controller adapter for 'binding' or 'fmu' (the FiveBarController FMU of fmi_version)."""
     if implementation == "binding":
         return BindingController(model, settings, trajectory)
     if implementation == "fmu":
         from .controller_fmu import FmuController
-        return FmuController(CONTROLLER_FMU, model, settings, trajectory, period, start_time)
+        return FmuController(CONTROLLER_FMUS[fmi_version], model, settings, trajectory, period,
+                             start_time)
     raise CoSimError(f"[controller] implementation = {implementation!r}: must be binding or fmu")
 
 
@@ -150,7 +154,8 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
         if s.plant[key] is not None:
             start[name] = s.plant[key]
     try:
-        ctrl = make_controller(impl, model, settings, s.trajectory_file, h, t0)
+        ctrl = make_controller(impl, model, settings, s.trajectory_file, h, t0,
+                               s.plant["fmi_version"])
     except FmuError as e:
         raise CoSimError(str(e)) from None
     try:
@@ -214,6 +219,7 @@ def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, settings: 
         "implementation": impl,
         "plant_fmu": str(fmu_path),
         "fmi_version": s.plant["fmi_version"],
+        "controller_fmu": str(CONTROLLER_FMUS[s.plant["fmi_version"]]) if impl == "fmu" else None,
         "model_error": {"inertia": s.model_error.inertia, "payload": s.model_error.payload,
                         "friction": s.model_error.friction},
         "controller_settings": settings,

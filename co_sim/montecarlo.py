@@ -47,7 +47,7 @@ def fingerprint(s: scenario_mod.Scenario, ranges: dict[str, float], seed: int) -
     """What a sample's result depends on, as file hashes and draw settings."""
     from fivebar_params import DEFAULT_FILE
 
-    from .master import CONTROLLER_FMU, PLANT_FMU
+    from .master import CONTROLLER_FMUS, PLANT_FMU
     try:
         from controller.binding import LIB_PATH
     except ImportError:
@@ -55,7 +55,7 @@ def fingerprint(s: scenario_mod.Scenario, ranges: dict[str, float], seed: int) -
     impl = s.controller["implementation"]
     return {"scenario": _sha(s.source), "trajectory": _sha(s.trajectory_file),
             "plant_fmu": _sha(PLANT_FMU[s.plant["fmi_version"]]),
-            "controller": _sha(CONTROLLER_FMU if impl == "fmu" else LIB_PATH),
+            "controller": _sha(CONTROLLER_FMUS[s.plant["fmi_version"]] if impl == "fmu" else LIB_PATH),
             "params": _sha(s.plant["params"] or DEFAULT_FILE),
             "ranges": dict(ranges), "seed": seed}
 

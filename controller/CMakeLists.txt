@@ -28,7 +28,7 @@ add_executable(bench_controller_step perf/bench_step.c)
 target_link_libraries(bench_controller_step PRIVATE fivebar_controller_static)
 set_target_properties(bench_controller_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# FiveBarController FMU (FMI 2.0 CS) on the plant's reusable FMI layer (plant_fmu/fmi/).
+# FiveBarController FMUs (FMI 2.0 CS and FMI 3.0 CS) on the plant's reusable FMI layer (plant_fmu/fmi/).
 if(TARGET fmu_fmi2_obj)
   include(${CMAKE_SOURCE_DIR}/plant_fmu/fmi/FmuHelpers.cmake)
   set(FBC_GEN ${CMAKE_BINARY_DIR}/generated/controller_fmu)
@@ -48,16 +48,22 @@ if(TARGET fmu_fmi2_obj)
     ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
     ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_model.h ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.c ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmi2.c
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.c
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/LICENSE.txt)
+  # the same model library and variable table, behind the FMI 2.0 and the FMI 3.0 layers
+  # (as plant_fmu/ builds FiveBar.fmu and FiveBar-fmi3.fmu); the packer has no resources,
+  # add_resources.py then adds the default resources/trajectory.csv
+  set(FBC_FMI2_SOURCES
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmi2.c
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2Functions.h
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2FunctionTypes.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2TypesPlatform.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/LICENSE.txt)
-  set(FBC_NORES ${CMAKE_BINARY_DIR}/controller/FiveBarController-noresources.fmu)
-  fmu_add_fmu(NAME FiveBarController FMI 2 MODEL_LIB fivebar_controller_fmu_model
-    MODEL_DESCRIPTION ${FBC_FMI2} OUTPUT ${FBC_NORES} SOURCES ${FBC_SOURCES}
-    DOCS ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
-  # default resources/trajectory.csv (co-simulation puts its own there)
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2TypesPlatform.h)
+  set(FBC_FMI3_SOURCES
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmi3.c
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3Functions.h
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3FunctionTypes.h
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3PlatformTypes.h)
+  # default resources/trajectory.csv (a String parameter trajectory.file can name another)
   set(FBC_TRAJ ${CMAKE_BINARY_DIR}/controller/resources/trajectory.csv)
   add_custom_command(OUTPUT ${FBC_TRAJ}
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}
@@ -65,15 +71,30 @@ if(TARGET fmu_fmi2_obj)
             ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/default_trajectory.py ${FBC_TRAJ}
     DEPENDS fivebar_controller ${CMAKE_CURRENT_SOURCE_DIR}/fmu/default_trajectory.py
     COMMENT "Generating the controller FMU's default trajectory")
-  set(FBC_FMU ${CMAKE_BINARY_DIR}/fmu/FiveBarController.fmu)
-  # depend on the packing TARGET, not on its output file: listing another target's
-  # custom-command output would copy that rule here and run it twice in parallel
-  add_custom_command(OUTPUT ${FBC_FMU}
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
-            ${FBC_NORES} ${FBC_FMU} ${FBC_TRAJ}
-    DEPENDS FiveBarController_fmi2_fmu $<TARGET_FILE:FiveBarController_fmi2>
-            ${CMAKE_CURRENT_SOURCE_DIR}/fmu/variables.toml ${CMAKE_CURRENT_SOURCE_DIR}/README.md
-            ${FBC_TRAJ} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
-    COMMENT "Packing ${FBC_FMU}")
-  add_custom_target(FiveBarController_fmu ALL DEPENDS ${FBC_FMU})
+  add_custom_target(FiveBarController_trajectory DEPENDS ${FBC_TRAJ})
+  foreach(v 2 3)
+    if(NOT TARGET fmu_fmi${v}_obj)
+      continue()
+    endif()
+    if(v EQUAL 2)
+      set(out ${CMAKE_BINARY_DIR}/fmu/FiveBarController.fmu)
+    else()
+      set(out ${CMAKE_BINARY_DIR}/fmu/FiveBarController-fmi${v}.fmu)
+    endif()
+    set(nores ${CMAKE_BINARY_DIR}/controller/FiveBarController-fmi${v}-noresources.fmu)
+    fmu_add_fmu(NAME FiveBarController FMI ${v} MODEL_LIB fivebar_controller_fmu_model
+      MODEL_DESCRIPTION ${FBC_FMI${v}} OUTPUT ${nores}
+      SOURCES ${FBC_SOURCES} ${FBC_FMI${v}_SOURCES} DOCS ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+    # depend on the packing TARGETs, not on their output files: listing another target's
+    # custom-command output would copy that rule here and run it twice in parallel
+    add_custom_command(OUTPUT ${out}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
+              ${nores} ${out} ${FBC_TRAJ}
+      DEPENDS FiveBarController_fmi${v}_fmu FiveBarController_trajectory
+              $<TARGET_FILE:FiveBarController_fmi${v}>
+              ${CMAKE_CURRENT_SOURCE_DIR}/fmu/variables.toml ${CMAKE_CURRENT_SOURCE_DIR}/README.md
+              ${CMAKE_CURRENT_SOURCE_DIR}/fmu/add_resources.py
+      COMMENT "Packing ${out}")
+    add_custom_target(FiveBarController_fmi${v}_fmu_packed ALL DEPENDS ${out})
+  endforeach()
 endif()

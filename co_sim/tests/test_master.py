@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import json
 import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from co_sim import fmu as fmu_mod
 from co_sim import log as lg
 from co_sim import scenario as sc
 from co_sim.__main__ import main
-from co_sim.master import CONTROLLER_FMU, CoSimError, simulate
+from co_sim.master import CONTROLLER_FMUS, CoSimError, simulate
 
 
 def line_scenario(d: Path, traj: Path, **sections: dict) -> sc.Scenario:
@@ -67,15 +69,29 @@ def test_fmi2_and_fmi3_plants_agree(tmp_path: Path, line_traj: Path, plant_fmu2:
         np.testing.assert_allclose(b.log[c], a.log[c], rtol=0, atol=1e-9, err_msg=c)
 
 
-def test_binding_and_fmu_controller_agree(tmp_path: Path, line_traj: Path, plant_fmu2: Path) -> None:
-    if not CONTROLLER_FMU.exists():
-        pytest.fail(f"{CONTROLLER_FMU} is missing: run `make build`")
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_binding_and_fmu_controller_agree(tmp_path: Path, line_traj: Path, plant_fmu2: Path,
+                                          plant_fmu3: Path, fmi_version: int) -> None:
+    """The FMU controller (FMI 2 with the FMI 2 plant, FMI 3 with the FMI 3 plant, given the
+    trajectory by its trajectory.file parameter) = the binding controller to 1e-9."""
+    fmu = CONTROLLER_FMUS[fmi_version]
+    if not fmu.exists():
+        pytest.fail(f"{fmu} is missing: run `make build`")
     for variant in ("multimodel", "full"):
         s = line_scenario(tmp_path, line_traj, controller={"variant": variant},
-                          model_error={"inertia": 0.2, "payload": -0.15, "friction": 0.3})
+                          model_error={"inertia": 0.2, "payload": -0.15, "friction": 0.3},
+                          plant={"fmi_version": fmi_version})
         a = simulate(s, implementation="binding")
         b = simulate(s, implementation="fmu")
-        assert b.summary["implementation"] == "fmu"
+        assert b.summary["implementation"] == "fmu" and b.summary["fmi_version"] == fmi_version
+        assert b.summary["controller_fmu"] == str(fmu) and a.summary["controller_fmu"] is None
+        assert np.max(np.abs(b.log["tau1_demand"])) > 1e-3  # a run that does something
+        # nothing copied into the extracted FMU: its resources/trajectory.csv is the shipped one
+        with zipfile.ZipFile(fmu) as z:
+            shipped = z.read("resources/trajectory.csv")
+        dirs = [d for (path, *_), (d, _) in fmu_mod._UNZIPPED.items() if path == str(fmu.resolve())]
+        assert dirs and all((Path(d) / "resources" / "trajectory.csv").read_bytes() == shipped
+                            for d in dirs)
         for c in lg.COLUMNS + ("q1_meas", "q2_meas"):
             np.testing.assert_allclose(b.log[c], a.log[c], rtol=0, atol=1e-9, err_msg=f"{variant}: {c}")
 

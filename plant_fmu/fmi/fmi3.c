@@ -68,7 +68,20 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
         free(s);
         return NULL;
     }
-    fmu_instance *in = fmu_layer_new(instanceName, token, resourcePath, sink3, s, loggingOn);
+    /* FMI 3 says the path ends in a separator; an importer that leaves it off still works:
+     * models append file names to it, as they do to the FMI 2 layer's decoded URI. */
+    char *res = NULL;
+    if (resourcePath && *resourcePath) {
+        size_t n = strlen(resourcePath);
+        if (!(res = malloc(n + 2))) {
+            free(s);
+            return NULL;
+        }
+        memcpy(res, resourcePath, n + 1);
+        if (res[n - 1] != '/') strcpy(res + n, "/");
+    }
+    fmu_instance *in = fmu_layer_new(instanceName, token, res, sink3, s, loggingOn);
+    free(res);
     if (!in) free(s);
     return in;
 }

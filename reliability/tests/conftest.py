@@ -18,7 +18,8 @@ BUILD = ROOT / "build"
 # RELIABILITY_FMU_DIR: another tree's FMUs (make test-asan runs the FMI fuzzing on build/asan/fmu)
 FMU_DIR = Path(os.environ.get("RELIABILITY_FMU_DIR", BUILD / "fmu"))
 FMUS = {"plant2": FMU_DIR / "FiveBar.fmu", "plant3": FMU_DIR / "FiveBar-fmi3.fmu",
-        "controller": FMU_DIR / "FiveBarController.fmu"}
+        "controller": FMU_DIR / "FiveBarController.fmu",
+        "controller3": FMU_DIR / "FiveBarController-fmi3.fmu"}
 
 
 def examples(default: int) -> int:
@@ -50,7 +51,7 @@ def fmus() -> Iterator[dict[str, FmuInfo]]:
     for key, path in FMUS.items():
         d = Path(extract(str(path), str(tmp / key)))
         start = {}
-        if key == "controller":  # the recovery run measures the robot at rest at the start
+        if key.startswith("controller"):  # the recovery run measures the robot at rest at the start
             q1, q2 = trajectory_start(d / "resources" / "trajectory.csv")
             start = {"q[1]": q1, "q[2]": q2, "qd[1]": 0.0, "qd[2]": 0.0}
         out[key] = fmu_info(d, start)

@@ -96,13 +96,13 @@ def _fuzz(info: FmuInfo, n: int) -> None:
     run()
 
 
-@pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
+@pytest.mark.parametrize("key", ["plant2", "plant3", "controller", "controller3"])
 def test_fmi_call_sequences(fmus: dict[str, FmuInfo], key: str) -> None:
     """Random legal and illegal FMI call sequences: right status, logged, finite, recoverable."""
     _fuzz(fmus[key], examples(400))
 
 
-@pytest.mark.parametrize("key", ["plant2", "plant3", "controller"])
+@pytest.mark.parametrize("key", ["plant2", "plant3", "controller", "controller3"])
 def test_recovery_sequence_alone_is_clean(fmus: dict[str, FmuInfo], key: str) -> None:
     """The oracle's own baseline: a normal run after Reset passes with no fault."""
     info = fmus[key]
