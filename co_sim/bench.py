@@ -2,7 +2,7 @@
 
     .venv/bin/python -m co_sim.bench [--repeat 3] [--samples 40] [--out build/bench/cosim.md]
 
-Prints a markdown block (also written to --out) for co_sim/BENCHMARKS.part.md.
+Prints a markdown block (also written to --out) for BENCHMARKS.md.
 """
 from __future__ import annotations
 

@@ -137,7 +137,7 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
     scens = {name: sc.load(SCEN_DIR / f"{name}.toml") for _, name in EXPERIMENTS}  # all checked first
     params = fivebar_params.load()
     lines = ["# Co-simulation report: crossing a Type 2 singularity", "",
-             "Plant FMU (SUNDIALS IDA) driven by fmpy at 1 kHz, controller = the C library "
+             "Plant FMU (SUNDIALS; its default solver.method) driven by fmpy at 1 kHz, controller = the C library "
              "through its binding; controller model off by the scenario's relative errors, "
              "17-bit encoders, one sample of delay. Produced by `make demo` "
              "(`python -m co_sim demo`).", ""]

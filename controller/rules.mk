@@ -1,7 +1,7 @@
 # Controller library rules (included by the top-level Makefile).
 .PHONY: bench-controller test-controller
 
-# Median cost of one control step (< 2 us); figures go to controller/BENCHMARKS.part.md.
+# Median cost of one control step (< 2 us); figures go to BENCHMARKS.md.
 bench-controller: build
 	$(BUILD)/bin/bench_controller_step 50
 

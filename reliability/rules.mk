@@ -4,7 +4,7 @@
 #   make test-reliability   both, plus the pytest suite reliability/tests (fast settings)
 #   make fuzz        longer runs: libFuzzer 60 s per parser, more hypothesis examples
 #   make soak        10 min of repeated crossings (SIL, free running; SOAK_TIMING=realtime: the
-#                    real-time loop, 10 min wall), figures -> reliability/BENCHMARKS.part.md
+#                    real-time loop, 10 min wall), figures -> BENCHMARKS.md
 .PHONY: test-asan test-fuzz test-reliability-py test-reliability fuzz fuzz-build soak bench-reliability
 
 REL := $(ROOT)/reliability
@@ -73,7 +73,7 @@ test-reliability: test-asan test-fuzz test-reliability-py
 
 soak: build
 	$(PY) $(REL)/soak.py --minutes $(SOAK_MINUTES) --timing $(SOAK_TIMING) --out $(BUILD)/soak-$(SOAK_TIMING) \
-	  --report $(REL)/BENCHMARKS.part.md
+	  --report $(BUILD)/soak/report.md
 
 # make bench: the soak's figures (a failed soak is reported, not fatal to the other benchmarks)
 BENCH_TARGETS += bench-reliability

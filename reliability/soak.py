@@ -10,7 +10,7 @@ between), so the robot changes assembly mode 2 x N times in one run. Measured:
   - the log: one row per cycle, none dropped (the trailer's log_dropped), the trailer written;
   - tracking error and torque per crossing, and every crossing completed (kappa changes sign).
 
-    .venv/bin/python reliability/soak.py --minutes 10 --out build/soak --report reliability/BENCHMARKS.part.md
+    .venv/bin/python reliability/soak.py --minutes 10 --out build/soak --report build/soak/report.md
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 # trajectories/: the CasADi planner (included by the top-level Makefile).
 #   make trajectories-default   build/trajectories/{naive,criterion,robust}.csv (co_sim scenarios use them)
 #   make test-trajectories      the planner's pytest suite
-#   make bench-trajectories     planning time per variant -> trajectories/BENCHMARKS.part.md figures
+#   make bench-trajectories     planning time per variant -> BENCHMARKS.md figures
 .PHONY: trajectories-default test-trajectories bench-trajectories
 
 TRAJ_DIR := $(BUILD)/trajectories

@@ -561,7 +561,7 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     }
     if (ta[0] != m->d.tau_hist[0] || ta[1] != m->d.tau_hist[1]) {
         /* a torque step is a discontinuity of v': restart IDA from consistent (v', lambda).
-         * Measured alternatives (BENCHMARKS.part.md): no restart with a stop time at every
+         * Measured alternatives (BENCHMARKS.md): no restart with a stop time at every
          * communication point (IDA's error test then finds the jump itself) costs 1.4x more, a
          * first step from IDA's last step or from a fraction of h no less. */
         if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
