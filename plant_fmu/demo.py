@@ -67,7 +67,7 @@ def plot(res: np.ndarray, title: str, path: Path) -> None:
                  if "no friction" in title else "energy (friction dissipates, torque works)",
                  xlabel="t [s]", ylabel="J")
     ax[0, 2].legend()
-    ax[1, 0].semilogy(t, np.maximum(res["constraint.residualSolver"], 1e-18), label="IDA's solution")
+    ax[1, 0].semilogy(t, np.maximum(res["constraint.residualSolver"], 1e-18), label="integrator's solution")
     ax[1, 0].semilogy(t, np.maximum(res["constraint.residual"], 1e-18), label="reported (projected)")
     ax[1, 0].set(title="loop-closure residual |Phi(p)|", xlabel="t [s]", ylabel="m")
     ax[1, 0].legend()
@@ -107,7 +107,7 @@ def main() -> int:
         np.savetxt(a.out / f"{name}.csv", np.column_stack([res[n] for n in res.dtype.names]),
                    delimiter=",", header=",".join(res.dtype.names), comments="")
         print(f"{name}: {n_cross} crossing(s) of kappa = 0, max loop residual "
-              f"{res['constraint.residualSolver'].max():.2e} m (IDA), "
+              f"{res['constraint.residualSolver'].max():.2e} m (integrator), "
               f"{res['constraint.residual'].max():.2e} m (reported) -> {a.out / (name + '.png')}")
     return 0
 
