@@ -405,6 +405,13 @@ static fmu_status fb_enter_init(void *mv, const fmu_experiment *exp)
 {
     fb_model *m = mv;
     m->d.t = exp->start_time;
+    /* The importer's tolerance may tighten solver.rtol, never loosen it: tools pass their own
+     * defaults (often 1e-4..1e-6), which must not silently cost the plant its accuracy. */
+    if (exp->tolerance_defined && exp->tolerance < m->d.rtol) {
+        fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS,
+                 "experiment tolerance = %g tightens solver.rtol from %g", exp->tolerance, m->d.rtol);
+        m->d.rtol = exp->tolerance;
+    }
     return FMU_OK;
 }
 

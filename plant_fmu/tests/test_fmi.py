@@ -371,3 +371,24 @@ def test_wrong_guid_and_unknown_value_reference(fmu_dirs):
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
     with pytest.raises(Exception):
         bad.instantiate()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("tolerance, expect", [(1e-11, 1e-11), (1e-4, None), (None, None)])
+def test_experiment_tolerance_tightens_never_loosens(plant_factory, version, tolerance, expect):
+    """The importer's experiment tolerance tightens solver.rtol (logged), never loosens it:
+    a tool's default 1e-4 must not cost the plant its accuracy; None = not defined."""
+    p = plant_factory(version, logging_on=True)
+    default = p.get("solver.rtol")
+    if version == 2:
+        p.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
+        p.fmu.enterInitializationMode()
+    else:
+        p.fmu.enterInitializationMode(tolerance=tolerance, startTime=0.0)
+    p.fmu.exitInitializationMode()
+    used = p.get("solver.rtol")
+    assert used == (expect if expect is not None else default)
+    tightened = [m for _, _, m in p.log if "tightens solver.rtol" in m]
+    assert bool(tightened) == (expect is not None), p.messages()
+    p.step(0.0, 1e-3)  # and it integrates at that tolerance
+    assert np.isfinite(p.get("kappa"))
