@@ -43,6 +43,11 @@ void bench_can_encode(const bench_can_frame *f, uint8_t out[16]);
 /** Decode the UDP wire format; 0, or -1 when n != 16 or the length is above 8. */
 int bench_can_decode(const uint8_t *in, size_t n, bench_can_frame *f);
 
+/** For a transport's recv after a non-blocking read failed with errno: -1 for a real error
+ *  (text "<who> receive/poll: ..." in bus->error), 0 when *timeout_ns is used up, 1 to read
+ *  again. Waits at most once (sets *timeout_ns = 0): the caller loops to its own deadline. */
+int bench_can_wait_readable(bench_can *bus, int64_t *timeout_ns, const char *who);
+
 #ifdef __cplusplus
 }
 #endif

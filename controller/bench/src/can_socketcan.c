@@ -7,13 +7,11 @@
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
-#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
-#include <time.h>
 #include <unistd.h>
 
 static int sc_send(bench_can *b, const bench_can_frame *f) {
@@ -41,20 +39,8 @@ static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
             return 1;
         }
         if (n >= 0) continue;
-        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-            snprintf(b->error, sizeof b->error, "socketcan read: %s", strerror(errno));
-            return -1;
-        }
-        if (timeout_ns <= 0) return 0;
-        struct pollfd p = {.fd = b->fd, .events = POLLIN};
-        struct timespec ts = {.tv_sec = timeout_ns / 1000000000LL, .tv_nsec = timeout_ns % 1000000000LL};
-        int r = ppoll(&p, 1, &ts, NULL);
-        if (r == 0) return 0;
-        if (r < 0 && errno != EINTR) {
-            snprintf(b->error, sizeof b->error, "socketcan poll: %s", strerror(errno));
-            return -1;
-        }
-        timeout_ns = 0;
+        int w = bench_can_wait_readable(b, &timeout_ns, "socketcan");
+        if (w <= 0) return w;
     }
 }
 

@@ -34,6 +34,24 @@ int bench_can_decode(const uint8_t *in, size_t n, bench_can_frame *f) {
     return 0;
 }
 
+int bench_can_wait_readable(bench_can *b, int64_t *timeout_ns, const char *who) {
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+        snprintf(b->error, sizeof b->error, "%s receive: %s", who, strerror(errno));
+        return -1;
+    }
+    if (*timeout_ns <= 0) return 0;
+    struct pollfd p = {.fd = b->fd, .events = POLLIN};
+    struct timespec ts = {.tv_sec = *timeout_ns / 1000000000LL, .tv_nsec = *timeout_ns % 1000000000LL};
+    int r = ppoll(&p, 1, &ts, NULL);
+    if (r == 0) return 0;
+    if (r < 0 && errno != EINTR) {
+        snprintf(b->error, sizeof b->error, "%s poll: %s", who, strerror(errno));
+        return -1;
+    }
+    *timeout_ns = 0;
+    return 1;
+}
+
 static int udp_send(bench_can *b, const bench_can_frame *f) {
     udp_bus *u = (udp_bus *)b;
     uint8_t buf[16];
@@ -54,20 +72,8 @@ static int udp_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
             continue; /* not a frame: ignore this datagram */
         }
         if (errno == ECONNREFUSED) continue; /* peer not up yet (ICMP from an earlier send) */
-        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-            snprintf(b->error, sizeof b->error, "udp recv: %s", strerror(errno));
-            return -1;
-        }
-        if (timeout_ns <= 0) return 0;
-        struct pollfd p = {.fd = b->fd, .events = POLLIN};
-        struct timespec ts = {.tv_sec = timeout_ns / 1000000000LL, .tv_nsec = timeout_ns % 1000000000LL};
-        int r = ppoll(&p, 1, &ts, NULL);
-        if (r == 0) return 0;
-        if (r < 0 && errno != EINTR) {
-            snprintf(b->error, sizeof b->error, "udp poll: %s", strerror(errno));
-            return -1;
-        }
-        timeout_ns = 0; /* one wait only: the caller loops with its own deadline */
+        int w = bench_can_wait_readable(b, &timeout_ns, "udp");
+        if (w <= 0) return w;
     }
 }
 
