@@ -20,11 +20,12 @@ OUTPUTS = ("tauDemand[1]", "tauDemand[2]", "qRef[1]", "qRef[2]", "qdRef[1]", "qd
            "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode")
 VARIANTS = {"full": 0, "simplified": 1, "multimodel": 2}
 MODEL_PARAMETERS = {
-    "d": "model.geometry.d", "l1": "model.geometry.l1", "l2": "model.geometry.l2",
-    "I1": "model.inertia.I1", "m1": "model.inertia.m1", "s1": "model.inertia.s1",
-    "m2": "model.inertia.m2", "s2": "model.inertia.s2", "I2": "model.inertia.I2",
-    "mp": "model.payload.mp", "fv": "model.friction.fv", "fc": "model.friction.fc",
-    "v_smooth": "model.friction.vSmooth", "g": "model.gravity.g", "tilt": "model.gravity.tilt",
+    "d": "plantModel.geometry.d", "l1": "plantModel.geometry.l1", "l2": "plantModel.geometry.l2",
+    "I1": "plantModel.inertia.I1", "m1": "plantModel.inertia.m1", "s1": "plantModel.inertia.s1",
+    "m2": "plantModel.inertia.m2", "s2": "plantModel.inertia.s2", "I2": "plantModel.inertia.I2",
+    "mp": "plantModel.payload.mp", "fv": "plantModel.friction.fv", "fc": "plantModel.friction.fc",
+    "v_smooth": "plantModel.friction.vSmooth", "g": "plantModel.gravity.g",
+    "tilt": "plantModel.gravity.tilt",
 }
 
 
@@ -34,7 +35,8 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
     start: dict[str, Any] = {name: getattr(model, f) for f, name in MODEL_PARAMETERS.items()}
     start["trajectory.file"] = str(Path(trajectory).resolve())
     start.update({
-        "model.workingMode[1]": model.working_mode[0], "model.workingMode[2]": model.working_mode[1],
+        "plantModel.workingMode[1]": model.working_mode[0],
+        "plantModel.workingMode[2]": model.working_mode[1],
         "variant": VARIANTS[settings["variant"]], "kappaOn": settings["kappa_on"],
         "kappaOff": settings["kappa_off"], "blend": bool(settings["blend"]),
         "ffAdvance": settings["ff_advance"],

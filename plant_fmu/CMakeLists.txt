@@ -30,6 +30,9 @@ set(FB_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_model.h ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.h
   ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.c ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/LICENSE.txt)
 set(FB_DOCS ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+# SUNDIALS (BSD-3-Clause) is linked statically: its licence, as the Debian package installs it
+find_file(SUNDIALS_COPYRIGHT copyright PATHS /usr/share/doc/libsundials-dev NO_DEFAULT_PATH REQUIRED)
+set(FB_LICENSES SUNDIALS.txt=${SUNDIALS_COPYRIGHT})
 
 fmu_add_fmu(NAME FiveBar FMI 2 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI2}
   OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar.fmu
@@ -37,7 +40,7 @@ fmu_add_fmu(NAME FiveBar FMI 2 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION $
           ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2Functions.h
           ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2FunctionTypes.h
           ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2TypesPlatform.h
-  DOCS ${FB_DOCS})
+  DOCS ${FB_DOCS} LICENSES ${FB_LICENSES})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c)
   fmu_add_fmu(NAME FiveBar FMI 3 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI3}
     OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar-fmi3.fmu
@@ -45,7 +48,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c)
             ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3Functions.h
             ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3FunctionTypes.h
             ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3PlatformTypes.h
-    DOCS ${FB_DOCS})
+    DOCS ${FB_DOCS} LICENSES ${FB_LICENSES})
 endif()
 
 # ---- benchmark drivers and C tests ----------------------------------------------------

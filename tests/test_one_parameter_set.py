@@ -16,7 +16,8 @@ import fivebar_params
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = ROOT / "build"
 
-# Params attribute -> FMU variable name (plant); the controller FMU prefixes "model.".
+# Params attribute -> FMU variable name (plant); the controller FMU prefixes "plantModel."
+# (its model of the plant; not "model.", a Modelica keyword).
 FMU_NAMES = {
     "d": "geometry.d", "l1": "geometry.l1", "l2": "geometry.l2",
     "I1": "inertia.I1", "m1": "inertia.m1", "s1": "inertia.s1", "m2": "inertia.m2",
@@ -64,8 +65,9 @@ def test_plant_fmu_starts_are_the_parameter_file(fmu: str):
 def test_controller_fmu_model_starts_are_the_parameter_file():
     starts = fmu_starts(BUILD / "fmu" / "FiveBarController.fmu")
     for attr, name in FMU_NAMES.items():
-        assert starts["model." + name] == getattr(REFERENCE, attr), f"model.{name}"
-    assert (starts["model.workingMode[1]"], starts["model.workingMode[2]"]) == REFERENCE.working_mode
+        assert starts["plantModel." + name] == getattr(REFERENCE, attr), f"plantModel.{name}"
+    assert (starts["plantModel.workingMode[1]"], starts["plantModel.workingMode[2]"]) \
+        == REFERENCE.working_mode
 
 
 def test_compiled_c_defaults_are_the_parameter_file():

@@ -68,21 +68,21 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_B1B2MIN: return &c->b1b2_min;
     case FBC_VR_TRAJTOL: return &c->traj_tol;
     case FBC_VR_STALEQDREFMIN: return &c->stale_qd_ref_min;
-    case FBC_VR_MODEL_GEOMETRY_D: return &p->d;
-    case FBC_VR_MODEL_GEOMETRY_L1: return &p->l1;
-    case FBC_VR_MODEL_GEOMETRY_L2: return &p->l2;
-    case FBC_VR_MODEL_INERTIA_I1: return &p->I1;
-    case FBC_VR_MODEL_INERTIA_M1: return &p->m1;
-    case FBC_VR_MODEL_INERTIA_S1: return &p->s1;
-    case FBC_VR_MODEL_INERTIA_M2: return &p->m2;
-    case FBC_VR_MODEL_INERTIA_S2: return &p->s2;
-    case FBC_VR_MODEL_INERTIA_I2: return &p->I2;
-    case FBC_VR_MODEL_PAYLOAD_MP: return &p->mp;
-    case FBC_VR_MODEL_FRICTION_FV: return &p->fv;
-    case FBC_VR_MODEL_FRICTION_FC: return &p->fc;
-    case FBC_VR_MODEL_FRICTION_VSMOOTH: return &p->v_smooth;
-    case FBC_VR_MODEL_GRAVITY_G: return &p->g;
-    case FBC_VR_MODEL_GRAVITY_TILT: return &p->tilt;
+    case FBC_VR_PLANTMODEL_GEOMETRY_D: return &p->d;
+    case FBC_VR_PLANTMODEL_GEOMETRY_L1: return &p->l1;
+    case FBC_VR_PLANTMODEL_GEOMETRY_L2: return &p->l2;
+    case FBC_VR_PLANTMODEL_INERTIA_I1: return &p->I1;
+    case FBC_VR_PLANTMODEL_INERTIA_M1: return &p->m1;
+    case FBC_VR_PLANTMODEL_INERTIA_S1: return &p->s1;
+    case FBC_VR_PLANTMODEL_INERTIA_M2: return &p->m2;
+    case FBC_VR_PLANTMODEL_INERTIA_S2: return &p->s2;
+    case FBC_VR_PLANTMODEL_INERTIA_I2: return &p->I2;
+    case FBC_VR_PLANTMODEL_PAYLOAD_MP: return &p->mp;
+    case FBC_VR_PLANTMODEL_FRICTION_FV: return &p->fv;
+    case FBC_VR_PLANTMODEL_FRICTION_FC: return &p->fc;
+    case FBC_VR_PLANTMODEL_FRICTION_VSMOOTH: return &p->v_smooth;
+    case FBC_VR_PLANTMODEL_GRAVITY_G: return &p->g;
+    case FBC_VR_PLANTMODEL_GRAVITY_TILT: return &p->tilt;
     }
     return NULL;
 }
@@ -116,8 +116,8 @@ static fmu_status set_integer(void *mv, uint32_t vr, int32_t v)
     model *m = mv;
     switch (vr) {
     case FBC_VR_VARIANT: m->cfg.variant = (fbc_variant)v; return FMU_OK;
-    case FBC_VR_MODEL_WORKINGMODE_1: m->cfg.model.working_mode[0] = v; return FMU_OK;
-    case FBC_VR_MODEL_WORKINGMODE_2: m->cfg.model.working_mode[1] = v; return FMU_OK;
+    case FBC_VR_PLANTMODEL_WORKINGMODE_1: m->cfg.model.working_mode[0] = v; return FMU_OK;
+    case FBC_VR_PLANTMODEL_WORKINGMODE_2: m->cfg.model.working_mode[1] = v; return FMU_OK;
     case FBC_VR_STALESTEPS: m->cfg.stale_steps = v; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Integer", vr);
@@ -186,8 +186,8 @@ static fmu_status get_integer(void *mv, uint32_t vr, int32_t *v)
     case FBC_VR_FAULTCODE: *v = m->out.fault; return FMU_OK;
     case FBC_VR_STEPS: *v = (int32_t)m->out.steps; return FMU_OK;
     case FBC_VR_VARIANT: *v = (int32_t)m->cfg.variant; return FMU_OK;
-    case FBC_VR_MODEL_WORKINGMODE_1: *v = m->cfg.model.working_mode[0]; return FMU_OK;
-    case FBC_VR_MODEL_WORKINGMODE_2: *v = m->cfg.model.working_mode[1]; return FMU_OK;
+    case FBC_VR_PLANTMODEL_WORKINGMODE_1: *v = m->cfg.model.working_mode[0]; return FMU_OK;
+    case FBC_VR_PLANTMODEL_WORKINGMODE_2: *v = m->cfg.model.working_mode[1]; return FMU_OK;
     case FBC_VR_STALESTEPS: *v = m->cfg.stale_steps; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not an Integer", vr);

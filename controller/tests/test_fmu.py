@@ -72,7 +72,7 @@ def test_model_description_is_valid(md):
         assert names[n].causality == "input"
     for n in ("tau[1]", "tau[2]", "tauDemand[1]", "activeModel", "faultCode", "blendWeight"):
         assert names[n].causality == "output"
-    for n in ("variant", "kp[1]", "kd[2]", "kappaOn", "kappaOff", "blend", "model.inertia.I1"):
+    for n in ("variant", "kp[1]", "kd[2]", "kappaOn", "kappaOff", "blend", "plantModel.inertia.I1"):
         assert names[n].causality == "parameter"
 
 

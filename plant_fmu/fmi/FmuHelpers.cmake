@@ -5,9 +5,10 @@
 #       -> dir/Name_fmi2.xml, dir/Name_fmi3.xml and the C header dir/<header name>.h;
 #          sets ${var}_HEADER, ${var}_FMI2, ${var}_FMI3 and target ${Name}_variables.
 #   fmu_add_fmu(NAME FiveBar FMI 2|3 MODEL_LIB lib MODEL_DESCRIPTION md.xml
-#               OUTPUT path.fmu [SOURCES files...] [DOCS files...])
+#               OUTPUT path.fmu [SOURCES files...] [DOCS files...] [LICENSES NAME=file...])
 #       -> a shared object of the layer's objects + the model library, exporting only
-#          fmi2*/fmi3* (version script; static libraries hidden by --exclude-libs,ALL), packed with plant_fmu/tools/pack_fmu.py.
+#          fmi2*/fmi3* (version script; static libraries hidden by --exclude-libs,ALL), packed with plant_fmu/tools/pack_fmu.py
+#          (documentation/index.html, documentation/licenses/: the FMI headers' + LICENSES).
 set(FMU_FMI_DIR ${CMAKE_CURRENT_LIST_DIR})
 set(FMU_TOOLS_DIR ${CMAKE_CURRENT_LIST_DIR}/../tools)
 
@@ -30,7 +31,7 @@ function(fmu_generate_variables)
 endfunction()
 
 function(fmu_add_fmu)
-  cmake_parse_arguments(F "" "NAME;FMI;MODEL_LIB;MODEL_DESCRIPTION;OUTPUT" "SOURCES;DOCS" ${ARGN})
+  cmake_parse_arguments(F "" "NAME;FMI;MODEL_LIB;MODEL_DESCRIPTION;OUTPUT" "SOURCES;DOCS;LICENSES" ${ARGN})
   if(F_FMI STREQUAL "2")
     set(layer fmu_fmi2)
     set(platform linux64)
@@ -53,12 +54,19 @@ function(fmu_add_fmu)
   foreach(d ${F_DOCS})
     list(APPEND srcargs --doc ${d})
   endforeach()
+  set(licfiles)
+  foreach(l ${F_LICENSES})
+    list(APPEND srcargs --license ${l})
+    string(REGEX REPLACE "^[^=]*=" "" lf ${l})
+    list(APPEND licfiles ${lf})
+  endforeach()
   add_custom_command(
     OUTPUT ${F_OUTPUT}
     COMMAND ${Python3_EXECUTABLE} ${FMU_TOOLS_DIR}/pack_fmu.py --out ${F_OUTPUT}
             --model-description ${F_MODEL_DESCRIPTION} --binary $<TARGET_FILE:${tgt}>
             --platform ${platform} --identifier ${F_NAME} ${srcargs}
-    DEPENDS ${tgt} ${F_MODEL_DESCRIPTION} ${F_SOURCES} ${F_DOCS} ${FMU_TOOLS_DIR}/pack_fmu.py
+    DEPENDS ${tgt} ${F_MODEL_DESCRIPTION} ${F_SOURCES} ${F_DOCS} ${licfiles}
+            ${FMU_TOOLS_DIR}/pack_fmu.py ${FMU_TOOLS_DIR}/fmu_docs.py
     COMMENT "Packing ${F_OUTPUT}")
   add_custom_target(${tgt}_fmu ALL DEPENDS ${F_OUTPUT})
 endfunction()

@@ -61,10 +61,10 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     if (!s) return NULL;
     s->env = env;
     s->log = logMessage;
-    if (eventModeUsed || nRequired > 0) {
+    if (nRequired > 0) {
         sink3(s, instanceName, FMU_ERROR, "logStatusError",
-              "fmi3InstantiateCoSimulation: eventModeUsed and intermediate variables are not supported "
-              "(hasEventMode = false, providesIntermediateUpdate = false)");
+              "fmi3InstantiateCoSimulation: intermediate variables are not supported "
+              "(providesIntermediateUpdate = false)");
         free(s);
         return NULL;
     }
@@ -83,6 +83,13 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     fmu_instance *in = fmu_layer_new(instanceName, token, res, sink3, s, loggingOn);
     free(res);
     if (!in) free(s);
+    /* FMI 3.0.2 (2.3.1) wants an error here when hasEventMode = false; the FMU has no events
+     * at all, so it is tolerated (issue 12): the instance runs in Step Mode only */
+    if (in && eventModeUsed)
+        fmu_logf(&in->env, FMU_WARNING, FMU_LOG_WARNING,
+                 "fmi3InstantiateCoSimulation: eventModeUsed = true ignored: this FMU has no Event "
+                 "Mode (hasEventMode = false) and never signals events; after "
+                 "fmi3ExitInitializationMode it is in Step Mode");
     return in;
 }
 

@@ -283,6 +283,15 @@ fmu_status fmu_layer_do_step(fmu_instance *in, double t, double h, const char *f
                  t, now);
         return FMU_ERROR;
     }
+    /* FMI 2 (fmi2SetupExperiment) and FMI 3 (fmi3EnterInitializationMode): computing past a
+     * defined stopTime must return an error; a rounding excess of the step sum is tolerated */
+    const double stop = in->exp.stop_time;
+    if (in->exp.stop_time_defined && now + h > stop + 1e-9 * (1.0 + fabs(stop))) {
+        fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR,
+                 "%s: currentCommunicationPoint + communicationStepSize = %.17g passes the stopTime "
+                 "%.17g the importer defined; the step is not taken", function, now + h, stop);
+        return FMU_ERROR;
+    }
     fmu_status st = in->md->do_step(in->model, now, h);
     if (st >= FMU_ERROR) in->state = FMU_ST_ERROR;
     return st;

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from plant_fmu.tools.fmu_modeldesc import (TableError, c_header, fmi2_xml, fmi3_xml, load_table,
-                                            markdown_table)
+from plant_fmu.tools.fmu_modeldesc import (TableError, c_header, fmi2_xml, fmi3_xml,
+                                            interface_token, load_table, markdown_table)
 
 TABLE = Path(__file__).resolve().parents[1] / "model" / "variables.toml"
 
@@ -16,7 +16,6 @@ MINIMAL = """
 [model]
 modelIdentifier = "Demo"
 description = "demo"
-instantiationToken = "{1}"
 [[variable]]
 name = "u"
 causality = "input"
@@ -51,8 +50,9 @@ def test_fiveBar_table_header_matches_xml():
 def test_minimal_table(tmp_path):
     t = _table(tmp_path, MINIMAL)
     x2 = fmi2_xml(t)
-    assert 'guid="{1}"' in x2 and '<Unit name="N.m">' in x2
-    assert "instantiationToken=\"{1}\"" in fmi3_xml(t)
+    token = interface_token(t)
+    assert f'guid="{token}"' in x2 and '<Unit name="N.m">' in x2
+    assert f'instantiationToken="{token}"' in fmi3_xml(t)
     assert "#define DEMO_VR_U 1u" in c_header(t)
 
 

@@ -16,7 +16,6 @@ TABLE = """
 [model]
 modelIdentifier = "Demo"
 description = "demo"
-instantiationToken = "{1}"
 [[variable]]
 name = "u"
 causality = "input"

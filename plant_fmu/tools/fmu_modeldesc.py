@@ -19,7 +19,6 @@ The table (TOML)::
     modelIdentifier = "FiveBar"            # also the C prefix unless c_prefix is given
     modelName = "FiveBar"                  # optional, default modelIdentifier
     description = "..."
-    instantiationToken = "{...GUID...}"
     version = "1.0"                        # optional
     author = "..."                         # optional
     c_prefix = "FIVEBAR"                   # optional: prefix of the generated C names
@@ -41,6 +40,14 @@ The table (TOML)::
     min = ...; max = ...                   # optional
     description = "motor torque command"
     c_name = "TAU_1"                       # optional; default from the name
+    dependencies = ["tau[1]"]              # outputs, optional: the inputs this output depends
+                                           #   on at the same communication point ([] = none);
+                                           #   absent = undeclared (FMI: depends on every input)
+
+GUID / instantiationToken: not in the table. It is a fingerprint of the interface
+(model identifier, every variable's name, value reference, type, causality, variability,
+unit and that unit's base units; see interface_token), so a changed interface gets a new
+token and an importer's stale model description is refused by the binary.
 
 Value references: "time" (causality independent) is always vr 0 and is added by
 the generator (FMI 3.0 requires it; the FMI layers answer it with get_time); the
@@ -62,6 +69,7 @@ import math
 import re
 import sys
 import tomllib
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,6 +114,10 @@ _C_TYPE = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN
            "String": "FMU_STRING"}
 
 
+# namespace of the interface fingerprints (a fixed random UUID: tokens are stable across builds)
+_TOKEN_NAMESPACE = uuid.UUID("3f6c1d9e-8b2a-4e57-9c0d-5a7e1b2f4c68")
+
+
 class TableError(ValueError):
     """A variable table that cannot describe an FMU; the message names the entry."""
 
@@ -123,6 +135,7 @@ class Variable:
     min: float | None = None
     max: float | None = None
     c_name: str = ""
+    dependencies: list[str] | None = None
 
     @property
     def initial(self) -> str | None:
@@ -167,9 +180,12 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
     model = raw.get("model")
     if not isinstance(model, dict):
         raise TableError(f"{path}: missing [model] table")
-    for key in ("modelIdentifier", "instantiationToken", "description"):
+    for key in ("modelIdentifier", "description"):
         if not isinstance(model.get(key), str) or not model[key]:
             raise TableError(f"{path}: [model] {key} missing or not a string")
+    if "instantiationToken" in model:
+        raise TableError(f"{path}: [model] instantiationToken must not be given: it is computed "
+                         "as the fingerprint of the variables (interface_token)")
     params = None
     table = Table(model=model)
     seen: dict[str, str] = {}
@@ -221,6 +237,11 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
                   and not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in s)}[typ]
             if not ok(start):
                 raise TableError(f"{where}: start = {start!r} is not a valid {typ}")
+        deps = v.get("dependencies")
+        if deps is not None and (caus != "output" or not isinstance(deps, list)
+                                 or not all(isinstance(d, str) for d in deps)):
+            raise TableError(f"{where}: dependencies = {deps!r}: only an output has them, "
+                             "as a list of input names ([] = none)")
         c_name = v.get("c_name", _c_name(name))
         if c_name in seen:
             raise TableError(f"{where}: C name {c_name} also used by {seen[c_name]!r}")
@@ -228,11 +249,29 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
         table.variables.append(Variable(
             vr=i, name=name, type=typ, causality=caus, variability=var,
             description=v.get("description", ""), unit=unit, start=start,
-            min=v.get("min"), max=v.get("max"), c_name=c_name))
+            min=v.get("min"), max=v.get("max"), c_name=c_name, dependencies=deps))
     names = [x.name for x in table.variables]
     if len(set(names)) != len(names):
         raise TableError(f"{path}: duplicate variable names")
+    inputs = {x.name for x in table.variables if x.causality == "input"}
+    for x in table.variables:
+        bad = [d for d in x.dependencies or [] if d not in inputs]
+        if bad:
+            raise TableError(f"{path}: variable {x.name!r}: dependencies {bad} are not inputs "
+                             f"(inputs: {sorted(inputs)})")
     return table
+
+
+def interface_token(table: Table) -> str:
+    """The GUID / instantiationToken: a name-based UUID of the interface (identifier, and per
+    variable its name, value reference, type, causality, variability, unit with base units).
+    Descriptions, start values and bounds do not enter: they change no importer's wiring."""
+    parts = [table.identifier]
+    for v in table.variables:
+        base = ",".join(f"{k}={e}" for k, e in sorted(UNITS[v.unit].items())) if v.unit else ""
+        parts.append("|".join((str(v.vr), v.name, v.type, v.causality, v.variability,
+                               v.unit or "", base)))
+    return "{" + str(uuid.uuid5(_TOKEN_NAMESPACE, "\n".join(parts))) + "}"
 
 
 def _fmt(x: float | int | bool | str) -> str:
@@ -294,13 +333,24 @@ def _header_attrs(table: Table) -> dict[str, Any]:
             "variableNamingConvention": "structured"}
 
 
+def _deps(table: Table, v: Variable, key: dict[int, int]) -> str:
+    """' dependencies="..."' of an output: its inputs as key[vr] (FMI 2: ModelVariables
+    indices, FMI 3: value references); "" when undeclared (= depends on every input)."""
+    if v.dependencies is None:
+        return ""
+    vr = {x.name: x.vr for x in table.variables}
+    return f' dependencies="{" ".join(str(key[vr[d]]) for d in v.dependencies)}"'
+
+
 def fmi2_xml(table: Table) -> str:
     """FMI 2.0 Co-Simulation modelDescription.xml text."""
     head = _header_attrs(table)
     head = {"fmiVersion": "2.0", "modelName": head.pop("modelName"),
-            "guid": table.model["instantiationToken"], **head, "numberOfEventIndicators": "0"}
+            "guid": interface_token(table), **head, "numberOfEventIndicators": "0"}
+    # the FMU allocates with malloc, never through the importer's callbacks (which may be NULL)
+    caps = {**_caps(table, False), "canNotUseMemoryManagementFunctions": "true"}
     out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription{_attrs(head)}>",
-           f"  <CoSimulation{_attrs(_caps(table, False))}/>"]
+           f"  <CoSimulation{_attrs(caps)}/>"]
     out += _units_xml(table) + _log_xml() + _experiment_xml(table)
     out.append("  <ModelVariables>")
     out.append('    <ScalarVariable name="time" valueReference="0" causality="independent" '
@@ -325,7 +375,7 @@ def fmi2_xml(table: Table) -> str:
     init = [v for v in table.variables if v.initial == "calculated"]
     out.append("  <ModelStructure>")
     out.append("    <Outputs>")
-    out += [f'      <Unknown index="{idx[v.vr]}"/>' for v in outs]
+    out += [f'      <Unknown index="{idx[v.vr]}"{_deps(table, v, idx)}/>' for v in outs]
     out.append("    </Outputs>")
     out.append("    <InitialUnknowns>")
     out += [f'      <Unknown index="{idx[v.vr]}"/>' for v in init]
@@ -339,7 +389,7 @@ def fmi3_xml(table: Table) -> str:
     """FMI 3.0 Co-Simulation modelDescription.xml text."""
     head = _header_attrs(table)
     head = {"fmiVersion": "3.0", "modelName": head.pop("modelName"),
-            "instantiationToken": table.model["instantiationToken"], **head}
+            "instantiationToken": interface_token(table), **head}
     caps = _caps(table, True)
     caps["providesIntermediateUpdate"] = "false"
     caps["hasEventMode"] = "false"
@@ -367,7 +417,8 @@ def fmi3_xml(table: Table) -> str:
         out.append(f"    <{t3[v.type]}{_attrs(a)}/>")
     out.append("  </ModelVariables>")
     out.append("  <ModelStructure>")
-    out += [f'    <Output valueReference="{v.vr}"/>'
+    vrs = {v.vr: v.vr for v in table.variables}
+    out += [f'    <Output valueReference="{v.vr}"{_deps(table, v, vrs)}/>'
             for v in table.variables if v.causality == "output"]
     out += [f'    <InitialUnknown valueReference="{v.vr}"/>'
             for v in table.variables if v.initial == "calculated"]
@@ -391,7 +442,7 @@ def c_header(table: Table, source: str = "") -> str:
            " do not edit. */",
            f"#ifndef {g}", f"#define {g}", '#include "fmu_model.h"', "",
            f'#define {P}_MODEL_IDENTIFIER "{table.identifier}"',
-           f'#define {P}_INSTANTIATION_TOKEN "{table.model["instantiationToken"]}"',
+           f'#define {P}_INSTANTIATION_TOKEN "{interface_token(table)}"',
            f"#define {P}_VR_TIME 0u"]
     out += [f"#define {P}_VR_{v.c_name} {v.vr}u /* {v.name} */" for v in table.variables]
     out += ["", f"static const fmu_var_info {P}_VARS[] = {{",

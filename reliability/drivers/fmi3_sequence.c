@@ -96,8 +96,13 @@ static int run(int steps)
     CHECK(instantiate("x", "{wrong}") == NULL, "wrong token refused");
     CHECK(instantiate(NULL, tok) == NULL, "NULL name refused");
     CHECK(fmi3InstantiateModelExchange("x", tok, NULL, 0, 0, NULL, logger) == NULL, "Model Exchange refused");
-    CHECK(fmi3InstantiateCoSimulation("x", tok, NULL, 0, 0, fmi3True, 0, NULL, 0, NULL, logger, NULL) == NULL,
-          "eventModeUsed refused");
+    fmi3Instance ev_used = fmi3InstantiateCoSimulation("x", tok, NULL, 0, 0, fmi3True, 0, NULL, 0, NULL,
+                                                       logger, NULL);
+    CHECK(ev_used != NULL, "eventModeUsed tolerated (ignored, logged)");
+    fmi3FreeInstance(ev_used);
+    fmi3ValueReference vreq = FB_VR_Q_1;
+    CHECK(fmi3InstantiateCoSimulation("x", tok, NULL, 0, 0, 0, 0, &vreq, 1, NULL, logger, NULL) == NULL,
+          "required intermediate variables refused");
     fmi3Instance c = instantiate("plant", tok);
     CHECK(c != NULL, "instantiate");
     fmi3ValueReference vtau = FB_VR_TAU_1, vq = FB_VR_Q_1, unknown = 99999u, vl1 = FB_VR_GEOMETRY_L1;

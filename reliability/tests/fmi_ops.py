@@ -333,6 +333,8 @@ class Oracle:
                 return f"step size {h}"
             if not math.isfinite(t) or abs(t - self.t) > 1e-9 * (1 + abs(self.t)):
                 return f"communication point {t} != FMU time {self.t}"
+            if self._stop is not None and self.t + h > self._stop + 1e-9 * (1 + abs(self._stop)):
+                return f"step to {self.t + h} past the stopTime {self._stop}"
             return None
         if kind == "terminate":
             return None if s in ("step", "error") else f"Terminate in state {s}"
@@ -344,6 +346,7 @@ class Oracle:
         return None
 
     _setup: tuple = (None, 0.0, None)
+    _stop: float | None = None  # the defined stopTime of the experiment (None: undefined)
 
     def _advance(self, op: list, st: int, must_fail: str | None) -> None:
         kind, ok = op[0], st <= WARNING
@@ -352,6 +355,7 @@ class Oracle:
         elif kind == "enter" and ok:
             self.state = "init"
             self.t = op[2] if self.info.fmi == 3 else self._setup[1]
+            self._stop = op[3] if self.info.fmi == 3 else self._setup[2]
         elif kind == "exit" and ok:
             self.state = "step"
         elif kind == "step" and not must_fail:
@@ -363,6 +367,7 @@ class Oracle:
             self.state = "terminated"
         elif kind == "reset" and ok:
             self.state, self.t, self._setup = "instantiated", 0.0, (None, 0.0, None)
+            self._stop = None
         elif kind == "getstate" and ok:
             self.saved.append((self.state, self.t))
         elif kind in ("setstate", "roundtrip") and ok:
