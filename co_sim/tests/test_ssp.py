@@ -1,14 +1,19 @@
 """The SSP of plant + controller: valid for fmpy, and its run is the co-simulation's."""
 from __future__ import annotations
 
+import os
+import subprocess
+import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from lxml import etree
 
 from co_sim import scenario as sc
 from co_sim.master import CONTROLLER_FMU, simulate
-from co_sim.ssp import build_ssp, run_ssp
+from co_sim.ssp import NS, build_ssp, run_ssp
 
 
 @pytest.fixture(scope="module")
@@ -44,3 +49,111 @@ def test_ssp_run_equals_cosimulation(ssp: Path, line_traj: Path, tmp_path: Path)
                           ("controller.ee.xRef", "x_ref"), ("controller.kappaRef", "kappa_ref")):
         np.testing.assert_allclose(r[ssp_name], L[col], rtol=0, atol=1e-9, err_msg=ssp_name)
     assert np.sign(r["plant.kappa"][-1]) != np.sign(r["plant.kappa"][0])
+
+
+# ---- what OMSimulator needs, checked without it ---------------------------------------
+
+OMS_NS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
+
+
+def _ssd_text(ssp: Path) -> str:
+    return zipfile.ZipFile(ssp).read("SystemStructure.ssd").decode()
+
+
+def test_ssp_carries_omsimulators_master_annotation(ssp: Path) -> None:
+    """OMSimulator 2.1.3 refuses a root system without an oms: fixed-step master and matches
+    the prefixes ssc: / oms: literally: the annotation is there, under those prefixes."""
+    text = _ssd_text(ssp)
+    root = etree.fromstring(text.encode())
+    system = root.find("ssd:System", NS)
+    ann = system.findall("ssd:Annotations/ssc:Annotation", NS)
+    assert [a.get("type") for a in ann] == ["org.openmodelica"]
+    master = ann[0].find("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster",
+                         {"oms": OMS_NS})
+    assert master is not None and master.get("description") == "oms-ma"
+    assert float(master.get("stepSize")) == 1e-3  # the controller's period
+    assert system[-1].tag == f"{{{NS['ssd']}}}Annotations"  # last child, as the schema wants
+    for literal in ("<ssd:Annotations>", '<ssc:Annotation type="org.openmodelica">',
+                    "<oms:Annotations>", "<oms:SimulationInformation>", "<oms:FixedStepMaster "):
+        assert literal in text, literal
+
+
+def _loop(ssp: Path, honour_dependencies: bool) -> list[str]:
+    """An algebraic loop a dependency-aware master finds in the SSP (component.connector
+    names along it), or []: connections plus each FMU's output-on-input dependencies
+    (undeclared = on every input, as FMI says)."""
+    from fmpy import read_model_description
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(ssp))
+    edges: dict[str, set[str]] = {}
+    for k in ssd.system.connections:
+        edges.setdefault(f"{k.startElement}.{k.startConnector}", set()).add(
+            f"{k.endElement}.{k.endConnector}")
+    with tempfile.TemporaryDirectory() as work:
+        zipfile.ZipFile(ssp).extractall(work)
+        for c in ssd.system.elements:
+            md = read_model_description(str(Path(work) / c.source))
+            inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+            for u in md.outputs:
+                deps = (inputs if u.dependencies is None or not honour_dependencies
+                        else [d.name for d in u.dependencies])
+                for d in deps:
+                    edges.setdefault(f"{c.name}.{d}", set()).add(f"{c.name}.{u.variable.name}")
+    state: dict[str, int] = {}  # 1 on the path, 2 done
+
+    def visit(n: str, path: list[str]) -> list[str]:
+        state[n] = 1
+        for m in sorted(edges.get(n, ())):
+            if state.get(m) == 1:
+                return path[path.index(m):] + [m] if m in path else [n, m]
+            if not state.get(m):
+                found = visit(m, path + [m])
+                if found:
+                    return found
+        state[n] = 2
+        return []
+
+    for n in sorted(edges):
+        if not state.get(n):
+            found = visit(n, [n])
+            if found:
+                return found
+    return []
+
+
+def test_a_dependency_aware_master_sees_no_algebraic_loop(ssp: Path) -> None:
+    assert _loop(ssp, honour_dependencies=True) == []
+    # without the declared dependencies (every output on every input) the loop is there
+    loop = _loop(ssp, honour_dependencies=False)
+    assert "plant.tau[1]" in loop or "plant.tau[2]" in loop, loop
+
+
+# ---- OMSimulator itself, when one is built (OMSIMULATOR=/path/to/bin/OMSimulator) ---------
+
+def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
+    """Run the SSP as shipped in OMSimulator (its own master, oms-ma, from the annotation)
+    and read its CSV: 'time' and 'component.connector' columns, the last row per time
+    (OMSimulator writes one row before and one after solving the loop)."""
+    out = work / "oms.csv"
+    r = subprocess.run([str(exe), str(ssp), f"--resultFile={out}", "--stripRoot=true",
+                        f"--tempDir={work / 'tmp'}"], cwd=work, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0 and out.exists(), r.stdout + r.stderr
+    lines = out.read_text().splitlines()
+    names = [h.strip('"') for h in lines[0].split(",")]
+    rows = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:] if ln])
+    last = np.append(np.diff(rows[:, 0]) != 0, True)  # the last row of each time
+    return {n: rows[last, i] for i, n in enumerate(names)}
+
+
+@pytest.mark.skipif(not os.environ.get("OMSIMULATOR"),
+                    reason="OMSIMULATOR (path of a built OMSimulator 2.1.3 executable) not set")
+def test_omsimulator_runs_the_ssp_as_shipped(ssp: Path, tmp_path: Path) -> None:
+    oms = run_omsimulator(Path(os.environ["OMSIMULATOR"]), ssp, tmp_path)
+    ours = run_ssp(ssp)
+    t_end = ours["time"][-1]
+    assert oms["time"][-1] == pytest.approx(t_end, abs=1e-9)
+    # OMSimulator solves the loop (no delay) where run_ssp's Jacobi scheme delays the torque
+    # one period: the two runs agree to the effect of that delay on kappa at the end
+    assert abs(oms["plant.kappa"][-1] - ours["plant.kappa"][-1]) < 5e-8

@@ -4,8 +4,8 @@
  * Sampling: the control step runs once per communication point, on the inputs set
  * at that point, when an output is first read or at doStep, whichever comes first;
  * outputs then hold (ZOH) until new inputs arrive. The trajectory is read at
- * exitInitializationMode from the String parameter trajectory.file (a path, relative
- * to the current directory, or a file: URI), or from <resources>/trajectory.csv when
+ * exitInitializationMode from the String parameter trajectory.file (an absolute path, a
+ * relative one resolved against the process's working directory, or a file: URI), or from <resources>/trajectory.csv when
  * that is empty. */
 #include <math.h>
 #include <stdio.h>
@@ -298,13 +298,15 @@ static fmu_status exit_init(void *mv)
     fbc_destroy(m->ctrl);
     m->ctrl = NULL;
     m->traj = fbc_trajectory_load(path, &m->cfg.model, m->cfg.traj_tol, msg, sizeof msg);
+    /* a relative path is resolved against the process's working directory: say so, with it */
+    char cwd[1024] = "";
+    if (path[0] != '/' && !getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+    const char *base = cwd[0] ? " (a relative path: resolved against the working directory " : "";
     if (!m->traj) {
-        /* msg starts with "path:line:column:"; a relative path also gets its directory */
-        char cwd[1024] = "";
-        if (path[0] != '/' && !getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+        /* msg starts with "path:line:column:" */
         if (m->traj_file && *m->traj_file)
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file = \"%s\"%s%s%s: %s",
-                     m->traj_file, cwd[0] ? " (relative to " : "", cwd, cwd[0] ? ")" : "", msg);
+                     m->traj_file, base, cwd, cwd[0] ? ")" : "", msg);
         else
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory (default resources/trajectory.csv): %s",
                      msg);
@@ -315,8 +317,8 @@ static fmu_status exit_init(void *mv)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "controller: %s", msg);
         return FMU_ERROR;
     }
-    fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS, "trajectory %s: %zu samples at %g s", path,
-             fbc_trajectory_length(m->traj), fbc_trajectory_period(m->traj));
+    fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS, "trajectory %s%s%s%s: %zu samples at %g s", path, base,
+             cwd, cwd[0] ? ")" : "", fbc_trajectory_length(m->traj), fbc_trajectory_period(m->traj));
     m->pending = 1; /* the inputs set so far give the first step */
     return FMU_OK;
 }

@@ -143,7 +143,19 @@ def test_missing_file_is_an_error_naming_it(ctrl, tmp_path, monkeypatch):
     with pytest.raises(FMICallException):
         ctrl.fmu.exitInitializationMode()
     msg = [m for m in ctrl.messages if "no/such/trajectory.csv" in m]
-    assert msg and "cannot open" in msg[0] and str(tmp_path) in msg[0], ctrl.messages
+    assert msg and "cannot open" in msg[0], ctrl.messages
+    assert f"resolved against the working directory {tmp_path}" in msg[0], msg[0]
+
+
+def test_relative_path_names_its_base_when_loaded(ctrl, params, tmp_path, monkeypatch):
+    write_csv(tmp_path / "b.csv", quintic_rows(params, *B, 0.05))
+    monkeypatch.chdir(tmp_path)
+    ctrl.fmu.setDebugLogging(True, ["logEvents"])
+    ctrl.set_file("b.csv")
+    ctrl.fmu.enterInitializationMode()
+    ctrl.fmu.exitInitializationMode()
+    assert any(f"trajectory b.csv (a relative path: resolved against the working directory "
+               f"{tmp_path})" in m for m in ctrl.messages), ctrl.messages
 
 
 @pytest.mark.parametrize("damage, where", [
