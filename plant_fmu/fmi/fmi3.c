@@ -9,10 +9,15 @@
 #define EXPORT __attribute__((visibility("default")))
 #define IN ((fmu_instance *)instance)
 
+/* per instance: the importer's logger, and the Event Mode an eventModeUsed importer steers */
 typedef struct {
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
+    int event_mode_used; /* fmi3InstantiateCoSimulation's eventModeUsed */
+    int in_event_mode;   /* after ExitInitializationMode / EnterEventMode, until EnterStepMode */
 } sink3_ctx;
+
+#define CTX ((sink3_ctx *)IN->env.sink_ctx)
 
 static void sink3(void *ctx, const char *name, fmu_status st, const char *cat, const char *msg)
 {
@@ -61,6 +66,7 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     if (!s) return NULL;
     s->env = env;
     s->log = logMessage;
+    s->event_mode_used = eventModeUsed != 0;
     if (nRequired > 0) {
         sink3(s, instanceName, FMU_ERROR, "logStatusError",
               "fmi3InstantiateCoSimulation: intermediate variables are not supported "
@@ -84,12 +90,13 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     free(res);
     if (!in) free(s);
     /* FMI 3.0.2 (2.3.1) wants an error here when hasEventMode = false; the FMU has no events
-     * at all, so it is tolerated (issue 12): the instance runs in Step Mode only */
+     * at all, so it is tolerated instead (issue 12): the Event Mode calls such an importer
+     * makes (UpdateDiscreteStates, EnterStepMode, EnterEventMode) are accepted and do nothing */
     if (in && eventModeUsed)
         fmu_logf(&in->env, FMU_WARNING, FMU_LOG_WARNING,
-                 "fmi3InstantiateCoSimulation: eventModeUsed = true ignored: this FMU has no Event "
-                 "Mode (hasEventMode = false) and never signals events; after "
-                 "fmi3ExitInitializationMode it is in Step Mode");
+                 "fmi3InstantiateCoSimulation: eventModeUsed = true ignored: this FMU has no events "
+                 "(hasEventMode = false); its Event Mode is empty: fmi3UpdateDiscreteStates reports "
+                 "nothing, fmi3EnterStepMode returns to stepping");
     return in;
 }
 
@@ -126,12 +133,29 @@ EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean
 EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
     if (!fmu_layer_allowed(IN, FMU_ST_INIT, "fmi3ExitInitializationMode")) return fmi3Error;
-    return (fmi3Status)fmu_layer_exit_init(IN);
+    fmi3Status st = (fmi3Status)fmu_layer_exit_init(IN);
+    if (st <= fmi3Warning && CTX->event_mode_used) CTX->in_event_mode = 1; /* FMI 3: Event Mode next */
+    return st;
+}
+
+/* The empty Event Mode of an eventModeUsed instance: nothing to update, no events */
+static int event_mode_call(fmi3Instance instance, int want_in_event, const char *f)
+{
+    if (!fmu_layer_allowed(IN, FMU_ST_STEP, f)) return 0;
+    if (!CTX->event_mode_used || CTX->in_event_mode != want_in_event) {
+        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "%s: %s", f,
+                 !CTX->event_mode_used ? "the instance was made with eventModeUsed = false (no Event Mode)"
+                 : want_in_event ? "not in Event Mode" : "already in Event Mode");
+        return 0;
+    }
+    return 1;
 }
 
 EXPORT fmi3Status fmi3EnterEventMode(fmi3Instance instance)
 {
-    return unsupported(instance, "fmi3EnterEventMode");
+    if (!event_mode_call(instance, 0, "fmi3EnterEventMode")) return fmi3Error;
+    CTX->in_event_mode = 1;
+    return fmi3OK;
 }
 
 EXPORT fmi3Status fmi3Terminate(fmi3Instance instance)
@@ -144,6 +168,7 @@ EXPORT fmi3Status fmi3Terminate(fmi3Instance instance)
 EXPORT fmi3Status fmi3Reset(fmi3Instance instance)
 {
     if (!fmu_layer_allowed(IN, FMU_ST_ANY, "fmi3Reset")) return fmi3Error;
+    CTX->in_event_mode = 0;
     return (fmi3Status)fmu_layer_reset(IN);
 }
 
@@ -441,8 +466,12 @@ EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
 EXPORT fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *a, fmi3Boolean *b,
                                            fmi3Boolean *c, fmi3Boolean *d, fmi3Boolean *e, fmi3Float64 *f)
 {
-    (void)a; (void)b; (void)c; (void)d; (void)e; (void)f;
-    return unsupported(instance, "fmi3UpdateDiscreteStates");
+    if (!event_mode_call(instance, 1, "fmi3UpdateDiscreteStates")) return fmi3Error;
+    fmi3Boolean *flags[] = {a, b, c, d, e}; /* nothing changed, no next event */
+    for (int i = 0; i < 5; i++)
+        if (flags[i]) *flags[i] = fmi3False;
+    if (f) *f = 0.0;
+    return fmi3OK;
 }
 
 /* Model Exchange: not provided */
@@ -500,7 +529,9 @@ EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t 
 /* Co-Simulation */
 EXPORT fmi3Status fmi3EnterStepMode(fmi3Instance instance)
 {
-    return unsupported(instance, "fmi3EnterStepMode (no event mode)");
+    if (!event_mode_call(instance, 1, "fmi3EnterStepMode")) return fmi3Error;
+    CTX->in_event_mode = 0;
+    return fmi3OK;
 }
 EXPORT fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                                            const fmi3Int32 orders[], fmi3Float64 v[], size_t nv)
@@ -516,6 +547,10 @@ EXPORT fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h
 {
     (void)noSetPrior;
     if (!fmu_layer_allowed(IN, FMU_ST_STEP, "fmi3DoStep")) return fmi3Error;
+    if (CTX->in_event_mode) {
+        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3DoStep: in Event Mode: call fmi3EnterStepMode first");
+        return fmi3Error;
+    }
     fmu_status st = fmu_layer_do_step(IN, t, h, "fmi3DoStep");
     if (eventHandlingNeeded) *eventHandlingNeeded = false;
     if (terminateSimulation) *terminateSimulation = false;

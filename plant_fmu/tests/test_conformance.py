@@ -226,19 +226,51 @@ def test_no_stop_time_no_limit(plant_factory):
 
 # ---- eventModeUsed (FMI 3) -----------------------------------------------------------------
 
-def test_fmi3_ignores_event_mode_used_with_a_log_line(fmu_dirs):
-    md = read_model_description(str(fmu_dirs[3]))
-    assert md.coSimulation.hasEventMode is False
-    log: list[str] = []
-    fmu = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(fmu_dirs[3]),
+def _fmu3(fmu_dir: Path, event_mode_used: bool, log: list[str]) -> FMU3Slave:
+    md = read_model_description(str(fmu_dir))
+    fmu = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(fmu_dir),
                     modelIdentifier="FiveBar", instanceName="events")
-    fmu.instantiate(loggingOn=True, eventModeUsed=True,
+    fmu.instantiate(loggingOn=True, eventModeUsed=event_mode_used,
                     logMessage=lambda env, st, cat, msg: log.append(msg.decode()))
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    return fmu
+
+
+def test_fmi3_tolerates_event_mode_used_with_a_log_line(fmu_dirs):
+    """hasEventMode = false, yet an importer that uses Event Mode (fmusim --event-mode-used
+    does) runs: after exitInitializationMode the FMU is in an empty Event Mode."""
+    assert read_model_description(str(fmu_dirs[3])).coSimulation.hasEventMode is False
+    log: list[str] = []
+    fmu = _fmu3(fmu_dirs[3], True, log)
     try:
         assert any("eventModeUsed = true ignored" in m for m in log), log
-        fmu.enterInitializationMode(startTime=0.0)
-        fmu.exitInitializationMode()
-        fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)  # Step Mode
-        assert fmu.getFloat64([0])[0] == pytest.approx(1e-3)
+        with pytest.raises(FMICallException):  # Event Mode first, as FMI 3 has it
+            fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+        assert "call fmi3EnterStepMode first" in log[-1]
+        flags = fmu.updateDiscreteStates()
+        assert not any(flags[:5]), flags  # nothing to update, no next event
+        fmu.enterStepMode()
+        q = fmu.getFloat64([1])[0]
+        for k in range(3):
+            fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+        fmu.enterEventMode()
+        fmu.updateDiscreteStates()
+        fmu.enterStepMode()
+        fmu.doStep(currentCommunicationPoint=3e-3, communicationStepSize=1e-3)
+        assert fmu.getFloat64([0])[0] == pytest.approx(4e-3) and fmu.getFloat64([1])[0] == q
+    finally:
+        fmu.freeInstance()
+
+
+def test_fmi3_without_event_mode_used_has_no_event_mode(fmu_dirs):
+    log: list[str] = []
+    fmu = _fmu3(fmu_dirs[3], False, log)
+    try:
+        for call in (fmu.updateDiscreteStates, fmu.enterStepMode, fmu.enterEventMode):
+            with pytest.raises(FMICallException):
+                call()
+            assert "eventModeUsed = false" in log[-1]
+        fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
     finally:
         fmu.freeInstance()
