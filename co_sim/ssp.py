@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import io
 import shutil
+import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
@@ -162,3 +163,26 @@ def run_ssp(ssp: str | Path, step_size: float = 1e-3) -> dict[str, np.ndarray]:
         for _, f, _, _ in comps.values():
             f.free()
         shutil.rmtree(work, ignore_errors=True)
+
+
+def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
+    """Run the SSP as shipped in OMSimulator (built outside the repository; its master
+    oms-ma from the SSD's annotation solves the plant-controller loop, no delay) and read
+    its CSV: 'time' and 'component.connector' arrays, the last row of each time (OMSimulator
+    writes one row before and one after solving the loop)."""
+    work.mkdir(parents=True, exist_ok=True)
+    out = work / "omsimulator.csv"
+    try:
+        r = subprocess.run([str(exe), str(Path(ssp).resolve()), f"--resultFile={out}",
+                            "--stripRoot=true", f"--tempDir={work / 'tmp'}"], cwd=work,
+                           capture_output=True, text=True, timeout=1800)
+    except OSError as e:
+        raise SspError(f"OMSimulator {exe}: cannot run: {e}") from None
+    if r.returncode != 0 or not out.exists():
+        raise SspError(f"OMSimulator {exe} on {ssp}: exit {r.returncode}, no {out}:\n"
+                       f"{r.stdout[-2000:]}{r.stderr[-2000:]}")
+    lines = out.read_text().splitlines()
+    names = [h.strip().strip('"') for h in lines[0].split(",")]
+    rows = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:] if ln.strip()])
+    last = np.append(np.diff(rows[:, 0]) != 0, True)
+    return {n: rows[last, i] for i, n in enumerate(names)}

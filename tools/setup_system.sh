@@ -18,3 +18,6 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# Not installed here (no project dependency): the third-party FMI tools built outside the
+# repository to check the FMUs (plant_fmu/README.md, "Known limits per tool") also need
+# libxerces-c-dev (OMSimulator 2.1.3) and libminizip-dev (fmusim).

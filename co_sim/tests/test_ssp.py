@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import os
-import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
@@ -13,7 +12,7 @@ from lxml import etree
 
 from co_sim import scenario as sc
 from co_sim.master import CONTROLLER_FMU, simulate
-from co_sim.ssp import NS, build_ssp, run_ssp
+from co_sim.ssp import NS, build_ssp, run_omsimulator, run_ssp
 
 
 @pytest.fixture(scope="module")
@@ -130,22 +129,6 @@ def test_a_dependency_aware_master_sees_no_algebraic_loop(ssp: Path) -> None:
 
 
 # ---- OMSimulator itself, when one is built (OMSIMULATOR=/path/to/bin/OMSimulator) ---------
-
-def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
-    """Run the SSP as shipped in OMSimulator (its own master, oms-ma, from the annotation)
-    and read its CSV: 'time' and 'component.connector' columns, the last row per time
-    (OMSimulator writes one row before and one after solving the loop)."""
-    out = work / "oms.csv"
-    r = subprocess.run([str(exe), str(ssp), f"--resultFile={out}", "--stripRoot=true",
-                        f"--tempDir={work / 'tmp'}"], cwd=work, capture_output=True, text=True,
-                       timeout=600)
-    assert r.returncode == 0 and out.exists(), r.stdout + r.stderr
-    lines = out.read_text().splitlines()
-    names = [h.strip('"') for h in lines[0].split(",")]
-    rows = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:] if ln])
-    last = np.append(np.diff(rows[:, 0]) != 0, True)  # the last row of each time
-    return {n: rows[last, i] for i, n in enumerate(names)}
-
 
 @pytest.mark.skipif(not os.environ.get("OMSIMULATOR"),
                     reason="OMSIMULATOR (path of a built OMSimulator 2.1.3 executable) not set")

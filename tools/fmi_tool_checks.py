@@ -1,0 +1,134 @@
+"""Run the built FMUs and the SSP in third-party FMI tools built OUTSIDE the repository and
+print the results as the Markdown table of plant_fmu/README.md ("Known limits per tool").
+
+    .venv/bin/python tools/fmi_tool_checks.py [--fmusim EXE] [--fmucheck EXE] [--omsimulator EXE]
+        [--ssp build/ssp/FiveBarSystem.ssp]
+
+A tool not given is reported as not run. fmpy (a project dependency) always runs. The
+reference of every comparison is fmpy's run of the same FMU (fmpy.simulate_fmu) or, for the
+SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp).
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+FMUS = ROOT / "build" / "fmu"
+PLANTS = ["FiveBar.fmu", "FiveBar-fmi3.fmu"]
+CONTROLLERS = ["FiveBarController.fmu", "FiveBarController-fmi3.fmu"]
+# the free crossing of plant_fmu/tests/conftest.py (kappa changes sign within 0.5 s)
+FREE = {"qd0[1]": 1.0, "qd0[2]": -1.0, "friction.fv": 0.0, "friction.fc": 0.0}
+STOP, DT = 0.5, 1e-3
+
+
+def fmpy_kappa(fmu: Path) -> np.ndarray:
+    from fmpy import simulate_fmu
+    return simulate_fmu(str(fmu), stop_time=STOP, output_interval=DT, output=["kappa"],
+                        start_values=FREE)["kappa"]
+
+
+def check_fmpy() -> list[tuple[str, str, str]]:
+    from fmpy.validation import validate_fmu
+    rows = []
+    for f in PLANTS + CONTROLLERS:
+        problems = validate_fmu(str(FMUS / f))
+        rows.append(("fmpy", f"validate_fmu {f}", "valid" if not problems else "; ".join(problems)))
+    k = fmpy_kappa(FMUS / PLANTS[0])
+    rows.append(("fmpy", f"simulate_fmu {PLANTS[0]}, free crossing 0.5 s",
+                 f"kappa {k[0]:.4f} -> {k[-1]:.4f} (sign change: {np.sign(k[0]) != np.sign(k[-1])})"))
+    return rows
+
+
+def check_fmusim(exe: Path, work: Path) -> list[tuple[str, str, str]]:
+    rows = []
+    for f in PLANTS:
+        for extra in ([], ["--set-stop-time"], ["--event-mode-used"] if "fmi3" in f else None):
+            if extra is None:
+                continue
+            out = work / f"fmusim-{f}-{len(extra)}.csv"
+            cmd = [str(exe), "--interface-type", "cs", "--stop-time", str(STOP),
+                   "--output-interval", str(DT), "--output-file", str(out), *extra]
+            for k, v in FREE.items():
+                cmd += ["--start-value", k, str(v)]
+            r = subprocess.run(cmd + [str(FMUS / f)], capture_output=True, text=True, timeout=600)
+            what = f"{f} cs {' '.join(extra) or '(defaults)'}, free crossing"
+            if r.returncode != 0 or not out.exists():
+                rows.append(("fmusim", what, f"FAILED exit {r.returncode}: {r.stderr.strip()[-200:]}"))
+                continue
+            got = np.genfromtxt(out, delimiter=",", names=True)["kappa"]
+            diff = np.max(np.abs(got - fmpy_kappa(FMUS / f)))
+            rows.append(("fmusim", what, f"runs; kappa = fmpy's to {diff:.1e}"))
+    for f in CONTROLLERS:
+        out = work / f"fmusim-{f}.csv"
+        r = subprocess.run([str(exe), "--interface-type", "cs", "--stop-time", str(STOP),
+                            "--output-interval", str(DT), "--output-file", str(out), str(FMUS / f)],
+                           capture_output=True, text=True, timeout=600)
+        rows.append(("fmusim", f"{f} cs (inputs left at 0)",
+                     "runs" if r.returncode == 0 else f"FAILED exit {r.returncode}"))
+    return rows
+
+
+def check_fmucheck(exe: Path, work: Path) -> list[tuple[str, str, str]]:
+    rows = []
+    for f in [PLANTS[0], CONTROLLERS[0]]:  # the Compliance Checker reads FMI 2 only
+        r = subprocess.run([str(exe), "-h", str(DT), "-s", str(STOP), "-o",
+                            str(work / f"fmucheck-{f}.csv"), str(FMUS / f)],
+                           capture_output=True, text=True, timeout=600)
+        log = r.stdout + r.stderr
+        errs = re.search(r"(\d+) Error\(s\)", log)
+        warns = re.search(r"(\d+) Warning\(s\)", log)
+        summary = (f"exit {r.returncode}, {errs.group(1) if errs else '?'} error(s), "
+                   f"{warns.group(1) if warns else '?'} warning(s)")
+        firsts = [ln.strip() for ln in log.splitlines() if "[ERROR]" in ln or "[WARNING]" in ln]
+        rows.append(("FMU Compliance Checker", f"{f}, 0.5 s at 1 ms",
+                     summary + (": " + " / ".join(firsts[:3]) if firsts else "")))
+    return rows
+
+
+def check_omsimulator(exe: Path, ssp: Path, work: Path) -> list[tuple[str, str, str]]:
+    from co_sim.ssp import SspError, run_omsimulator, run_ssp
+    try:
+        oms = run_omsimulator(exe, ssp, work / "oms")
+    except SspError as e:
+        return [("OMSimulator", f"{ssp.name} as shipped", f"FAILED: {str(e)[:300]}")]
+    ours = run_ssp(ssp)
+    k_oms, k_ours = oms["plant.kappa"], ours["plant.kappa"]
+    n = min(len(k_oms), len(k_ours))
+    return [("OMSimulator", f"{ssp.name} as shipped (oms-ma, 1 ms, to t = {oms['time'][-1]:g} s)",
+             f"runs; kappa at the end {k_oms[-1]:.9f}, co_sim ssp-run {k_ours[-1]:.9f}, "
+             f"difference {abs(k_oms[-1] - k_ours[-1]):.1e} (largest on the way "
+             f"{np.max(np.abs(k_oms[:n] - k_ours[:n])):.1e}: one period of torque delay "
+             "in ssp-run's Jacobi scheme, none in OMSimulator's loop solve)")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--fmusim", type=Path)
+    ap.add_argument("--fmucheck", type=Path)
+    ap.add_argument("--omsimulator", type=Path)
+    ap.add_argument("--ssp", type=Path, default=ROOT / "build" / "ssp" / "FiveBarSystem.ssp")
+    a = ap.parse_args(argv)
+    rows = check_fmpy()
+    with tempfile.TemporaryDirectory(prefix="fmi-tools-") as tmp:
+        work = Path(tmp)
+        rows += check_fmusim(a.fmusim, work) if a.fmusim else [("fmusim", "-", "not run")]
+        rows += (check_fmucheck(a.fmucheck, work) if a.fmucheck
+                 else [("FMU Compliance Checker", "-", "not run")])
+        rows += (check_omsimulator(a.omsimulator, a.ssp, work) if a.omsimulator
+                 else [("OMSimulator", "-", "not run")])
+    print("| tool | what was run | result |\n|---|---|---|")
+    for tool, what, result in rows:
+        print(f"| {tool} | {what} | {result} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
