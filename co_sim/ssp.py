@@ -173,8 +173,10 @@ def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
     work.mkdir(parents=True, exist_ok=True)
     out = work / "omsimulator.csv"
     try:
+        t0, t_end = experiment(Path(ssp))  # OMSimulator 2.1.3 runs to its own 1 s otherwise
         r = subprocess.run([str(exe), str(Path(ssp).resolve()), f"--resultFile={out}",
-                            "--stripRoot=true", f"--tempDir={work / 'tmp'}"], cwd=work,
+                            f"--startTime={t0!r}", f"--stopTime={t_end!r}", "--stripRoot=true",
+                            f"--tempDir={work / 'tmp'}"], cwd=work,
                            capture_output=True, text=True, timeout=1800)
     except OSError as e:
         raise SspError(f"OMSimulator {exe}: cannot run: {e}") from None

@@ -132,11 +132,21 @@ def test_a_dependency_aware_master_sees_no_algebraic_loop(ssp: Path) -> None:
 
 @pytest.mark.skipif(not os.environ.get("OMSIMULATOR"),
                     reason="OMSIMULATOR (path of a built OMSimulator 2.1.3 executable) not set")
-def test_omsimulator_runs_the_ssp_as_shipped(ssp: Path, tmp_path: Path) -> None:
+def test_omsimulator_runs_the_ssp_as_shipped(ssp: Path, line_traj: Path, tmp_path: Path) -> None:
+    """OMSimulator's master orders plant -> controller -> plant at each point (zero delay):
+    its run is the co-simulation's with delay_steps = 0; ssp-run's Jacobi scheme (one
+    period of delay) differs on the way and meets it at rest."""
     oms = run_omsimulator(Path(os.environ["OMSIMULATOR"]), ssp, tmp_path)
-    ours = run_ssp(ssp)
-    t_end = ours["time"][-1]
-    assert oms["time"][-1] == pytest.approx(t_end, abs=1e-9)
-    # OMSimulator solves the loop (no delay) where run_ssp's Jacobi scheme delays the torque
-    # one period: the two runs agree to the effect of that delay on kappa at the end
-    assert abs(oms["plant.kappa"][-1] - ours["plant.kappa"][-1]) < 5e-8
+    jacobi = run_ssp(ssp)
+    s = sc.parse({"trajectory": {"file": str(line_traj)}, "controller": {"variant": "multimodel"},
+                  "sensor": {"encoder_counts": 0, "velocity": "plant", "delay_steps": 0}},
+                 str(tmp_path / "zero-delay.toml"))
+    L = simulate(s).log
+    assert len(oms["time"]) == len(jacobi["time"]) == len(L["t"])
+    np.testing.assert_allclose(oms["time"], L["t"], rtol=0, atol=1e-9)
+    for name, col in (("plant.kappa", "kappa"), ("plant.q[1]", "q1"), ("controller.tau[1]", "tau1"),
+                      ("controller.tau[2]", "tau2")):  # OMSimulator's CSV: 12 digits
+        np.testing.assert_allclose(oms[name], L[col], rtol=0, atol=1e-9, err_msg=name)
+    k_oms, k_jac = oms["plant.kappa"], jacobi["plant.kappa"]
+    assert np.max(np.abs(k_oms - k_jac)) > 1e-4  # the delay shows on the way
+    assert abs(k_oms[-1] - k_jac[-1]) < 1e-6     # and vanishes at rest

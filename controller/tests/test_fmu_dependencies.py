@@ -29,6 +29,31 @@ def test_every_output_declares_the_four_inputs(path):
     for u in outs:
         assert u.dependencies is not None, u.variable.name
         assert [d.name for d in u.dependencies] == INPUTS, u.variable.name
+    # in initialization mode the outputs are constant: the first control step comes after it
+    assert {u.variable.name for u in md.initialUnknowns} >= {u.variable.name for u in outs}
+    for u in md.initialUnknowns:
+        assert u.dependencies == [], u.variable.name
+
+
+def test_outputs_are_constant_in_initialization_mode(unzipped):
+    md = read_model_description(str(unzipped))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="init")
+    messages: list[str] = []
+    cb = fmi2_callbacks(messages)
+    fmu.instantiate(callbacks=cb)
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        outs = [v.valueReference for v in md.modelVariables
+                if v.causality == "output" and v.type == "Real"]
+        fmu.setReal([vr[n] for n in INPUTS], [1.9, 1.4, 0.1, -0.1])
+        a = fmu.getReal(outs)
+        fmu.setReal([vr[n] for n in INPUTS], [1.8, 1.3, -0.2, 0.3])
+        assert fmu.getReal(outs) == a and not any(a), messages
+    finally:
+        fmu.freeInstance()
 
 
 class Ctrl:

@@ -111,6 +111,43 @@ def test_dependencies_hold_without_a_step(plant_factory, version):
     assert (yb["saturated[1]"], yb["saturated[2]"]) == (True, False)
 
 
+INITIAL_TAU = {"lambda[1]", "lambda[2]", *FEEDTHROUGH}  # from tau in initialization mode
+
+
+@pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
+def test_initial_unknowns_dependencies_declared(path):
+    """In initialization mode the outputs depend on the parameters, lambda (the consistent
+    accelerations) and the drive outputs also on tau: no input-to-output loop elsewhere."""
+    md = read_model_description(str(path))
+    params = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    for u in md.initialUnknowns:
+        deps = {d.name for d in u.dependencies}
+        taus = {d for d in deps if d.startswith("tau[")}
+        assert deps - taus == params, u.variable.name
+        name = u.variable.name
+        want = ({"tau[1]", "tau[2]"} if name.startswith("lambda") else
+                {FEEDTHROUGH[name]} if name in FEEDTHROUGH else set())
+        assert taus == want, name
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_initial_dependencies_hold(plant_factory, version):
+    plant = plant_factory(version)
+    if version == 2:
+        plant.fmu.setupExperiment(startTime=0.0)
+        plant.fmu.enterInitializationMode()
+    else:
+        plant.fmu.enterInitializationMode(startTime=0.0)
+    plant.set({"tau[1]": 0.1, "tau[2]": 0.0})
+    ya = _outputs(plant)
+    plant.set({"tau[1]": -0.2, "tau[2]": 0.3})
+    yb = _outputs(plant)
+    for name in ya:
+        if name not in INITIAL_TAU:
+            assert yb[name] == ya[name], f"{name} changed with tau in initialization mode"
+    assert yb["lambda[1]"] != ya["lambda[1]"] and yb["tauApplied[2]"] == 0.3
+
+
 # ---- GUID / instantiationToken -----------------------------------------------------------
 
 @pytest.mark.parametrize("name", sorted(ALL_FMUS))

@@ -43,6 +43,12 @@ The table (TOML)::
     dependencies = ["tau[1]"]              # outputs, optional: the inputs this output depends
                                            #   on at the same communication point ([] = none);
                                            #   absent = undeclared (FMI: depends on every input)
+    initial_dependencies = ["tau[1]"]      # optional, with dependencies: the inputs it depends
+                                           #   on in initialization mode (default: dependencies)
+
+With dependencies, the InitialUnknowns get dependencies too: the initial inputs, plus every
+parameter when [model] initialDependsOnParameters = true (the outputs are computed from them
+in initialization mode; false: they are constant there).
 
 GUID / instantiationToken: not in the table. It is a fingerprint of the interface
 (model identifier, every variable's name, value reference, type, causality, variability,
@@ -136,6 +142,7 @@ class Variable:
     max: float | None = None
     c_name: str = ""
     dependencies: list[str] | None = None
+    initial_dependencies: list[str] | None = None
 
     @property
     def initial(self) -> str | None:
@@ -237,11 +244,12 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
                   and not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in s)}[typ]
             if not ok(start):
                 raise TableError(f"{where}: start = {start!r} is not a valid {typ}")
-        deps = v.get("dependencies")
-        if deps is not None and (caus != "output" or not isinstance(deps, list)
-                                 or not all(isinstance(d, str) for d in deps)):
-            raise TableError(f"{where}: dependencies = {deps!r}: only an output has them, "
-                             "as a list of input names ([] = none)")
+        deps, ideps = v.get("dependencies"), v.get("initial_dependencies", v.get("dependencies"))
+        for key, val in (("dependencies", deps), ("initial_dependencies", ideps)):
+            if val is not None and (caus != "output" or not isinstance(val, list) or deps is None
+                                    or not all(isinstance(d, str) for d in val)):
+                raise TableError(f"{where}: {key} = {val!r}: only an output has them, as a list "
+                                 "of input names ([] = none); initial_dependencies with dependencies")
         c_name = v.get("c_name", _c_name(name))
         if c_name in seen:
             raise TableError(f"{where}: C name {c_name} also used by {seen[c_name]!r}")
@@ -249,13 +257,14 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
         table.variables.append(Variable(
             vr=i, name=name, type=typ, causality=caus, variability=var,
             description=v.get("description", ""), unit=unit, start=start,
-            min=v.get("min"), max=v.get("max"), c_name=c_name, dependencies=deps))
+            min=v.get("min"), max=v.get("max"), c_name=c_name, dependencies=deps,
+            initial_dependencies=ideps))
     names = [x.name for x in table.variables]
     if len(set(names)) != len(names):
         raise TableError(f"{path}: duplicate variable names")
     inputs = {x.name for x in table.variables if x.causality == "input"}
     for x in table.variables:
-        bad = [d for d in x.dependencies or [] if d not in inputs]
+        bad = [d for d in (x.dependencies or []) + (x.initial_dependencies or []) if d not in inputs]
         if bad:
             raise TableError(f"{path}: variable {x.name!r}: dependencies {bad} are not inputs "
                              f"(inputs: {sorted(inputs)})")
@@ -333,13 +342,17 @@ def _header_attrs(table: Table) -> dict[str, Any]:
             "variableNamingConvention": "structured"}
 
 
-def _deps(table: Table, v: Variable, key: dict[int, int]) -> str:
+def _deps(table: Table, v: Variable, key: dict[int, int], initial: bool = False) -> str:
     """' dependencies="..."' of an output: its inputs as key[vr] (FMI 2: ModelVariables
-    indices, FMI 3: value references); "" when undeclared (= depends on every input)."""
+    indices, FMI 3: value references), in initialization mode also the parameters (see the
+    module doc); "" when undeclared (= depends on every known)."""
     if v.dependencies is None:
         return ""
     vr = {x.name: x.vr for x in table.variables}
-    return f' dependencies="{" ".join(str(key[vr[d]]) for d in v.dependencies)}"'
+    vrs = [vr[d] for d in (v.initial_dependencies if initial else v.dependencies) or []]
+    if initial and table.model.get("initialDependsOnParameters", True):
+        vrs += [x.vr for x in table.variables if x.causality == "parameter"]
+    return f' dependencies="{" ".join(str(key[r]) for r in sorted(vrs))}"'
 
 
 def fmi2_xml(table: Table) -> str:
@@ -378,7 +391,7 @@ def fmi2_xml(table: Table) -> str:
     out += [f'      <Unknown index="{idx[v.vr]}"{_deps(table, v, idx)}/>' for v in outs]
     out.append("    </Outputs>")
     out.append("    <InitialUnknowns>")
-    out += [f'      <Unknown index="{idx[v.vr]}"/>' for v in init]
+    out += [f'      <Unknown index="{idx[v.vr]}"{_deps(table, v, idx, initial=True)}/>' for v in init]
     out.append("    </InitialUnknowns>")
     out.append("  </ModelStructure>")
     out.append("</fmiModelDescription>")
@@ -420,7 +433,7 @@ def fmi3_xml(table: Table) -> str:
     vrs = {v.vr: v.vr for v in table.variables}
     out += [f'    <Output valueReference="{v.vr}"{_deps(table, v, vrs)}/>'
             for v in table.variables if v.causality == "output"]
-    out += [f'    <InitialUnknown valueReference="{v.vr}"/>'
+    out += [f'    <InitialUnknown valueReference="{v.vr}"{_deps(table, v, vrs, initial=True)}/>'
             for v in table.variables if v.initial == "calculated"]
     out.append("  </ModelStructure>")
     out.append("</fmiModelDescription>")
