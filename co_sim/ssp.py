@@ -165,11 +165,11 @@ def run_ssp(ssp: str | Path, step_size: float = 1e-3) -> dict[str, np.ndarray]:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
+def run_omsimulator(exe: Path, ssp: Path, work: Path) -> tuple[dict[str, np.ndarray], str]:
     """Run the SSP as shipped in OMSimulator (built outside the repository; its master
     oms-ma from the SSD's annotation solves the plant-controller loop, no delay) and read
     its CSV: 'time' and 'component.connector' arrays, the last row of each time (OMSimulator
-    writes one row before and one after solving the loop)."""
+    writes one row before and one after solving the loop), and its log (stdout + stderr)."""
     work.mkdir(parents=True, exist_ok=True)
     out = work / "omsimulator.csv"
     try:
@@ -187,4 +187,4 @@ def run_omsimulator(exe: Path, ssp: Path, work: Path) -> dict[str, np.ndarray]:
     names = [h.strip().strip('"') for h in lines[0].split(",")]
     rows = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:] if ln.strip()])
     last = np.append(np.diff(rows[:, 0]) != 0, True)
-    return {n: rows[last, i] for i, n in enumerate(names)}
+    return {n: rows[last, i] for i, n in enumerate(names)}, r.stdout + r.stderr

@@ -2,11 +2,13 @@
 print the results as the Markdown table of plant_fmu/README.md ("Known limits per tool").
 
     .venv/bin/python tools/fmi_tool_checks.py [--fmusim EXE] [--fmucheck EXE] [--omsimulator EXE]
-        [--ssp build/ssp/FiveBarSystem.ssp]
+        [--ssp FILE.ssp]
 
 A tool not given is reported as not run. fmpy (a project dependency) always runs. The
 reference of every comparison is fmpy's run of the same FMU (fmpy.simulate_fmu) or, for the
-SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp).
+SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp) and the co-simulation with delay_steps = 0. The
+SSP is by default the one co_sim/tests/test_ssp.py runs: plant + controller on the straight
+line through kappa = 0 of co_sim/tests/conftest.py (line_trajectory).
 """
 from __future__ import annotations
 
@@ -93,20 +95,34 @@ def check_fmucheck(exe: Path, work: Path) -> list[tuple[str, str, str]]:
     return rows
 
 
-def check_omsimulator(exe: Path, ssp: Path, work: Path) -> list[tuple[str, str, str]]:
-    from co_sim.ssp import SspError, run_omsimulator, run_ssp
+def check_omsimulator(exe: Path, ssp: Path | None, work: Path) -> list[tuple[str, str, str]]:
+    from co_sim import scenario as sc
+    from co_sim.master import simulate
+    from co_sim.ssp import SspError, build_ssp, run_omsimulator, run_ssp
+    from co_sim.tests.conftest import line_trajectory
+    traj = line_trajectory(work / "line.csv")
+    if ssp is None:
+        ssp = build_ssp(work / "FiveBarSystem.ssp", traj)
     try:
-        oms = run_omsimulator(exe, ssp, work / "oms")
+        oms, log = run_omsimulator(exe, ssp, work / "oms")
     except SspError as e:
         return [("OMSimulator", f"{ssp.name} as shipped", f"FAILED: {str(e)[:300]}")]
     ours = run_ssp(ssp)
     k_oms, k_ours = oms["plant.kappa"], ours["plant.kappa"]
     n = min(len(k_oms), len(k_ours))
-    return [("OMSimulator", f"{ssp.name} as shipped (oms-ma, 1 ms, to t = {oms['time'][-1]:g} s)",
-             f"runs; kappa at the end {k_oms[-1]:.9f}, co_sim ssp-run {k_ours[-1]:.9f}, "
-             f"difference {abs(k_oms[-1] - k_ours[-1]):.1e} (largest on the way "
-             f"{np.max(np.abs(k_oms[:n] - k_ours[:n])):.1e}: one period of torque delay "
-             "in ssp-run's Jacobi scheme, none in OMSimulator's loop solve)")]
+    s = sc.parse({"trajectory": {"file": str(traj)}, "controller": {"variant": "multimodel"},
+                  "sensor": {"encoder_counts": 0, "velocity": "plant", "delay_steps": 0}},
+                 str(work / "zero-delay.toml"))
+    k0 = simulate(s).log["kappa"]
+    warnings = re.search(r"(\d+) warnings", log)
+    m = min(len(k_oms), len(k0))
+    return [("OMSimulator", f"{ssp.name} as shipped (oms-ma, 1 ms, {oms['time'][-1]:g} s)",
+             f"runs, {'an algebraic loop' if 'Alg. loop' in log else 'no algebraic loop'}, "
+             f"{warnings.group(0) if warnings else '? warnings'} (schema files not installed "
+             "with the executable, 'deprecated content' notice); kappa = co-simulation with delay_steps = 0 to "
+             f"{np.max(np.abs(k_oms[:m] - k0[:m])):.1e}; against co_sim ssp-run (Jacobi, one "
+             f"period of delay) {abs(k_oms[-1] - k_ours[-1]):.1e} at the end, "
+             f"{np.max(np.abs(k_oms[:n] - k_ours[:n])):.1e} at most on the way")]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fmusim", type=Path)
     ap.add_argument("--fmucheck", type=Path)
     ap.add_argument("--omsimulator", type=Path)
-    ap.add_argument("--ssp", type=Path, default=ROOT / "build" / "ssp" / "FiveBarSystem.ssp")
+    ap.add_argument("--ssp", type=Path, help="default: the line-trajectory SSP of test_ssp.py")
     a = ap.parse_args(argv)
     rows = check_fmpy()
     with tempfile.TemporaryDirectory(prefix="fmi-tools-") as tmp:

@@ -77,10 +77,11 @@ def test_ssp_carries_omsimulators_master_annotation(ssp: Path) -> None:
         assert literal in text, literal
 
 
-def _loop(ssp: Path, honour_dependencies: bool) -> list[str]:
+def _loop(ssp: Path, honour_dependencies: bool, initialization: bool = False) -> list[str]:
     """An algebraic loop a dependency-aware master finds in the SSP (component.connector
     names along it), or []: connections plus each FMU's output-on-input dependencies
-    (undeclared = on every input, as FMI says)."""
+    (undeclared = on every input, as FMI says), of the Outputs (step mode) or of the
+    InitialUnknowns (initialization mode, where OMSimulator also looks for loops)."""
     from fmpy import read_model_description
     from fmpy.ssp.ssd import read_ssd
 
@@ -94,7 +95,9 @@ def _loop(ssp: Path, honour_dependencies: bool) -> list[str]:
         for c in ssd.system.elements:
             md = read_model_description(str(Path(work) / c.source))
             inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-            for u in md.outputs:
+            outs = {v.name for v in md.modelVariables if v.causality == "output"}
+            unknowns = md.initialUnknowns if initialization else md.outputs
+            for u in (u for u in unknowns if u.variable.name in outs):
                 deps = (inputs if u.dependencies is None or not honour_dependencies
                         else [d.name for d in u.dependencies])
                 for d in deps:
@@ -123,6 +126,7 @@ def _loop(ssp: Path, honour_dependencies: bool) -> list[str]:
 
 def test_a_dependency_aware_master_sees_no_algebraic_loop(ssp: Path) -> None:
     assert _loop(ssp, honour_dependencies=True) == []
+    assert _loop(ssp, honour_dependencies=True, initialization=True) == []
     # without the declared dependencies (every output on every input) the loop is there
     loop = _loop(ssp, honour_dependencies=False)
     assert "plant.tau[1]" in loop or "plant.tau[2]" in loop, loop
@@ -136,7 +140,8 @@ def test_omsimulator_runs_the_ssp_as_shipped(ssp: Path, line_traj: Path, tmp_pat
     """OMSimulator's master orders plant -> controller -> plant at each point (zero delay):
     its run is the co-simulation's with delay_steps = 0; ssp-run's Jacobi scheme (one
     period of delay) differs on the way and meets it at rest."""
-    oms = run_omsimulator(Path(os.environ["OMSIMULATOR"]), ssp, tmp_path)
+    oms, log = run_omsimulator(Path(os.environ["OMSIMULATOR"]), ssp, tmp_path)
+    assert "Alg. loop" not in log and "0 errors" in log, log  # the dependencies are read
     jacobi = run_ssp(ssp)
     s = sc.parse({"trajectory": {"file": str(line_traj)}, "controller": {"variant": "multimodel"},
                   "sensor": {"encoder_counts": 0, "velocity": "plant", "delay_steps": 0}},
