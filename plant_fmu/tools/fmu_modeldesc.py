@@ -25,6 +25,10 @@ The table (TOML)::
     canHandleVariableCommunicationStepSize = true   # optional capability flags
     canGetAndSetFMUstate = true
     canSerializeFMUstate = true
+    outputDependencies = []                # optional: default dependencies of the outputs
+    initialOutputDependencies = []         # optional: default initial_dependencies (default:
+                                           #   outputDependencies)
+    initialDependsOnParameters = true      # optional (default true), see below
     [model.defaultExperiment]              # optional: startTime, stopTime, stepSize, tolerance
     stopTime = 2.0
 
@@ -41,10 +45,12 @@ The table (TOML)::
     description = "motor torque command"
     c_name = "TAU_1"                       # optional; default from the name
     dependencies = ["tau[1]"]              # outputs, optional: the inputs this output depends
-                                           #   on at the same communication point ([] = none);
-                                           #   absent = undeclared (FMI: depends on every input)
-    initial_dependencies = ["tau[1]"]      # optional, with dependencies: the inputs it depends
-                                           #   on in initialization mode (default: dependencies)
+                                           #   on at the same communication point ([] = none;
+                                           #   default [model] outputDependencies; neither =
+                                           #   undeclared: FMI then says "on every input")
+    initial_dependencies = ["tau[1]"]      # outputs, optional: the inputs it depends on in
+                                           #   initialization mode (default: its dependencies
+                                           #   if given, else [model] initialOutputDependencies)
 
 With dependencies, the InitialUnknowns get dependencies too: the initial inputs, plus every
 parameter when [model] initialDependsOnParameters = true (the outputs are computed from them
@@ -177,6 +183,10 @@ def _c_name(name: str) -> str:
     return s
 
 
+def _names(x: Any) -> bool:
+    return isinstance(x, list) and all(isinstance(d, str) for d in x)
+
+
 def load_table(path: str | Path, params_file: str | Path | None = None) -> Table:
     """Read and check a variable table; start_param entries come from fivebar_params.load()."""
     path = Path(path)
@@ -193,6 +203,12 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
     if "instantiationToken" in model:
         raise TableError(f"{path}: [model] instantiationToken must not be given: it is computed "
                          "as the fingerprint of the variables (interface_token)")
+    default_deps = model.get("outputDependencies")
+    default_ideps = model.get("initialOutputDependencies", default_deps)
+    for key, val in (("outputDependencies", default_deps),
+                     ("initialOutputDependencies", default_ideps)):
+        if val is not None and not _names(val):
+            raise TableError(f"{path}: [model] {key} = {val!r} must be a list of input names")
     params = None
     table = Table(model=model)
     seen: dict[str, str] = {}
@@ -244,12 +260,18 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
                   and not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in s)}[typ]
             if not ok(start):
                 raise TableError(f"{where}: start = {start!r} is not a valid {typ}")
-        deps, ideps = v.get("dependencies"), v.get("initial_dependencies", v.get("dependencies"))
-        for key, val in (("dependencies", deps), ("initial_dependencies", ideps)):
-            if val is not None and (caus != "output" or not isinstance(val, list) or deps is None
-                                    or not all(isinstance(d, str) for d in val)):
+        for key in ("dependencies", "initial_dependencies"):
+            val = v.get(key)
+            if val is not None and (caus != "output" or not _names(val)):
                 raise TableError(f"{where}: {key} = {val!r}: only an output has them, as a list "
-                                 "of input names ([] = none); initial_dependencies with dependencies")
+                                 "of input names ([] = none)")
+        deps = ideps = None
+        if caus == "output":
+            deps = v.get("dependencies", default_deps)
+            ideps = v.get("initial_dependencies",
+                          v["dependencies"] if "dependencies" in v else default_ideps)
+            if deps is None and ideps is not None:
+                raise TableError(f"{where}: initial_dependencies without dependencies")
         c_name = v.get("c_name", _c_name(name))
         if c_name in seen:
             raise TableError(f"{where}: C name {c_name} also used by {seen[c_name]!r}")
