@@ -5,8 +5,8 @@
  * at that point, when an output is first read or at doStep, whichever comes first;
  * outputs then hold (ZOH) until new inputs arrive. The trajectory is read at
  * exitInitializationMode from the String parameter trajectory.file (an absolute path, a
- * relative one resolved against the process's working directory, or a file: URI), or from <resources>/trajectory.csv when
- * that is empty. */
+ * relative one resolved against the process's working directory, or a file: URI), or
+ * from <resources>/trajectory.csv when that is empty. */
 #include <math.h>
 #include <stdio.h>
 #include <unistd.h>
