@@ -2,21 +2,24 @@
 print the results as the Markdown table of plant_fmu/README.md ("Known limits per tool").
 
     .venv/bin/python tools/fmi_tool_checks.py [--fmusim EXE] [--fmucheck EXE] [--omsimulator EXE]
-        [--ssp FILE.ssp]
+        [--ssp FILE.ssp ...]
 
 A tool not given is reported as not run. fmpy (a project dependency) always runs. The
 reference of every comparison is fmpy's run of the same FMU (fmpy.simulate_fmu) or, for the
 SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp) and the co-simulation with delay_steps = 0. The
-SSP is by default the one co_sim/tests/test_ssp.py runs: plant + controller on the straight
-line through kappa = 0 of co_sim/tests/conftest.py (line_trajectory).
+SSPs are by default the one co_sim/tests/test_ssp.py runs (plant + controller on the
+straight line through kappa = 0 of co_sim/tests/conftest.py, line_trajectory) and the one
+`make ssp-cosim` ships, build/ssp/FiveBarSystem.ssp (robust trajectory), when it is built.
 """
 from __future__ import annotations
 
 import argparse
+import io
 import re
 import subprocess
 import sys
 import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -96,13 +99,20 @@ def check_fmucheck(exe: Path, work: Path) -> list[tuple[str, str, str]]:
 
 
 def check_omsimulator(exe: Path, ssp: Path | None, work: Path) -> list[tuple[str, str, str]]:
+    """OMSimulator on one SSP (None: the line-trajectory one of test_ssp.py)."""
     from co_sim import scenario as sc
     from co_sim.master import simulate
     from co_sim.ssp import SspError, build_ssp, run_omsimulator, run_ssp
     from co_sim.tests.conftest import line_trajectory
-    traj = line_trajectory(work / "line.csv")
+    work.mkdir(parents=True, exist_ok=True)
+    label = ("the line-trajectory SSP of test_ssp.py" if ssp is None else
+             str(ssp.resolve().relative_to(ROOT)) if ssp.resolve().is_relative_to(ROOT) else str(ssp))
     if ssp is None:
-        ssp = build_ssp(work / "FiveBarSystem.ssp", traj)
+        ssp = build_ssp(work / "FiveBarSystem.ssp", line_trajectory(work / "line.csv"))
+    traj = work / "ssp-trajectory.csv"  # the one the SSP's controller FMU carries
+    with zipfile.ZipFile(ssp) as z, zipfile.ZipFile(io.BytesIO(z.read(
+            "resources/FiveBarController.fmu"))) as fmu:
+        traj.write_bytes(fmu.read("resources/trajectory.csv"))
     try:
         oms, log = run_omsimulator(exe, ssp, work / "oms")
     except SspError as e:
@@ -116,7 +126,7 @@ def check_omsimulator(exe: Path, ssp: Path | None, work: Path) -> list[tuple[str
     k0 = simulate(s).log["kappa"]
     warnings = re.search(r"(\d+) warnings", log)
     m = min(len(k_oms), len(k0))
-    return [("OMSimulator", f"{ssp.name} as shipped (oms-ma, 1 ms, {oms['time'][-1]:g} s)",
+    return [("OMSimulator", f"{label} as packed (oms-ma, 1 ms, {oms['time'][-1]:g} s)",
              f"runs, {'an algebraic loop' if 'Alg. loop' in log else 'no algebraic loop'}, "
              f"{warnings.group(0) if warnings else '? warnings'} (schema files not installed "
              "with the executable, 'deprecated content' notice); kappa = co-simulation with delay_steps = 0 to "
@@ -130,7 +140,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fmusim", type=Path)
     ap.add_argument("--fmucheck", type=Path)
     ap.add_argument("--omsimulator", type=Path)
-    ap.add_argument("--ssp", type=Path, help="default: the line-trajectory SSP of test_ssp.py")
+    ap.add_argument("--ssp", type=Path, action="append",
+                    help="default: the line-trajectory SSP of test_ssp.py and, when built, "
+                         "build/ssp/FiveBarSystem.ssp")
     a = ap.parse_args(argv)
     rows = check_fmpy()
     with tempfile.TemporaryDirectory(prefix="fmi-tools-") as tmp:
@@ -138,8 +150,11 @@ def main(argv: list[str] | None = None) -> int:
         rows += check_fmusim(a.fmusim, work) if a.fmusim else [("fmusim", "-", "not run")]
         rows += (check_fmucheck(a.fmucheck, work) if a.fmucheck
                  else [("FMU Compliance Checker", "-", "not run")])
-        rows += (check_omsimulator(a.omsimulator, a.ssp, work) if a.omsimulator
-                 else [("OMSimulator", "-", "not run")])
+        shipped = ROOT / "build" / "ssp" / "FiveBarSystem.ssp"
+        ssps = a.ssp or [None] + ([shipped] if shipped.exists() else [])
+        for k, ssp in enumerate(ssps):
+            rows += (check_omsimulator(a.omsimulator, ssp, work / f"ssp{k}") if a.omsimulator
+                     else [("OMSimulator", "-", "not run")][:1 - k])
     print("| tool | what was run | result |\n|---|---|---|")
     for tool, what, result in rows:
         print(f"| {tool} | {what} | {result} |")
