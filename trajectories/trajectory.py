@@ -6,7 +6,6 @@ per sample at a fixed period.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,12 +14,13 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import BSpline
 
+import trajectory_csv
 from fivebar_params import Params
+from trajectory_csv import TrajectoryFileError
 
 from . import model
 
-COLUMNS = ("t", "x", "y", "xd", "yd", "xdd", "ydd", "q1", "q2", "qd1", "qd2",
-           "qdd1", "qdd2", "kappa")
+COLUMNS = trajectory_csv.COLUMNS
 # Metadata every trajectory file carries (the reader rejects a file without them).
 REQUIRED_METADATA = ("format", "variant", "duration_s", "crossing_times_s", "sample_period_s",
                      "working_mode", "assembly_modes", "robot_params", "planner")
@@ -30,10 +30,6 @@ FORMAT = "fivebar-trajectory/1"
 # there is no limit and num/den (huge or infinite) is the honest value.
 KAPPA_LHOPITAL = 1e-9
 CRITERION_MET = 1e-6
-
-
-class TrajectoryFileError(ValueError):
-    """A trajectory CSV that does not follow the contract."""
 
 
 @dataclass
@@ -76,6 +72,9 @@ class Trajectory:
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"sample period = {period!r} must be a finite number > 0")
         n = int(math.floor(self.duration / period + 1e-9))
+        if n + 1 > trajectory_csv.MAX_ROWS:   # bounded before anything is allocated
+            raise ValueError(f"sample period = {period} s over {self.duration} s gives {n + 1} rows, "
+                             f"more than {trajectory_csv.MAX_ROWS}")
         if n < 1:
             raise ValueError(f"sample period = {period} s is longer than the duration {self.duration} s")
         return np.arange(n + 1) * period
@@ -96,15 +95,8 @@ class Trajectory:
         missing = [k for k in REQUIRED_METADATA if k not in meta]
         if missing:
             raise ValueError(f"trajectory metadata lacks {missing}")
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         data = np.column_stack([a[c] for c in COLUMNS])
-        with path.open("w") as f:
-            for k, v in meta.items():
-                f.write(f"# {k}: {json.dumps(v, sort_keys=True)}\n")
-            f.write(",".join(COLUMNS) + "\n")
-            np.savetxt(f, data, delimiter=",", fmt="%.17g")
-        return path
+        return trajectory_csv.write(path, meta, data)   # atomic, with rows + data_crc32
 
 
 @dataclass
@@ -120,39 +112,16 @@ class TrajectoryData:
 
 
 def read_csv(path: str | Path) -> TrajectoryData:
-    """Read a trajectory CSV, checking the contract (header, metadata, fixed period)."""
-    path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError:
-        raise TrajectoryFileError(f"trajectory file {path} does not exist") from None
-    meta: dict[str, Any] = {}
-    i = 0
-    while i < len(lines) and lines[i].startswith("#"):
-        key, sep, val = lines[i][1:].partition(":")
-        if not sep:
-            raise TrajectoryFileError(f"{path}:{i + 1}: metadata line without 'key: value'")
-        try:
-            meta[key.strip()] = json.loads(val)
-        except json.JSONDecodeError as e:
-            raise TrajectoryFileError(f"{path}:{i + 1}: metadata {key.strip()!r} is not JSON: {e}") from None
-        i += 1
-    if i >= len(lines) or tuple(lines[i].strip().split(",")) != COLUMNS:
-        got = lines[i] if i < len(lines) else "<end of file>"
-        raise TrajectoryFileError(f"{path}:{i + 1}: header {got!r} is not {','.join(COLUMNS)}")
+    """Read a planner's trajectory CSV: the contract (trajectory_csv.read: header, numbers,
+    completeness), the planner's metadata and the fixed period."""
+    tf = trajectory_csv.read(path)
+    meta, data = tf.meta, tf.data
     missing = [k for k in REQUIRED_METADATA if k not in meta]
     if missing:
         raise TrajectoryFileError(f"{path}: metadata lacks {missing}")
-    try:
-        data = np.loadtxt(lines[i + 1:], delimiter=",", ndmin=2)
-    except ValueError as e:
-        raise TrajectoryFileError(f"{path}: bad data row: {e}") from None
-    if data.shape[0] < 2 or data.shape[1] != len(COLUMNS):
-        raise TrajectoryFileError(f"{path}: data has shape {data.shape}, expected (n >= 2, {len(COLUMNS)})")
-    if not np.all(np.isfinite(data)):
-        r = int(np.argwhere(~np.isfinite(data))[0][0])
-        raise TrajectoryFileError(f"{path}: non-finite value in data row {r + 1}")
-    period = float(meta["sample_period_s"])
+    period = meta["sample_period_s"]
+    if not isinstance(period, (int, float)) or not period > 0:
+        raise TrajectoryFileError(f"{path}: metadata sample_period_s = {period!r} must be a number > 0")
     dt = np.diff(data[:, 0])
     if np.max(np.abs(dt - period)) > 1e-9 * max(1.0, data[-1, 0]):
         raise TrajectoryFileError(f"{path}: rows are not at the fixed period {period} s")

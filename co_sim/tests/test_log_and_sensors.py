@@ -148,16 +148,19 @@ def test_trajectory_file_errors_name_the_line(tmp_path: Path) -> None:
     from co_sim.trajectory_file import COLUMNS, TrajectoryFileError, read
 
     head = "# variant = test\n" + ",".join(COLUMNS) + "\n"
-    row = lambda t: ",".join([str(t)] + ["0.5"] * (len(COLUMNS) - 1)) + "\n"  # noqa: E731
+    at_rest = {"xd", "yd", "xdd", "ydd", "qd1", "qd2", "qdd1", "qdd2"}   # hand-written: ends at rest
+    row = lambda t: ",".join([str(t)] + ["0" if c in at_rest else "0.5" for c in COLUMNS[1:]]) + "\n"  # noqa: E731
     p = tmp_path / "t.csv"
     p.write_text(head + row(0.0) + row(0.001))
     tr = read(p)
     assert tr.data.shape == (2, len(COLUMNS)) and tr.meta["variant"] == "test" and tr.t_last == 0.001
     for text, match in ((head.replace("kappa", "k"), r"t.csv:2: header"),
-                        (head + row(0.0) + "0.001,abc\n", r"t.csv:4: expected 14 numbers"),
+                        (head + row(0.0) + "0.001,abc\n", r"t.csv:4: bad data row: expected 14 numbers"),
                         (head + row(0.0) + row(0.0), r"not strictly increasing"),
-                        (head + row(0.0) + row("nan"), r"t.csv:4: a value is not finite"),
-                        (head + row(0.0), r"at least two rows")):
+                        (head + row(0.0) + row("nan"), r"t.csv:4: non-finite value"),
+                        (head + row(0.0), r"at least 2"),
+                        (head, r"0 data row\(s\)"),
+                        (head + row(0.0) + row(0.001).replace(",0,", ",0.01,", 1), r"not at rest.*xd = 0.01")):
         p.write_text(text)
         with pytest.raises(TrajectoryFileError, match=match):
             read(p)

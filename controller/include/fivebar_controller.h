@@ -113,15 +113,27 @@ typedef struct {
     double kappa;
 } fbc_reference;
 
+/** Bounds checked before allocation: rows of a trajectory, bytes of its file
+ *  (the Python reader, trajectory_csv, has the same). */
+#define FBC_TRAJ_MAX_ROWS 1000000u
+#define FBC_TRAJ_MAX_BYTES (512u * FBC_TRAJ_MAX_ROWS)
+/** A file without 'rows'/'data_crc32' metadata must end at rest: every velocity and
+ *  acceleration column of its last row within this of zero (SI units). */
+#define FBC_TRAJ_REST_TOL 1e-6
+
 /** Read and validate a trajectory CSV (see README): '#' metadata lines, the exact
  *  header, then rows at a fixed period; q must equal IGM(x, y) of par (working
  *  modes par->working_mode) within tol_q rad, kappa within 1e-6 + tol_q.
+ *  Whole or refused: with 'rows' and 'data_crc32' metadata (the planner's), the row
+ *  count and the CRC-32 (zlib's) of every byte after the header line must match, and
+ *  the span must match 'duration_s' when given; without them the last row must be at
+ *  rest (FBC_TRAJ_REST_TOL). Only a regular file of at most FBC_TRAJ_MAX_BYTES.
  *  Returns NULL and writes "path:line:column: reason" to msg on any error. */
 fbc_trajectory *fbc_trajectory_load(const char *path, const fb_params *par, double tol_q,
                                     char *msg, size_t msg_len);
 
-/** Same validation as fbc_trajectory_load for the text of a CSV held in memory;
- *  'origin' names it in error messages. */
+/** Same validation as fbc_trajectory_load (completeness included) for the text of a
+ *  CSV held in memory; 'origin' names it in error messages. */
 fbc_trajectory *fbc_trajectory_parse(const char *text, const char *origin, const fb_params *par,
                                      double tol_q, char *msg, size_t msg_len);
 

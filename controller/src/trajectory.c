@@ -1,4 +1,5 @@
 /* Trajectory CSV contract: reading, validation, interpolation (fivebar_controller.h). */
+#define _POSIX_C_SOURCE 200809L /* fstat, fileno */
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -8,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "fivebar_controller.h"
 
@@ -241,12 +243,93 @@ static int parse_row(const char *s, size_t len, double *row, const char *origin,
     return 0;
 }
 
+/* CRC-32 as zlib's crc32() (reflected, polynomial 0xEDB88320), over len bytes. */
+static unsigned long crc32_of(const char *data, size_t len)
+{
+    unsigned long table[256];
+    for (unsigned long i = 0; i < 256; i++) {
+        unsigned long c = i;
+        for (int k = 0; k < 8; k++) c = (c & 1u) ? 0xEDB88320ul ^ (c >> 1) : c >> 1;
+        table[i] = c;
+    }
+    unsigned long crc = 0xFFFFFFFFul;
+    for (size_t i = 0; i < len; i++)
+        crc = table[(crc ^ (unsigned char)data[i]) & 0xFFu] ^ (crc >> 8);
+    return crc ^ 0xFFFFFFFFul;
+}
+
+/* Metadata value of key as a whole unsigned integer; 0 absent, 1 read, -1 malformed. */
+static int meta_uint(const fbc_trajectory *tr, const char *key, unsigned long long *v)
+{
+    const char *s = fbc_trajectory_meta(tr, key);
+    if (!s) return 0;
+    char *e;
+    errno = 0;
+    *v = strtoull(s, &e, 10);
+    return (e == s || *e != '\0' || errno != 0 || *s == '-') ? -1 : 1;
+}
+
+/* Whole or refused: rows + checksum (+ duration) when given, else the last row at rest.
+ * data/data_len: every byte after the header line. */
+static int check_complete(const fbc_trajectory *tr, const char *data, size_t data_len,
+                          const char *origin, char *msg, size_t n)
+{
+    unsigned long long rows = 0, crc = 0;
+    const int has_rows = meta_uint(tr, "rows", &rows), has_crc = meta_uint(tr, "data_crc32", &crc);
+    if (has_rows || has_crc) {
+        if (has_rows != 1 || has_crc != 1) {
+            snprintf(msg, n, "%s: metadata rows = %s, data_crc32 = %s: both must be unsigned integers",
+                     origin, fbc_trajectory_meta(tr, "rows") ? fbc_trajectory_meta(tr, "rows") : "(absent)",
+                     fbc_trajectory_meta(tr, "data_crc32") ? fbc_trajectory_meta(tr, "data_crc32")
+                                                           : "(absent)");
+            return -1;
+        }
+        if (rows != tr->n) {
+            snprintf(msg, n, "%s: incomplete: metadata rows = %llu, found %zu data rows", origin, rows,
+                     tr->n);
+            return -1;
+        }
+        const unsigned long got = crc32_of(data, data_len);
+        if (crc != got) {
+            snprintf(msg, n, "%s: data checksum mismatch: metadata data_crc32 = %llu, data gives %lu "
+                     "(file altered or damaged)", origin, crc, got);
+            return -1;
+        }
+    } else {
+        static const int moving[] = {XD, YD, XDD, YDD, QD1, QD2, QDD1, QDD2};
+        const double *last = tr->rows + (tr->n - 1) * FBC_TRAJ_COLS;
+        for (size_t i = 0; i < sizeof moving / sizeof moving[0]; i++) {
+            if (fabs(last[moving[i]]) > FBC_TRAJ_REST_TOL) {
+                snprintf(msg, n, "%s: no rows/data_crc32 metadata and the last row (t = %g s) is not "
+                         "at rest: %s = %g (|value| <= %g); a truncated file? (a file written by "
+                         "hand must end at rest)", origin, last[T], COLS[moving[i]], last[moving[i]],
+                         FBC_TRAJ_REST_TOL);
+                return -1;
+            }
+        }
+    }
+    const char *ds = fbc_trajectory_meta(tr, "duration_s");
+    if (ds) {
+        char *e;
+        const double dur = strtod(ds, &e);
+        const double span = tr->rows[(tr->n - 1) * FBC_TRAJ_COLS] - tr->rows[0];
+        if (e == ds || *e != '\0' || !(dur - tr->dt * (1 + 1e-6) < span)
+            || !(span <= dur + 1e-9 * fmax(1.0, fabs(dur)))) {
+            snprintf(msg, n, "%s: incomplete: metadata duration_s = %s, rows span %.9g s (period %g s)",
+                     origin, ds, span, tr->dt);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 fbc_trajectory *fbc_trajectory_parse(const char *text, const char *origin, const fb_params *par,
                                      double tol_q, char *msg, size_t msg_len)
 {
     fbc_trajectory *tr = new_traj();
     size_t cap = 0, line = 0, *line_of = NULL;
     int have_header = 0;
+    const char *data = NULL; /* first byte after the header line */
     if (!tr) goto oom;
     for (const char *s = text; *s;) {
         const char *e = strchr(s, '\n');
@@ -262,9 +345,16 @@ fbc_trajectory *fbc_trajectory_parse(const char *text, const char *origin, const
         } else if (!have_header) {
             if (check_header(b, tl - (size_t)(b - s), origin, line, msg, msg_len) != 0) goto fail;
             have_header = 1;
+            data = e ? e + 1 : s + len;
         } else {
+            if (tr->n >= FBC_TRAJ_MAX_ROWS) {
+                snprintf(msg, msg_len, "%s:%zu: more than %u data rows", origin, line,
+                         FBC_TRAJ_MAX_ROWS);
+                goto fail;
+            }
             if (tr->n == cap) {
                 cap = cap ? 2 * cap : 1024;
+                if (cap > FBC_TRAJ_MAX_ROWS) cap = FBC_TRAJ_MAX_ROWS;
                 double *r = realloc(tr->rows, cap * FBC_TRAJ_COLS * sizeof(double));
                 size_t *l = realloc(line_of, cap * sizeof(size_t));
                 if (r) tr->rows = r;
@@ -284,6 +374,7 @@ fbc_trajectory *fbc_trajectory_parse(const char *text, const char *origin, const
         goto fail;
     }
     if (finish(tr, line_of, origin, par, tol_q, msg, msg_len) != 0) goto fail;
+    if (check_complete(tr, data, strlen(data), origin, msg, msg_len) != 0) goto fail;
     free(line_of);
     return tr;
 oom:
@@ -302,9 +393,27 @@ fbc_trajectory *fbc_trajectory_load(const char *path, const fb_params *par, doub
         snprintf(msg, msg_len, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(f);
+        snprintf(msg, msg_len, "%s: not a regular file", path);
+        return NULL;
+    }
+    if ((unsigned long long)st.st_size > FBC_TRAJ_MAX_BYTES) {
+        fclose(f);
+        snprintf(msg, msg_len, "%s: %lld bytes, more than the %u a trajectory file may have", path,
+                 (long long)st.st_size, FBC_TRAJ_MAX_BYTES);
+        return NULL;
+    }
     char *buf = NULL;
     size_t len = 0, cap = 0, got;
     do {
+        if (len > FBC_TRAJ_MAX_BYTES) { /* grew after fstat */
+            free(buf);
+            fclose(f);
+            snprintf(msg, msg_len, "%s: more than %u bytes", path, FBC_TRAJ_MAX_BYTES);
+            return NULL;
+        }
         if (len + 65536 + 1 > cap) {
             cap = 2 * cap + 65536 + 1;
             char *b = realloc(buf, cap);

@@ -1,0 +1,40 @@
+"""The one error path of a command line: a user's mistake is one line and exit 2.
+
+A user's mistake is any ValueError (every input checker of the project raises a
+subclass that names the value and its origin), an OSError (a folder given as a
+file, an unwritable --out, a full disk...), a decoding error or bad TOML. Ctrl-C is
+exit 130 without a traceback. Anything else is a bug and keeps its traceback.
+"""
+from __future__ import annotations
+
+import sys
+import tomllib
+from collections.abc import Callable
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+USER_ERRORS = (ValueError, OSError, tomllib.TOMLDecodeError)
+
+
+def user_message(e: BaseException) -> str:
+    """One line naming the file (when the error knows it) and the cause."""
+    if isinstance(e, OSError):
+        names = [str(n) for n in (e.filename, e.filename2) if n is not None]
+        cause = e.strerror or str(e)
+        return f"{' -> '.join(names)}: {cause}" if names else cause
+    if isinstance(e, UnicodeDecodeError):
+        return f"input is not UTF-8 text at byte {e.start}"
+    return " ".join(str(e).split("\n")) or type(e).__name__
+
+
+def run_main(body: Callable[[], int], prog: str) -> int:
+    """body()'s exit status; a user's mistake printed as 'prog: error: ...' -> 2, Ctrl-C -> 130."""
+    try:
+        return body()
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except USER_ERRORS as e:
+        print(f"{prog}: error: {user_message(e)}", file=sys.stderr)
+        return EXIT_USER_ERROR
