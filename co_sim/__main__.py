@@ -3,7 +3,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
+
+from userinput import exit_process, run_main
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -16,7 +19,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--implementation", choices=("binding", "fmu"),
                    help="controller path (default: the scenario's)")
     r.add_argument("--fmi-version", type=int, choices=(2, 3), help="plant FMU (default: the scenario's)")
-    r.add_argument("--no-gif", action="store_true", help="skip the animation")
+    r.add_argument("--gif", action="store_true",
+                   help="also draw the animation crossing.gif (adds ~5 s; `demo` always draws it)")
+    r.add_argument("--quiet", action="store_true", help="no progress display")
 
     p = sub.add_parser("plot", help="summary.json + plots + animation of any result.csv / bench log")
     p.add_argument("csv")
@@ -51,65 +56,74 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--montecarlo-samples", type=int, default=0)
 
     a = ap.parse_args(argv)
-    from .fmu import FmuError
-    from .log import LogError
-    from .master import CoSimError
-    from .montecarlo import SweepError
-    from .scenario import ScenarioError
-    from .ssp import SspError
-    from .trajectory_file import TrajectoryFileError
-    try:
-        if a.cmd == "run":
-            return _run(a)
-        if a.cmd == "plot":
-            from .outputs import plot_csv
-            summary = plot_csv(a.csv, a.out, a.params, a.tau_max, a.controller, a.trajectory,
+    return run_main(lambda: _dispatch(a), "co_sim")
+
+
+def _dispatch(a: argparse.Namespace) -> int:
+    """One subcommand; every user mistake propagates to run_main (one line, exit 2)."""
+    from .atomic import result_folder
+    if a.cmd == "run":
+        return _run(a)
+    if a.cmd == "plot":
+        from .outputs import plot_csv
+        with result_folder(a.out) as tmp:
+            summary = plot_csv(a.csv, tmp, a.params, a.tau_max, a.controller, a.trajectory,
                                {"max_tracking_error_mm": a.max_tracking_error_mm,
                                 "final_error_mm": a.final_error_mm})
-            print(f"{a.out}: crossed={summary['crossed']} success={summary['success']}")
-            return 0
-        if a.cmd == "montecarlo":
-            from .montecarlo import sweep, table_markdown
-            on = (lambda n, i: print(f"sample done {n} {i}", flush=True)) if a.log_samples else None
-            agg = sweep(a.scenarios, a.out, a.samples, a.workers, a.scheduler,
+        print(f"{a.out}: crossed={summary['crossed']} success={summary['success']}")
+        return 0
+    if a.cmd == "montecarlo":
+        from .montecarlo import sweep, table_markdown
+        on = (lambda n, i: print(f"sample done {n} {i}", flush=True)) if a.log_samples else None
+        with result_folder(a.out, resumable=True) as tmp:   # Ctrl-C: resumed by the next run
+            agg = sweep(a.scenarios, tmp, a.samples, a.workers, a.scheduler,
                         progress=not a.no_progress, on_sample=on)
-            print(table_markdown(agg))
-            return 0
-        if a.cmd == "ssp":
-            from .ssp import build_ssp
-            print(build_ssp(Path(a.out), a.trajectory))
-            return 0
-        if a.cmd == "ssp-run":
-            from .ssp import run_ssp
-            r = run_ssp(a.ssp, a.step)
-            Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-            with open(a.out, "w") as f:
-                f.write(",".join(r) + "\n")
-                for row in zip(*r.values()):
-                    f.write(",".join(repr(float(v)) for v in row) + "\n")
-            print(f"{a.out}: {len(r['time'])} rows")
-            return 0
-        if a.cmd == "demo":
-            from .report import demo
-            print(demo(Path(a.out), a.montecarlo_samples))
-            return 0
-    except (ScenarioError, CoSimError, FmuError, LogError, SweepError, TrajectoryFileError,
-            SspError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+        print(table_markdown(agg))
+        return 0
+    if a.cmd == "ssp":
+        from .ssp import build_ssp
+        print(build_ssp(Path(a.out), a.trajectory))
+        return 0
+    if a.cmd == "ssp-run":
+        from userinput import replace_atomically
+
+        from .ssp import run_ssp
+        r = run_ssp(a.ssp, a.step)
+        lines = [",".join(r)] + [",".join(repr(float(v)) for v in row) for row in zip(*r.values())]
+        replace_atomically(a.out, ("\n".join(lines) + "\n").encode())
+        print(f"{a.out}: {len(r['time'])} rows")
+        return 0
+    if a.cmd == "demo":
+        from .report import demo
+        with result_folder(a.out) as tmp:
+            report = demo(tmp, a.montecarlo_samples)
+        print(Path(a.out) / report.relative_to(tmp))
+        return 0
     return 1
 
 
 def _run(a: argparse.Namespace) -> int:
     from . import scenario as sc
+    from .atomic import result_folder
     from .master import plant_params, simulate, tau_max
     from .outputs import write_outputs
 
+    t0 = time.perf_counter()
+
+    def phase(msg: str) -> None:
+        if not a.quiet:
+            print(f"[{time.perf_counter() - t0:5.2f} s] {msg}", file=sys.stderr, flush=True)
+
+    phase(f"scenario {a.scenario}")
     s = sc.load(a.scenario)
     if a.fmi_version:
         s = s.with_changes("plant", fmi_version=a.fmi_version)
-    res = simulate(s, implementation=a.implementation)
-    write_outputs(res.log, res.summary, a.out, plant_params(s), tau_max(s), gif=not a.no_gif)
+    with result_folder(a.out) as tmp:     # locked now: a second run into --out is refused
+        phase("simulating")
+        res = simulate(s, implementation=a.implementation)
+        write_outputs(res.log, res.summary, tmp, plant_params(s), tau_max(s), gif=a.gif,
+                      progress=phase)
+        phase(f"moving the results into {a.out}")
     sm = res.summary
     print(f"{a.out}: crossed={sm['crossed']} success={sm['success']} "
           f"max_err={sm['max_tracking_error_mm']} mm peak_demand={sm['max_abs_torque_Nm']} N.m "
@@ -118,4 +132,4 @@ def _run(a: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_process(main())

@@ -40,6 +40,11 @@ def _shade_simplified(ax: plt.Axes, log: Log) -> None:
                        label=label if k == 0 else None)
 
 
+def _fixed_layout(fig: plt.Figure) -> None:
+    """Fixed margins: tight_layout measures every tick label and took most of the time."""
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.91, hspace=0.22, wspace=0.28)
+
+
 def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> list[Path]:
     """Write the four PNG plots into out_dir; returns their paths."""
     out = Path(out_dir)
@@ -52,14 +57,14 @@ def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> 
         ax.plot(t, log[f"q{i}_ref"], "k--", lw=1, label=f"q{i} ref")
         ax.plot(t, log[f"q{i}"], lw=1.2, label=f"q{i}")
         ax.set_ylabel(f"q{i} (rad)")
-        ax.legend(loc="best")
+        ax.legend(loc="upper right")
     axs[2].plot(t, 1e3 * (log["q1"] - log["q1_ref"]), label="q1 error")
     axs[2].plot(t, 1e3 * (log["q2"] - log["q2_ref"]), label="q2 error")
     axs[2].set_ylabel("error (mrad)")
     axs[2].set_xlabel("t (s)")
-    axs[2].legend(loc="best")
+    axs[2].legend(loc="upper right")
     fig.suptitle(f"Joint tracking {title}")
-    fig.tight_layout()
+    _fixed_layout(fig)
     fig.savefig(paths[0], dpi=90)
     plt.close(fig)
 
@@ -69,13 +74,13 @@ def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> 
     ax1.set_xlabel("x (mm)")
     ax1.set_ylabel("y (mm)")
     ax1.set_aspect("equal", adjustable="datalim")
-    ax1.legend(loc="best")
+    ax1.legend(loc="upper right")
     ax2.plot(t, tracking_error_mm(log), lw=1.2)
     _shade_simplified(ax2, log)
     ax2.set_xlabel("t (s)")
     ax2.set_ylabel("|C - C_ref| (mm)")
     fig.suptitle(f"Cartesian tracking {title}")
-    fig.tight_layout()
+    _fixed_layout(fig)
     fig.savefig(paths[1], dpi=90)
     plt.close(fig)
 
@@ -85,16 +90,16 @@ def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> 
     ax1.axhline(tau_max, color="r", ls=":", label="drive limit")
     ax1.axhline(-tau_max, color="r", ls=":")
     ax1.set_ylabel("torque (N.m)")
-    ax1.legend(loc="best")
+    ax1.legend(loc="upper right")
     for i in (1, 2):
         ax2.semilogy(t, np.maximum(np.abs(log[f"tau{i}_demand"]), 1e-6), lw=1.2, label=f"|tau{i}| demanded")
     ax2.axhline(tau_max, color="r", ls=":", label="drive limit")
     _shade_simplified(ax2, log)
     ax2.set_ylabel("|demanded torque| (N.m)")
     ax2.set_xlabel("t (s)")
-    ax2.legend(loc="best")
+    ax2.legend(loc="upper right")
     fig.suptitle(f"Torques against limits {title}")
-    fig.tight_layout()
+    _fixed_layout(fig)
     fig.savefig(paths[2], dpi=90)
     plt.close(fig)
 
@@ -105,9 +110,9 @@ def plot_all(log: Log, out_dir: str | Path, tau_max: float, title: str = "") -> 
     _shade_simplified(ax, log)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("kappa = sin(phi2 - phi1)")
-    ax.legend(loc="best")
+    ax.legend(loc="upper right")
     fig.suptitle(f"Type 2 measure and active model {title}")
-    fig.tight_layout()
+    _fixed_layout(fig)
     fig.savefig(paths[3], dpi=90)
     plt.close(fig)
     return paths

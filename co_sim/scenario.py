@@ -18,6 +18,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from userinput import InputFileError, read_text, suggest
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 TRAJECTORY_DIR = REPO_ROOT / "build" / "trajectories"
 
@@ -210,7 +212,8 @@ def parse(raw: dict, where: str, base_dir: Path | None = None, check_files: bool
             if not isinstance(value, str):
                 raise ScenarioError(f"{where}: {key} = {value!r} must be a string")
         elif key not in SCHEMA:
-            raise ScenarioError(f"{where}: unknown key {key!r} (sections: {', '.join(SCHEMA)})")
+            raise ScenarioError(f"{where}: unknown key {key!r}{suggest(key, SCHEMA)} "
+                                f"(sections: {', '.join(SCHEMA)})")
         elif not isinstance(value, dict):
             raise ScenarioError(f"{where}: {key} must be a table [{key}]")
     sections: dict[str, dict[str, Any]] = {}
@@ -218,7 +221,7 @@ def parse(raw: dict, where: str, base_dir: Path | None = None, check_files: bool
         table = raw.get(section, {})
         for key in table:
             if key not in fields_:
-                raise ScenarioError(f"{where}: unknown key [{section}] {key} "
+                raise ScenarioError(f"{where}: unknown key [{section}] {key}{suggest(key, fields_)} "
                                     f"(known: {', '.join(fields_)})")
         out: dict[str, Any] = {}
         for key, f in fields_.items():
@@ -245,12 +248,14 @@ def parse(raw: dict, where: str, base_dir: Path | None = None, check_files: bool
         tname = traj["variant"]
     if check_files and not tfile.is_file():
         hint = " (run `make trajectories-default`)" if traj["variant"] else ""
-        raise ScenarioError(f"{where}: [trajectory] file {str(tfile)!r} does not exist{hint}")
+        why = "is not a regular file" if tfile.exists() else f"does not exist{hint}"
+        raise ScenarioError(f"{where}: [trajectory] file {str(tfile)!r} {why}")
     if sections["plant"]["params"] is not None:
         pfile = Path(sections["plant"]["params"])
         pfile = pfile if pfile.is_absolute() else base_dir / pfile
         if check_files and not pfile.is_file():
-            raise ScenarioError(f"{where}: [plant] params file {str(pfile)!r} does not exist")
+            why = "is not a regular file" if pfile.exists() else "does not exist"
+            raise ScenarioError(f"{where}: [plant] params file {str(pfile)!r} {why}")
         sections["plant"]["params"] = str(pfile)
     me = sections.pop("model_error")
     s = Scenario(name=raw.get("name", Path(where).stem), source=where, trajectory_file=tfile,
@@ -264,9 +269,9 @@ def load(path: str | Path, check_files: bool = True) -> Scenario:
     """Read and validate a scenario file; ScenarioError names the bad key."""
     path = Path(path)
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ScenarioError(f"scenario file {path} does not exist") from None
+        raw = tomllib.loads(read_text(path, "scenario file"))
+    except InputFileError as e:
+        raise ScenarioError(str(e)) from None
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
     return parse(raw, str(path), base_dir=path.resolve().parent, check_files=check_files)

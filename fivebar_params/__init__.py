@@ -11,6 +11,8 @@ import tomllib
 from dataclasses import dataclass, fields, asdict, replace
 from pathlib import Path
 
+from userinput import InputFileError, read_text, suggest
+
 DEFAULT_FILE = Path(__file__).with_name("fivebar.toml")
 
 # (section, key) -> (attribute, lower bound, strictly greater?)
@@ -88,18 +90,19 @@ def load(path: str | Path | None = None) -> Params:
     """Read and validate a parameter file (default: the reference set)."""
     path = Path(path) if path is not None else DEFAULT_FILE
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ParamsError(f"parameter file {path} does not exist") from None
+        raw = tomllib.loads(read_text(path, "parameter file"))
+    except InputFileError as e:
+        raise ParamsError(str(e)) from None
     except tomllib.TOMLDecodeError as e:
         raise ParamsError(f"{path}: not valid TOML: {e}") from None
     known_sections = {s for s, _ in _SCHEMA} | {"modes"}
     for section, table in raw.items():
         if section not in known_sections or not isinstance(table, dict):
-            raise ParamsError(f"{path}: unknown section [{section}]")
+            raise ParamsError(f"{path}: unknown section [{section}]{suggest(section, known_sections)}")
         for key in table:
             if (section, key) not in _SCHEMA and (section, key) != ("modes", "working_mode"):
-                raise ParamsError(f"{path}: unknown key [{section}] {key}")
+                known = [k for s_, k in _SCHEMA if s_ == section] + (["working_mode"] if section == "modes" else [])
+                raise ParamsError(f"{path}: unknown key [{section}] {key}{suggest(key, known)}")
     values: dict = {}
     for (section, key), (attr, _, _) in _SCHEMA.items():
         try:

@@ -7,10 +7,10 @@ import time
 from pathlib import Path
 
 import fivebar_params
+from userinput import exit_process, run_main
 
 from . import config as config_mod
-from .planner import VARIANTS, PlanningError, SolverFailure, plan
-from .trajectory import TrajectoryFileError
+from .planner import VARIANTS, SolverFailure, plan
 
 
 def _progress(t0: float):
@@ -24,7 +24,9 @@ def _cmd_plan(a: argparse.Namespace) -> int:
     show = None if a.quiet else _progress(t0)
     if show:
         show(f"planning variant {a.variant} (config {a.config or config_mod.DEFAULT_FILE})")
-    traj = plan(a.variant, a.config, a.params, progress=show)
+    overrides = {k: v for k, v in (("start", a.start), ("end", a.goal)) if v is not None}
+    cfg = config_mod.load(a.config, **overrides)
+    traj = plan(a.variant, cfg, a.params, progress=show)
     path = traj.write_csv(a.out, a.period)
     r, s = traj.metadata["report"], traj.metadata["solver"]
     print(f"variant            {a.variant}")
@@ -72,6 +74,15 @@ def _cmd_workspace(a: argparse.Namespace) -> int:
     return 0
 
 
+def _point(text: str) -> tuple[float, float]:
+    """'X,Y' in metres."""
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not X,Y (two numbers in m, e.g. -0.015,0.125)") from None
+    return (x, y)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m trajectories",
                                  description="CasADi planner for Type 2 crossings of the five-bar")
@@ -82,6 +93,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config", type=Path, help="planner TOML (default trajectories/planner.toml)")
     p.add_argument("--params", type=Path, help="robot parameter TOML (default fivebar_params/fivebar.toml)")
     p.add_argument("--period", type=float, default=1e-3, help="sample period of the CSV, s")
+    p.add_argument("--start", type=_point, metavar="X,Y",
+                   help="C at t = 0, m (default: [endpoints] start of the config); the assembly "
+                        "modes follow from the side of the singularity each endpoint lies on")
+    p.add_argument("--goal", type=_point, metavar="X,Y",
+                   help="C at t = T, m (default: [endpoints] end of the config)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.set_defaults(run=_cmd_plan)
     q = sub.add_parser("plot", help="plot trajectory CSV files")
@@ -95,16 +111,17 @@ def main(argv: list[str] | None = None) -> int:
     w.add_argument("--out", type=Path, help="PNG map to write")
     w.set_defaults(run=_cmd_workspace)
     a = ap.parse_args(argv)
+    return run_main(lambda: _dispatch(a), "trajectories")
+
+
+def _dispatch(a: argparse.Namespace) -> int:
+    """The subcommand; a user's mistake propagates to run_main (one line, exit 2)."""
     try:
         return a.run(a)
-    except (PlanningError, config_mod.ConfigError, fivebar_params.ParamsError,
-            TrajectoryFileError, ValueError) as e:   # all bad input: the message names it
-        print(f"error: {e}", file=sys.stderr)
-        return 2
     except SolverFailure as e:
-        print(f"error: {e}\nnothing written", file=sys.stderr)
+        print(f"trajectories: error: {e}; nothing written", file=sys.stderr)
         return 3
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_process(main())

@@ -11,6 +11,8 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from userinput import InputFileError, read_text, suggest
+
 DEFAULT_FILE = Path(__file__).with_name("planner.toml")
 
 
@@ -167,18 +169,19 @@ def load(path: str | Path | None = None, **overrides: Any) -> PlannerConfig:
     """Read and validate a planner config (default: the shipped planner.toml)."""
     path = Path(path) if path is not None else DEFAULT_FILE
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"planner config {path} does not exist") from None
+        raw = tomllib.loads(read_text(path, "planner config"))
+    except InputFileError as e:
+        raise ConfigError(str(e)) from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{path}: not valid TOML: {e}") from None
     sections = {s for s, _ in _KEYS}
     for section, table in raw.items():
         if section not in sections or not isinstance(table, dict):
-            raise ConfigError(f"{path}: unknown section [{section}]")
+            raise ConfigError(f"{path}: unknown section [{section}]{suggest(section, sections)}")
         for key in table:
             if (section, key) not in _KEYS:
-                raise ConfigError(f"{path}: unknown key [{section}] {key}")
+                raise ConfigError(f"{path}: unknown key [{section}] {key}"
+                                  f"{suggest(key, [k for s_, k in _KEYS if s_ == section])}")
     values: dict[str, Any] = {}
     for (section, key), attr in _KEYS.items():
         try:

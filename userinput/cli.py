@@ -7,6 +7,7 @@ exit 130 without a traceback. Anything else is a bug and keeps its traceback.
 """
 from __future__ import annotations
 
+import signal
 import sys
 import tomllib
 from collections.abc import Callable
@@ -38,3 +39,10 @@ def run_main(body: Callable[[], int], prog: str) -> int:
     except USER_ERRORS as e:
         print(f"{prog}: error: {user_message(e)}", file=sys.stderr)
         return EXIT_USER_ERROR
+
+
+def exit_process(code: int) -> None:
+    """sys.exit(code), Ctrl-C ignored from here: a late one must not interrupt the
+    interpreter's clean-up (atexit handlers) with a traceback once the work is done."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)
