@@ -55,6 +55,12 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--out", default="results")
     d.add_argument("--montecarlo-samples", type=int, default=0)
 
+    f = sub.add_parser("figures", help="docs' result figures from a demo run: docs/figures/figures.json "
+                       "and the generated blocks of README.md, co_sim/README.md")
+    f.add_argument("--results", default="results/cosim", help="the demo's results folder")
+    f.add_argument("--check", action="store_true",
+                   help="only check that the docs' blocks are what figures.json renders (exit 1 if not)")
+
     a = ap.parse_args(argv)
     return run_main(lambda: _dispatch(a), "co_sim")
 
@@ -92,6 +98,16 @@ def _dispatch(a: argparse.Namespace) -> int:
         lines = [",".join(r)] + [",".join(repr(float(v)) for v in row) for row in zip(*r.values())]
         replace_atomically(a.out, ("\n".join(lines) + "\n").encode())
         print(f"{a.out}: {len(r['time'])} rows")
+        return 0
+    if a.cmd == "figures":
+        from . import doc_figures
+        if a.check:
+            bad = doc_figures.check()
+            print("\n".join(bad) or "docs' figures agree with docs/figures/figures.json",
+                  file=sys.stderr if bad else sys.stdout)
+            return 1 if bad else 0
+        for p in doc_figures.update(Path(a.results)):
+            print(f"wrote {p}")
         return 0
     if a.cmd == "demo":
         from .report import demo

@@ -14,9 +14,11 @@ cosim-prereqs: build trajectories-default
 # the co_sim tests need the planner's trajectories
 test-py: cosim-prereqs
 
-# experiments 1-3 and 5 (+ a small Monte Carlo) -> results/cosim/REPORT.md
+# experiments 1-3 and 5 (+ a small Monte Carlo) -> results/cosim/REPORT.md, then the docs'
+# figures (docs/figures/figures.json and the generated blocks of README.md, co_sim/README.md)
 demo-cosim: cosim-prereqs ssp-cosim
 	$(PY) -m co_sim demo --out $(ROOT)/results/cosim --montecarlo-samples $(COSIM_DEMO_MC_SAMPLES)
+	$(PY) -m co_sim figures --results $(ROOT)/results/cosim
 
 # experiment 4: criterion + full CTC vs robust + multi-model CTC over model errors
 montecarlo: cosim-prereqs

@@ -95,7 +95,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--period", type=float, default=1e-3, help="sample period of the CSV, s")
     p.add_argument("--start", type=_point, metavar="X,Y",
                    help="C at t = 0, m (default: [endpoints] start of the config); the assembly "
-                        "modes follow from the side of the singularity each endpoint lies on")
+                        "modes follow from the side of the singularity each endpoint lies on; a negative X "
+                        "needs the = form: --start=-0.015,0.125")
     p.add_argument("--goal", type=_point, metavar="X,Y",
                    help="C at t = T, m (default: [endpoints] end of the config)")
     p.add_argument("--quiet", action="store_true", help="no progress display")

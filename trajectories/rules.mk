@@ -4,6 +4,9 @@
 #   make bench-trajectories     planning time per variant -> BENCHMARKS.md figures
 .PHONY: trajectories-default test-trajectories bench-trajectories
 
+# `make` builds what the README's commands need: the default trajectories too
+all: trajectories-default
+
 TRAJ_DIR := $(BUILD)/trajectories
 TRAJ_VARIANTS := naive criterion robust
 TRAJ_DEPS := $(wildcard $(ROOT)/trajectories/*.py) $(ROOT)/trajectories/planner.toml \

@@ -1,0 +1,240 @@
+"""The docs' result figures come from a `make demo` run, never typed by hand.
+
+`make demo` ends with `python -m co_sim figures --results results/cosim`: the numbers
+of the run go into docs/figures/figures.json (committed) and every marked block
+
+    <!-- generated:NAME begin ... -->
+    ...
+    <!-- generated:NAME end -->
+
+of README.md and co_sim/README.md is rewritten from them. The tests check that each
+block is what figures.json renders, and that figures.json holds what the code
+produces today (the cheap experiments are run again).
+
+To add an experiment to the table: append a ``Row`` to ``EXPERIMENTS`` (its key in
+figures.json, how to collect its numbers from the demo's results folder, its table
+cells, and, if it is cheap, how to run it again for the check).
+"""
+from __future__ import annotations
+
+import json
+import re
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .scenario import REPO_ROOT
+
+FIGURES_FILE = REPO_ROOT / "docs" / "figures" / "figures.json"
+DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md")
+MONTECARLO_FULL = REPO_ROOT / "results" / "montecarlo"    # `make montecarlo` (else the demo's small one)
+SUMMARY_KEYS = ("crossed", "success", "max_tracking_error_mm", "max_abs_torque_Nm", "saturated_fraction")
+UNBOUNDED_NM = 1e6     # a demand beyond this is reported as unbounded (numerically singular)
+
+
+def _begin(name: str) -> str:
+    return f"<!-- generated:{name} begin: `make demo` rewrites this block (co_sim/doc_figures.py) -->"
+
+
+def _end(name: str) -> str:
+    return f"<!-- generated:{name} end -->"
+
+
+class FiguresError(ValueError):
+    """A results folder or a doc that the figures cannot be taken from or written to."""
+
+
+# --- cells -------------------------------------------------------------------------------
+def _mm(v: float) -> str:
+    return f"{v:.3g} mm"
+
+
+def _nm(v: float) -> str:
+    return f"unbounded ({v:.0e} N.m)" if v > UNBOUNDED_NM else f"{v:.3g} N.m"
+
+
+def _pct(v: float) -> str:
+    return f"{100 * v:.1f} %" if v > 0 else "0"
+
+
+def _closed_loop_cells(exp: str, label: str) -> Callable[[dict[str, Any]], list[str]]:
+    def cells(sm: dict[str, Any]) -> list[str]:
+        ok = bool(sm["success"])
+        crossed = ("yes (coasting)" if sm["saturated_fraction"] > 0 else "yes") if sm["crossed"] else "no"
+        torque = _nm(sm["max_abs_torque_Nm"])
+        return [exp, label, crossed, "**yes**" if ok else "no", _mm(sm["max_tracking_error_mm"]),
+                f"**{torque}**" if ok else torque, _pct(sm["saturated_fraction"])]
+    return cells
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise FiguresError(f"{path} is missing: run `make demo`") from None
+
+
+def _summary_from(folder: str) -> Callable[[Path], dict[str, Any]]:
+    def collect(results: Path) -> dict[str, Any]:
+        sm = _read_json(results / folder / "summary.json")
+        return {k: sm[k] for k in SUMMARY_KEYS}
+    return collect
+
+
+def _simulated(scenario: str) -> Callable[[Path], dict[str, Any]]:
+    def rerun(_tmp: Path) -> dict[str, Any]:
+        from . import scenario as sc
+        from .master import simulate
+        sm = simulate(sc.load(REPO_ROOT / "co_sim" / "scenarios" / f"{scenario}.toml")).summary
+        return {k: sm[k] for k in SUMMARY_KEYS}
+    return rerun
+
+
+def _montecarlo(results: Path) -> dict[str, Any]:
+    full = MONTECARLO_FULL / "montecarlo.json"
+    agg = _read_json(full if full.is_file() else results / "montecarlo" / "montecarlo.json")
+    return {"samples": agg["samples"], "scenarios": {
+        name: {"success_rate": a["success_rate"], "crossed_rate": a["crossed_rate"],
+               "saturated_rate": a["saturated_rate"],
+               "max_error_mm": a["max_tracking_error_mm"]["max"],
+               "max_torque_Nm": a["peak_torque_Nm"]["max"]} for name, a in agg["scenarios"].items()}}
+
+
+def _montecarlo_cells(mc: dict[str, Any]) -> list[str]:
+    a, b = mc["scenarios"]["criterion-full"], mc["scenarios"]["robust-multimodel"]
+    rate = lambda v: f"{100 * v:.0f} %"  # noqa: E731
+    return ["4", f"Monte Carlo, {mc['samples']} model-error draws per scenario (inertias and payload "
+            "+-30 %, friction +-50 %)", f"2: {rate(a['crossed_rate'])} / 3: {rate(b['crossed_rate'])}",
+            f"2: {rate(a['success_rate'])} / 3: **{rate(b['success_rate'])}**",
+            f"3: max {_mm(b['max_error_mm'])}", f"3: max {_nm(b['max_torque_Nm'])}",
+            f"2: {rate(a['saturated_rate'])} of runs / 3: {rate(b['saturated_rate'])} of runs"]
+
+
+def _workspace_cells(w: dict[str, Any]) -> list[str]:
+    return ["5", "workspace, one assembly mode vs both", "", "", "",
+            f"{w['area_one_cm2']:.1f} vs {w['area_both_cm2']:.1f} cm² (x{w['gain']:.2f})", ""]
+
+
+@dataclass(frozen=True)
+class Row:
+    """One experiment of the README's table."""
+
+    key: str                                        # its entry in figures.json
+    collect: Callable[[Path], Any]                  # numbers from a demo's results folder
+    cells: Callable[[Any], list[str]]               # the table row from those numbers
+    rerun: Callable[[Path], Any] | None = None      # the numbers again, for the check (None: too slow)
+
+
+EXPERIMENTS: list[Row] = [
+    Row("experiment_1", _summary_from("naive"), _closed_loop_cells("1", "naive + full CTC"),
+        _simulated("naive")),
+    Row("experiment_2", _summary_from("criterion-full"), _closed_loop_cells("2", "criterion + full CTC"),
+        _simulated("criterion-full")),
+    Row("experiment_3", _summary_from("robust-multimodel"),
+        _closed_loop_cells("3", "robust + multi-model CTC"), _simulated("robust-multimodel")),
+    Row("experiment_4", _montecarlo, _montecarlo_cells),
+    Row("experiment_5", lambda r: _read_json(r / "workspace.json"), _workspace_cells),
+]
+EXPERIMENTS_HEADER = ("experiment", "trajectory + controller", "crossed", "success",
+                      "max tracking error", "peak demanded torque", "steps saturated")
+
+
+def _band_collect(results: Path) -> list[dict[str, Any]]:
+    return [{k: r[k] for k in ("kappa_off", "kappa_on", *SUMMARY_KEYS)}
+            for r in _read_json(results / "band_study.json")]
+
+
+def _band_rerun(tmp: Path) -> list[dict[str, Any]]:
+    from .report import band_study
+    band_study(tmp)
+    return _band_collect(tmp)
+
+
+BAND = Row("band_study", _band_collect, lambda rows: [], _band_rerun)
+
+
+def _table(header: tuple[str, ...], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def render_band(rows: list[dict[str, Any]]) -> str:
+    return _table(("kappa_off / kappa_on", "success", "max tracking error", "peak demanded torque",
+                   "steps saturated"),
+                  [[f"{r['kappa_off']:.2f} / {r['kappa_on']:.2f}", "**yes**" if r["success"] else "no",
+                    _mm(r["max_tracking_error_mm"]), _nm(r["max_abs_torque_Nm"]),
+                    _pct(r["saturated_fraction"])] for r in rows])
+
+
+def render_blocks(figs: dict[str, Any]) -> dict[str, str]:
+    """Block name -> its markdown, from figures.json's content."""
+    rows = [row.cells(figs[row.key]) for row in EXPERIMENTS if row.key in figs]
+    return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key])}
+
+
+def collect(results: Path) -> dict[str, Any]:
+    """Every number of the blocks, from a demo's results folder."""
+    figs = {row.key: row.collect(results) for row in (*EXPERIMENTS, BAND)}
+    figs["source"] = "make demo (results/cosim); experiment 4 from results/montecarlo when present"
+    return figs
+
+
+_BLOCK = re.compile(r"<!-- generated:(?P<name>[\w-]+) begin[^\n]*-->\n(?:(?P<body>.*?)\n)?"
+                    r"<!-- generated:(?P=name) end -->", re.S)
+
+
+def blocks_in(text: str) -> dict[str, str]:
+    return {m["name"]: m["body"] or "" for m in _BLOCK.finditer(text)}
+
+
+def rewrite(text: str, blocks: dict[str, str], origin: str) -> str:
+    """text with each marked block replaced; an unknown block name is an error."""
+    def sub(m: re.Match[str]) -> str:
+        if m["name"] not in blocks:
+            raise FiguresError(f"{origin}: unknown generated block {m['name']!r} (known: {', '.join(blocks)})")
+        return f"{_begin(m['name'])}\n{blocks[m['name']]}\n{_end(m['name'])}"
+    return _BLOCK.sub(sub, text)
+
+
+def check(docs: tuple[Path, ...] = DOCS, figures_file: Path = FIGURES_FILE) -> list[str]:
+    """Blocks of the docs that differ from what figures.json renders ('' list: all agree)."""
+    blocks = render_blocks(json.loads(figures_file.read_text()))
+    bad = []
+    for doc in docs:
+        found = blocks_in(doc.read_text())
+        if not found:
+            bad.append(f"{doc}: no generated block")
+        for name, body in found.items():
+            if body != blocks.get(name):
+                bad.append(f"{doc}: block {name!r} differs from {figures_file.name} (a figure typed "
+                           f"by hand? run `make demo`)")
+    return bad
+
+
+def update(results: Path, docs: tuple[Path, ...] = DOCS, figures_file: Path = FIGURES_FILE) -> list[Path]:
+    """figures.json from the results, then every doc's blocks from it; returns what was written."""
+    from userinput import replace_atomically
+    figs = collect(results)
+    replace_atomically(figures_file, (json.dumps(figs, indent=2, sort_keys=True) + "\n").encode())
+    blocks = render_blocks(figs)
+    for doc in docs:
+        text = doc.read_text()
+        replace_atomically(doc, rewrite(text, blocks, str(doc)).encode())
+    return [figures_file, *docs]
+
+
+def rerun_differences(figures_file: Path = FIGURES_FILE) -> list[str]:
+    """Rows whose committed cells differ from the code's output today (cheap rows only)."""
+    figs = json.loads(figures_file.read_text())
+    bad = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for row in (*EXPERIMENTS, BAND):
+            if row.rerun is None:
+                continue
+            now = row.rerun(Path(tmp))
+            cells = row.cells if row is not BAND else render_band
+            if cells(now) != cells(figs[row.key]):
+                bad.append(f"{row.key}: committed {cells(figs[row.key])} but the code gives {cells(now)}")
+    return bad
