@@ -31,7 +31,7 @@ def test_run_cli_writes_contract_outputs(tmp_path: Path, line_traj: Path, plant_
     p.write_text(f'name = "cli"\n[trajectory]\nfile = "{line_traj}"\n[controller]\nvariant = "multimodel"\n'
                  '[sensor]\nencoder_counts = 0\nvelocity = "plant"\n')
     out = tmp_path / "out"
-    assert main(["run", str(p), "--out", str(out)]) == 0
+    assert main(["run", str(p), "--out", str(out), "--gif"]) == 0     # the GIF on request
     header = (out / "result.csv").read_text().splitlines()[0].split(",")
     assert tuple(header[: len(lg.COLUMNS)]) == lg.COLUMNS
     s = json.loads((out / "summary.json").read_text())
