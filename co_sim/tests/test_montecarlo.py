@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from co_sim import model_error, montecarlo
+from co_sim import atomic, model_error, montecarlo
 from co_sim.scenario import REPO_ROOT
 
 N = 14
@@ -67,21 +67,29 @@ def test_sweep_resumes_after_interruption(tmp_path: Path, line_traj: Path, plant
                 os.killpg(proc.pid, signal.SIGKILL)  # the hardest interruption: no cleanup at all
                 break
     proc.wait(timeout=60)
-    finished = sorted((out / "line-mm").glob("sample_*.json"))
+    assert not out.exists()           # killed: nothing moved into place
+    partial = atomic.partial_path(out)  # the unfinished sweep waits there to be resumed
+    finished = sorted((partial / "line-mm").glob("sample_*.json"))
     assert 2 <= len(finished) < N, "the interruption came too late to test a resume"
     before = {f.name: f.stat().st_mtime_ns for f in finished}
-    (out / "line-mm" / "sample_00013.json").write_text('{"torn')   # a half-written file is redone
+    (partial / "line-mm" / "sample_00013.json").write_text('{"torn')   # a half-written file is redone
 
     from distributed import LocalCluster
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
-        lines: list[tuple[str, int]] = []
-        agg = montecarlo.sweep([scen], out, scheduler=c.scheduler_address, progress=False,
-                               on_sample=lambda n, i: lines.append((n, i)))
+        r = subprocess.run(cmd[:-4] + ["--scheduler", c.scheduler_address, "--no-progress",
+                                       "--log-samples"], cwd=REPO_ROOT, capture_output=True,
+                           text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = [(ln.split()[2], int(ln.split()[3])) for ln in r.stdout.splitlines()
+             if ln.startswith("sample done")]
+    agg = json.loads((out / "montecarlo.json").read_text())
+    assert not partial.exists()       # moved into place
+    finished = [out / "line-mm" / f.name for f in finished]
     redone = {i for _, i in lines}
     assert redone == set(range(N)) - {int(f.stem.split("_")[1]) for f in finished} | {13}
     for f in finished:                # finished samples were not run again
         if f.name != "sample_00013.json":
-            assert f.stat().st_mtime_ns == before[f.name]
+            assert f.stat().st_mtime_ns == before[f.name]    # renames keep the mtime
     files = sorted((out / "line-mm").glob("sample_*.json"))
     assert len(files) == N
     samples = [json.loads(f.read_text()) for f in files]
