@@ -12,6 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from userinput import InputFileError, read_text
+
+LOG_MAX_BYTES = 4 << 30   # ~3 h of a 1 kHz bench log
+
 # Contract: exactly these, in this order; extra columns only after them.
 COLUMNS: tuple[str, ...] = (
     "t", "q1", "q2", "qd1", "qd2", "q1_ref", "q2_ref", "qd1_ref", "qd2_ref",
@@ -60,10 +64,11 @@ def write_csv(path: str | Path, log: Log) -> None:
 def read_csv(path: str | Path) -> Log:
     """Read a log (co-simulation result or bench log); '#' lines are comments."""
     path = Path(path)
-    try:
-        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-    except FileNotFoundError:
-        raise LogError(f"log file {path} does not exist") from None
+    try:   # a regular UTF-8 file of bounded size (a wrong path must not read /dev/zero forever)
+        text = read_text(path, "log file", LOG_MAX_BYTES)
+    except InputFileError as e:
+        raise LogError(str(e)) from None
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
     if not lines:
         raise LogError(f"{path}: empty log")
     header = [h.strip() for h in lines[0].split(",")]

@@ -179,6 +179,8 @@ def test_user_mistakes_are_one_line_and_exit_2(previous, tmp_path, capsys):
         "folder as --params": (["plot", str(previous / "result.csv"), "--out", str(tmp_path / "o"),
                                 "--params", str(tmp_path)], [str(tmp_path), "directory"]),
     }
+    cases["/dev/zero as log"] = (["plot", "/dev/zero", "--out", str(tmp_path / "o")],
+                                 ["/dev/zero", "not a regular file"])
     bad_utf8 = tmp_path / "u.toml"
     bad_utf8.write_bytes(ROBUST.read_bytes().replace(b"robust", b"rob\xffust", 1))
     cases["invalid UTF-8"] = (["run", str(bad_utf8), "--out", str(tmp_path / "o")], ["u.toml", "UTF-8"])

@@ -99,6 +99,8 @@ def test_summary_non_finite_demand_is_null_and_fails() -> None:
 def test_plot_cli_on_any_log(tmp_path: Path) -> None:
     """The bench runtime's log is plotted by the same code: only the contract columns."""
     lg.write_csv(tmp_path / "bench.csv", synthetic_log(demand=5.0))
+    with open(tmp_path / "bench.csv", "a") as f:      # a whole bench log ends with its trailer
+        f.write("# result completed fault_code=0 fault=none\n")
     out = tmp_path / "plots"
     assert main(["plot", str(tmp_path / "bench.csv"), "--out", str(out), "--controller", "bench"]) == 0
     s = json.loads((out / "summary.json").read_text())
