@@ -53,18 +53,19 @@ def _locked(out: Path) -> Iterator[None]:
 
 
 def _swap_into_place(tmp: Path, out: Path) -> None:
-    """tmp becomes out; the old out is removed after. Ctrl-C is held off meanwhile."""
-    old = None
+    """tmp becomes out, the old out is removed; Ctrl-C is held off until both are done
+    (a Ctrl-C meanwhile is raised after: the new results are then whole and in place)."""
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
+        old = None
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
             os.rename(out, old / out.name)
         os.rename(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
 
 
 @contextmanager

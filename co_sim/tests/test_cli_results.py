@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import fcntl
 import hashlib
-import os
 import shutil
 import signal
 import subprocess
@@ -112,8 +111,8 @@ def test_a_second_run_into_the_same_folder_is_refused(previous, tmp_path, capsys
 def test_two_concurrent_runs_one_is_refused(previous, tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "co_sim", "run", str(ROBUST), "--out", str(out), "--quiet"]
-    env = dict(os.environ)
-    first = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    # the first draws the GIF too: it holds the folder for seconds after taking the lock
+    first = subprocess.Popen(cmd + ["--gif"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and first.poll() is None:   # wait until it holds the lock
         lock = atomic.lock_path(out)
@@ -126,7 +125,7 @@ def test_two_concurrent_runs_one_is_refused(previous, tmp_path):
         pytest.fail("the first run ended before the second started; make the test wait longer")
     assert second.returncode == 2 and "another run" in second.stderr, second.stderr
     assert first.returncode == 0
-    assert all((out / f).is_file() for f in RUN_FILES)
+    assert all((out / f).is_file() for f in (*RUN_FILES, "crossing.gif"))
 
 
 def test_a_bench_log_without_its_trailer_is_incomplete(previous, tmp_path, capsys):
