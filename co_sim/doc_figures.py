@@ -28,7 +28,7 @@ from typing import Any
 from .scenario import REPO_ROOT
 
 FIGURES_FILE = REPO_ROOT / "docs" / "figures" / "figures.json"
-DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md")
+DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md", REPO_ROOT / "trajectories" / "README.md")
 MONTECARLO_FULL = REPO_ROOT / "results" / "montecarlo"    # `make montecarlo` (else the demo's small one)
 SUMMARY_KEYS = ("crossed", "success", "max_tracking_error_mm", "max_abs_torque_Nm", "saturated_fraction")
 UNBOUNDED_NM = 1e6     # a demand beyond this is reported as unbounded (numerically singular)
@@ -52,7 +52,8 @@ def _mm(v: float) -> str:
 
 
 def _nm(v: float) -> str:
-    return f"unbounded ({v:.0e} N.m)" if v > UNBOUNDED_NM else f"{v:.3g} N.m"
+    # beyond UNBOUNDED_NM the figure is round-off of a numerically singular model: not a number to quote
+    return f"unbounded (> {UNBOUNDED_NM:.0e} N.m)" if v > UNBOUNDED_NM else f"{v:.3g} N.m"
 
 
 def _pct(v: float) -> str:
@@ -155,6 +156,45 @@ def _band_rerun(tmp: Path) -> list[dict[str, Any]]:
 BAND = Row("band_study", _band_collect, lambda rows: [], _band_rerun)
 
 
+PLANNER_VARIANTS = ("naive", "criterion", "robust")
+
+
+def _planner_collect(_results: Path) -> dict[str, Any]:
+    """The planner's own report (metadata of the trajectories the demo used)."""
+    import trajectory_csv
+    from .scenario import TRAJECTORY_DIR
+    out = {}
+    for v in PLANNER_VARIANTS:
+        r = trajectory_csv.read(TRAJECTORY_DIR / f"{v}.csv").meta["report"]
+        c = r["crossings"][0]
+        out[v] = {"peak_abs_tau_Nm": r["peak_abs_tau_Nm"], "dense_grid_s": r["dense_grid_s"],
+                  "speed_m_s": c["speed_m_s"], "criterion_residual": c["criterion_residual"],
+                  "diverges": c["tau_by_continuity_Nm"] is None, "band": r["band"],
+                  "band_max_abs_tau_deg_Nm": r["band_max_abs_tau_deg_Nm"]}
+    return out
+
+
+def _residual(v: float) -> str:
+    """The criterion's normalised residual; below 1e-9 it is the solver's round-off: met."""
+    return "< 1e-9 (met)" if abs(v) < 1e-9 else f"{v:.2g}"
+
+
+def render_planner(p: dict[str, Any]) -> str:
+    rows = []
+    for v in sorted(p, key=PLANNER_VARIANTS.index):    # figures.json's keys are sorted
+        r = p[v]
+        peak = f"{r['peak_abs_tau_Nm']:.3g} N m"
+        rows.append([v, f"diverges ({peak} on a {r['dense_grid_s'] * 1e3:.3g} ms grid)" if r["diverges"] else peak,
+                     f"{r['speed_m_s']:.2f} m/s", _residual(r["criterion_residual"]),
+                     "diverges" if r["diverges"] else f"{r['band_max_abs_tau_deg_Nm']:.2g} N m"])
+    band = next(iter(p.values()))["band"]
+    return _table(("variant", "peak ideal torque", "crossing speed", "criterion residual",
+                   f"max \\|J^T w_p\\| in \\|kappa\\| < {band:g}"), rows)
+
+
+PLANNER = Row("planner", _planner_collect, lambda p: [], _planner_collect)
+
+
 def _table(header: tuple[str, ...], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
@@ -171,12 +211,13 @@ def render_band(rows: list[dict[str, Any]]) -> str:
 def render_blocks(figs: dict[str, Any]) -> dict[str, str]:
     """Block name -> its markdown, from figures.json's content."""
     rows = [row.cells(figs[row.key]) for row in EXPERIMENTS if row.key in figs]
-    return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key])}
+    return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key]),
+            "planner": render_planner(figs[PLANNER.key])}
 
 
 def collect(results: Path) -> dict[str, Any]:
     """Every number of the blocks, from a demo's results folder."""
-    figs = {row.key: row.collect(results) for row in (*EXPERIMENTS, BAND)}
+    figs = {row.key: row.collect(results) for row in (*EXPERIMENTS, BAND, PLANNER)}
     figs["source"] = "make demo (results/cosim); experiment 4 from results/montecarlo when present"
     return figs
 
@@ -230,11 +271,11 @@ def rerun_differences(figures_file: Path = FIGURES_FILE) -> list[str]:
     figs = json.loads(figures_file.read_text())
     bad = []
     with tempfile.TemporaryDirectory() as tmp:
-        for row in (*EXPERIMENTS, BAND):
+        for row in (*EXPERIMENTS, BAND, PLANNER):
             if row.rerun is None:
                 continue
             now = row.rerun(Path(tmp))
-            cells = row.cells if row is not BAND else render_band
+            cells = {BAND.key: render_band, PLANNER.key: render_planner}.get(row.key, row.cells)
             if cells(now) != cells(figs[row.key]):
                 bad.append(f"{row.key}: committed {cells(figs[row.key])} but the code gives {cells(now)}")
     return bad

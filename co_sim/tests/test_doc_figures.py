@@ -15,8 +15,10 @@ from co_sim import doc_figures as df
 
 def test_every_doc_block_is_what_figures_json_renders():
     assert df.check() == []
+    expected = {"README.md": {"experiments", "band-study"}, "trajectories": {"planner"}}
     for doc in df.DOCS:
-        assert {"experiments", "band-study"} <= set(df.blocks_in(doc.read_text())), doc
+        want = expected["trajectories" if doc.parent.name == "trajectories" else "README.md"]
+        assert want <= set(df.blocks_in(doc.read_text())), doc
 
 
 def test_the_check_fails_on_a_deliberately_changed_number(tmp_path):
