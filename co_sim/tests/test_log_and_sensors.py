@@ -99,6 +99,8 @@ def test_summary_non_finite_demand_is_null_and_fails() -> None:
 def test_plot_cli_on_any_log(tmp_path: Path) -> None:
     """The bench runtime's log is plotted by the same code: only the contract columns."""
     lg.write_csv(tmp_path / "bench.csv", synthetic_log(demand=5.0))
+    with open(tmp_path / "bench.csv", "a") as f:      # a whole bench log ends with its trailer
+        f.write("# result completed fault_code=0 fault=none\n")
     out = tmp_path / "plots"
     assert main(["plot", str(tmp_path / "bench.csv"), "--out", str(out), "--controller", "bench"]) == 0
     s = json.loads((out / "summary.json").read_text())
@@ -148,16 +150,19 @@ def test_trajectory_file_errors_name_the_line(tmp_path: Path) -> None:
     from co_sim.trajectory_file import COLUMNS, TrajectoryFileError, read
 
     head = "# variant = test\n" + ",".join(COLUMNS) + "\n"
-    row = lambda t: ",".join([str(t)] + ["0.5"] * (len(COLUMNS) - 1)) + "\n"  # noqa: E731
+    at_rest = {"xd", "yd", "xdd", "ydd", "qd1", "qd2", "qdd1", "qdd2"}   # hand-written: ends at rest
+    row = lambda t: ",".join([str(t)] + ["0" if c in at_rest else "0.5" for c in COLUMNS[1:]]) + "\n"  # noqa: E731
     p = tmp_path / "t.csv"
     p.write_text(head + row(0.0) + row(0.001))
     tr = read(p)
     assert tr.data.shape == (2, len(COLUMNS)) and tr.meta["variant"] == "test" and tr.t_last == 0.001
     for text, match in ((head.replace("kappa", "k"), r"t.csv:2: header"),
-                        (head + row(0.0) + "0.001,abc\n", r"t.csv:4: expected 14 numbers"),
+                        (head + row(0.0) + "0.001,abc\n", r"t.csv:4: bad data row: expected 14 numbers"),
                         (head + row(0.0) + row(0.0), r"not strictly increasing"),
-                        (head + row(0.0) + row("nan"), r"t.csv:4: a value is not finite"),
-                        (head + row(0.0), r"at least two rows")):
+                        (head + row(0.0) + row("nan"), r"t.csv:4: non-finite value"),
+                        (head + row(0.0), r"at least 2"),
+                        (head, r"0 data row\(s\)"),
+                        (head + row(0.0) + row(0.001).replace(",0,", ",0.01,", 1), r"not at rest.*xd = 0.01")):
         p.write_text(text)
         with pytest.raises(TrajectoryFileError, match=match):
             read(p)
