@@ -66,6 +66,8 @@ typedef struct {
     double rk_h;          /* DOPRI5: ERKStep's next step size at the last communication point, s
                            * (0 = none yet: ERKStep estimates it) */
     int64_t rk_steps, rk_evals; /* DOPRI5: accepted steps, KKT (right-hand side) evaluations */
+    double fext[2];       /* external force at C, base frame (inputs fext.x, fext.y), N */
+    double fext_hist[2];  /* external force of IDA's current history */
 } fb_data;
 
 typedef struct {
@@ -84,18 +86,40 @@ typedef struct {
 
 static double sat(double tau, double tmax) { return tau > tmax ? tmax : (tau < -tmax ? -tmax : tau); }
 
+static const double NO_FORCE[2] = {0.0, 0.0};
+
+/* Generalized force of a force f at C on p: J_C(p)^T f with C expressed along leg 1,
+ * C = A1 + l1 u(q1) + l2 u(phi1), so only the q1 and phi1 rows get a share. */
+static void external_q(const fb_params *par, const double p[4], const double f[2], double Qe[4])
+{
+    Qe[0] = par->l1 * (-sin(p[0]) * f[0] + cos(p[0]) * f[1]);
+    Qe[1] = 0.0;
+    Qe[2] = par->l2 * (-sin(p[2]) * f[0] + cos(p[2]) * f[1]);
+    Qe[3] = 0.0;
+}
+
+static void residual_f(const fb_params *par, const double tau_applied[2], const double fext[2],
+                       const double *y, const double *yp, double *r);
+
 void fb_plant_residual(const fb_params *par, const double tau_applied[2], const double *y,
                        const double *yp, double *r)
 {
+    residual_f(par, tau_applied, NO_FORCE, y, yp, r);
+}
+
+static void residual_f(const fb_params *par, const double tau_applied[2], const double fext[2],
+                       const double *y, const double *yp, double *r)
+{
     const double *p = y, *v = y + 4, *lam = y + 8, *mu = y + 10;
-    double M[4][4], h[4], J[2][4], Phi[2];
+    double M[4][4], h[4], J[2][4], Phi[2], Qe[4];
     fb_mass_matrix(par, p, M);
     fb_bias(par, p, v, h);
     fb_constraint_jacobian(par, p, J);
     fb_constraint(par, p, Phi);
+    external_q(par, p, fext, Qe);
     for (int i = 0; i < 4; i++) {
         r[i] = yp[i] - v[i] - (J[0][i] * mu[0] + J[1][i] * mu[1]);
-        double Q = i < 2 ? tau_applied[i] - fb_friction(par, v[i]) : 0.0;
+        double Q = (i < 2 ? tau_applied[i] - fb_friction(par, v[i]) : 0.0) + Qe[i];
         double Mv = 0.0;
         for (int k = 0; k < 4; k++) Mv += M[i][k] * yp[4 + k];
         r[4 + i] = Mv + h[i] + J[0][i] * lam[0] + J[1][i] * lam[1] - Q;
@@ -117,8 +141,8 @@ static int res_fn(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void *us
     const fb_model *m = user;
     double ta[2];
     applied(&m->d, ta);
-    fb_plant_residual(&m->d.par, ta, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp),
-                      N_VGetArrayPointer(rr));
+    residual_f(&m->d.par, ta, m->d.fext, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp),
+               N_VGetArrayPointer(rr));
     return 0;
 }
 
@@ -182,6 +206,10 @@ static int jac_fn(sunrealtype t, sunrealtype cj, N_Vector yy, N_Vector yp, N_Vec
     const fb_model *m = user;
     double Jm[12][12];
     fb_plant_jacobian(&m->d.par, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, Jm);
+    /* the external force's share of -dQ/dp (external_q: q1 and phi1 rows only) */
+    const double *p = N_VGetArrayPointer(yy), *f = m->d.fext, l1 = m->d.par.l1, l2 = m->d.par.l2;
+    Jm[4][0] += l1 * (cos(p[0]) * f[0] + sin(p[0]) * f[1]);
+    Jm[6][2] += l2 * (cos(p[2]) * f[0] + sin(p[2]) * f[1]);
     for (int j = 0; j < NY; j++) {
         sunrealtype *col = SUNDenseMatrix_Column(Jac, j);
         for (int i = 0; i < NY; i++) col[i] = Jm[i][j];
@@ -239,21 +267,31 @@ static int solve_dense(int n, double A[6][6], double b[6])
     return 0;
 }
 
+static int consistent_derivatives_f(const fb_params *par, const double tau_applied[2],
+                                    const double fext[2], double y[12], double yp[12]);
+
 int fb_plant_consistent_derivatives(const fb_params *par, const double tau_applied[2], double y[12],
                                     double yp[12])
 {
+    return consistent_derivatives_f(par, tau_applied, NO_FORCE, y, yp);
+}
+
+static int consistent_derivatives_f(const fb_params *par, const double tau_applied[2],
+                                    const double fext[2], double y[12], double yp[12])
+{
     const double *p = y, *v = y + 4;
     /* KKT: [M Phi_p^T; Phi_p 0] (v', lambda) = (Q - h, -gamma) */
-    double M[4][4], h[4], J[2][4], g[2], K[6][6] = {{0}}, b[6];
+    double M[4][4], h[4], J[2][4], g[2], K[6][6] = {{0}}, b[6], Qe[4];
     fb_mass_matrix(par, p, M);
     fb_bias(par, p, v, h);
     fb_constraint_jacobian(par, p, J);
     fb_constraint_gamma(par, p, v, g);
+    external_q(par, p, fext, Qe);
     for (int i = 0; i < 4; i++) {
         for (int k = 0; k < 4; k++) K[i][k] = M[i][k];
         K[i][4] = K[4][i] = J[0][i];
         K[i][5] = K[5][i] = J[1][i];
-        b[i] = (i < 2 ? tau_applied[i] - fb_friction(par, v[i]) : 0.0) - h[i];
+        b[i] = (i < 2 ? tau_applied[i] - fb_friction(par, v[i]) : 0.0) + Qe[i] - h[i];
     }
     b[4] = -g[0];
     b[5] = -g[1];
@@ -333,6 +371,8 @@ static double *param_ptr(fb_data *d, uint32_t vr)
     case FB_VR_SOLVER_MAXSTEP: return &d->max_step;
     case FB_VR_TAU_1: return &d->tau[0];
     case FB_VR_TAU_2: return &d->tau[1];
+    case FB_VR_FEXT_X: return &d->fext[0];
+    case FB_VR_FEXT_Y: return &d->fext[1];
     }
     return NULL;
 }
@@ -463,6 +503,7 @@ static void ida_counts(const fb_model *m, int64_t c[3])
 static int start_solver(fb_model *m)
 {
     applied(&m->d, m->d.tau_hist);
+    memcpy(m->d.fext_hist, m->d.fext, sizeof m->d.fext);
     if (!m->ida) {
         m->yv = N_VNew_Serial(NY, m->ctx);
         m->ypv = N_VNew_Serial(NY, m->ctx);
@@ -525,6 +566,13 @@ static fmu_status fb_exit_init(void *mv)
 {
     fb_model *m = mv;
     if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
+    double ta[2];
+    applied(&m->d, ta);
+    if ((m->d.fext[0] != 0.0 || m->d.fext[1] != 0.0) &&
+        consistent_derivatives_f(&m->d.par, ta, m->d.fext, m->d.y, m->d.yp) != 0) {
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "initial state: singular KKT matrix");
+        return FMU_ERROR;
+    }
     if (m->d.method == FB_METHOD_IDA && !start_solver(m)) return FMU_ERROR;
     applied(&m->d, m->d.tau_hist);
     m->d.rk_h = 0.0;
@@ -560,18 +608,19 @@ static fmu_status fb_do_step(void *mv, double t, double h)
         if (rk_advance(m, t, tout) != 0) return FMU_ERROR;
         finish_step(m, tout);
         /* lambda and v' of the reported state */
-        if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
+        if (consistent_derivatives_f(&m->d.par, ta, m->d.fext, m->d.y, m->d.yp) != 0) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", tout);
             return FMU_ERROR;
         }
         return FMU_OK;
     }
-    if (ta[0] != m->d.tau_hist[0] || ta[1] != m->d.tau_hist[1]) {
+    if (ta[0] != m->d.tau_hist[0] || ta[1] != m->d.tau_hist[1] || m->d.fext[0] != m->d.fext_hist[0] ||
+        m->d.fext[1] != m->d.fext_hist[1]) {
         /* a torque step is a discontinuity of v': restart IDA from consistent (v', lambda).
          * Measured alternatives (BENCHMARKS.md): no restart with a stop time at every
          * communication point (IDA's error test then finds the jump itself) costs 1.4x more, a
          * first step from IDA's last step or from a fraction of h no less. */
-        if (fb_plant_consistent_derivatives(&m->d.par, ta, m->d.y, m->d.yp) != 0) {
+        if (consistent_derivatives_f(&m->d.par, ta, m->d.fext, m->d.y, m->d.yp) != 0) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", t);
             return FMU_ERROR;
         }
@@ -608,7 +657,7 @@ static int erk_rhs(sunrealtype t, N_Vector xv, N_Vector fv, void *user)
     applied(&m->d, ta);
     memcpy(y, N_VGetArrayPointer(xv), 8 * sizeof(double));
     m->d.rk_evals++;
-    if (fb_plant_consistent_derivatives(&m->d.par, ta, y, yp) != 0) return -1;
+    if (consistent_derivatives_f(&m->d.par, ta, m->d.fext, y, yp) != 0) return -1;
     memcpy(N_VGetArrayPointer(fv), yp, 8 * sizeof(double));
     return 0;
 }
@@ -728,6 +777,10 @@ static fmu_status fb_set_real(void *mv, uint32_t vr, double value)
     if (vr == FB_VR_TAU_1 || vr == FB_VR_TAU_2) {
         *p = value; /* saturation happens in the drive model, reported in tauApplied / saturated */
         if (!m->d.initialized) m->d.consistent = 0; /* the initial v', lambda depend on it */
+        return FMU_OK;
+    }
+    if (vr == FB_VR_FEXT_X || vr == FB_VR_FEXT_Y) {
+        *p = value; /* exit_init and every step take it into v', lambda (the FMI layer rejects NaN) */
         return FMU_OK;
     }
     fb_data trial = m->d;
