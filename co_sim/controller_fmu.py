@@ -17,7 +17,8 @@ from .fmu import Fmu, FmuError
 INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
 # in the order of master.STEP_FIELDS
 OUTPUTS = ("tauDemand[1]", "tauDemand[2]", "qRef[1]", "qRef[2]", "qdRef[1]", "qdRef[2]",
-           "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode")
+           "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode", "modeEstimate",
+           "modeConfidence", "crossingState")
 VARIANTS = {"full": 0, "simplified": 1, "multimodel": 2}
 MODEL_PARAMETERS = {
     "d": "model.geometry.d", "l1": "model.geometry.l1", "l2": "model.geometry.l2",
@@ -39,6 +40,13 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
         "kappaOff": settings["kappa_off"], "blend": bool(settings["blend"]),
         "ffAdvance": settings["ff_advance"],
     })
+    e = settings.get("estimator")
+    if e:
+        start.update({"modeEstimator": bool(e["enabled"]), "modeWindow": int(e["window"]),
+                      "modeSigmaQ": e["sigma_q"], "modeDecideLlr": e["decide_llr"],
+                      "modeKappaBand": e["kappa_band"], "modeDelaySteps": int(e["delay_steps"]),
+                      "modeRefMargin": e["ref_margin"],
+                      "failedCrossingReaction": {"stop": 0, "hold": 1}[e["reaction"]]})
     for i in (1, 2):
         start.update({f"kp[{i}]": wn * wn, f"kd[{i}]": 2 * zeta * wn, f"tauMax[{i}]": settings["tau_max"]})
     return start

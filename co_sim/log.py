@@ -20,13 +20,16 @@ COLUMNS: tuple[str, ...] = (
 )
 # Extra columns the co-simulation adds (not required in a bench log).
 EXTRA_COLUMNS: tuple[str, ...] = ("q1_meas", "q2_meas", "constraint_residual", "tau1_applied",
-                                   "tau2_applied")
-INT_COLUMNS = frozenset({"saturated", "fault_code"})
+                                   "tau2_applied", "mode_est", "mode_conf", "crossing_state",
+                                   "fext_x", "fext_y")
+INT_COLUMNS = frozenset({"saturated", "fault_code", "mode_est", "crossing_state"})
+FAULT_FAILED_CROSSING = 12  # fbc_fault FBC_FAULT_FAILED_CROSSING (controller library)
 
 # Contract: summary.json holds at least these keys.
 SUMMARY_KEYS: tuple[str, ...] = (
     "crossed", "success", "max_tracking_error_mm", "final_error_mm", "max_abs_torque_Nm",
     "saturated_fraction", "controller", "trajectory", "wall_time_s", "sim_time_s",
+    "failed_crossing_detected", "failed_crossing_latency_ms", "mode_estimate_final",
 )
 
 
@@ -85,8 +88,29 @@ def tracking_error_mm(log: Log) -> np.ndarray:
     return 1e3 * np.hypot(log["x"] - log["x_ref"], log["y"] - log["y_ref"])
 
 
+def mode_summary(log: Log, band: float = 0.05) -> dict[str, Any]:
+    """Assembly-mode keys of a summary: whether a failed crossing was detected (the
+    controller's fault 12), its latency after the true pose last left the band |kappa| < band
+    before the detection (kappa is the plant's true one in a co-simulation), and the last
+    estimate. Logs without mode_est (older bench logs) give None."""
+    if "mode_est" not in log:
+        return {"failed_crossing_detected": None, "failed_crossing_latency_ms": None,
+                "mode_estimate_final": None}
+    t, kappa = log["t"], np.abs(log["kappa"])
+    hits = np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)
+    latency = None
+    if len(hits):
+        k = int(hits[0])
+        inside = np.flatnonzero(kappa[: k + 1] < band)
+        if len(inside):
+            latency = float(1e3 * (t[k] - t[min(int(inside[-1]) + 1, k)]))
+    return {"failed_crossing_detected": bool(len(hits)), "failed_crossing_latency_ms": latency,
+            "mode_estimate_final": int(log["mode_est"][-1])}
+
+
 def summarize(log: Log, *, controller: str, trajectory: str, bounds: dict[str, float],
-              wall_time_s: float | None = None, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+              wall_time_s: float | None = None, extra: dict[str, Any] | None = None,
+              mode_band: float = 0.05) -> dict[str, Any]:
     """The summary of a run from its log alone (works on bench logs too).
 
     crossed: the final assembly mode (sign of kappa) is the planned one and differs
@@ -131,6 +155,7 @@ def summarize(log: Log, *, controller: str, trajectory: str, bounds: dict[str, f
         "first_fault_code": int(faults[0]) if len(faults) else 0,
         "bounds": dict(bounds),
         "samples": int(len(t)),
+        **mode_summary(log, mode_band),
     }
     if extra:
         s.update(extra)

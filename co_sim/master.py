@@ -31,11 +31,14 @@ PLANT_FMU = {2: FMU_DIR / "FiveBar.fmu", 3: FMU_DIR / "FiveBar-fmi3.fmu"}
 # the controller FMU of the plant's FMI version (the same model source and variable table)
 CONTROLLER_FMUS = {2: FMU_DIR / "FiveBarController.fmu", 3: FMU_DIR / "FiveBarController-fmi3.fmu"}
 CONTROLLER_FMU = CONTROLLER_FMUS[2]
-PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual")
+PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual",
+                 "phi[1]")
 PLANT_INPUTS = ("tau[1]", "tau[2]")
+FEXT_INPUTS = ("fext.x", "fext.y")  # only when a scenario scripts them
 # What every controller adapter returns from step(), in this order.
 STEP_FIELDS = ("tau1_demand", "tau2_demand", "q1_ref", "q2_ref", "qd1_ref", "qd2_ref",
-               "x_ref", "y_ref", "kappa_ref", "model_weight", "fault_code")
+               "x_ref", "y_ref", "kappa_ref", "model_weight", "fault_code", "mode_est",
+               "mode_conf", "crossing_state")
 # Robot parameter -> plant FMU parameter (plant_fmu/model/variables.toml): all are set
 # explicitly from the scenario's parameter file, so the FMU's start values never matter.
 PLANT_PARAMETERS = {
@@ -65,7 +68,17 @@ def controller_settings(s: Scenario, params: Params | None = None) -> dict[str, 
     c = s.controller
     return {"variant": c["variant"], "wn": c["wn"], "zeta": c["zeta"], "kappa_on": c["kappa_on"],
             "kappa_off": c["kappa_off"], "blend": c["blend"], "ff_advance": c["ff_advance"],
-            "tau_max": tau_max(s, params)}
+            "tau_max": tau_max(s, params), "estimator": estimator_settings(s)}
+
+
+def estimator_settings(s: Scenario) -> dict[str, Any]:
+    """The scenario's [estimator], with what the estimator must know of the sensor: the
+    encoder's noise (quantization res/sqrt(12) and the Gaussian noise) and the torque delay."""
+    e, sen = dict(s.estimator), s.sensor
+    res = 2 * math.pi / sen["encoder_counts"] if sen["encoder_counts"] > 0 else 0.0
+    e["sigma_q"] = max(math.sqrt(res ** 2 / 12 + sen["noise_std"] ** 2), 1e-9)  # ideal: a floor
+    e["delay_steps"] = sen["delay_steps"]
+    return e
 
 
 def tau_max(s: Scenario, params: Params | None = None) -> float:
@@ -90,10 +103,19 @@ class BindingController:
             raise CoSimError(f"controller binding not importable: {e}") from None
         try:
             cfg = binding.Config.default(model).with_gains(settings["wn"], settings["zeta"])
+            e = settings["estimator"]
             cfg = cfg.with_changes(variant=settings["variant"], kappa_on=settings["kappa_on"],
                                    kappa_off=settings["kappa_off"], blend=settings["blend"],
                                    ff_advance=settings["ff_advance"],
-                                   tau_max=(settings["tau_max"],) * 2)
+                                   tau_max=(settings["tau_max"],) * 2,
+                                   mode_estimator=e["enabled"],
+                                   mode={"window": e["window"], "sigma_q": e["sigma_q"],
+                                         "decide_llr": e["decide_llr"],
+                                         "kappa_band": e["kappa_band"],
+                                         "delay_steps": e["delay_steps"]},
+                                   mode_ref_margin=e["ref_margin"],
+                                   failed_crossing_reaction=e["reaction"],
+                                   passive_sensor=e["passive_sensor"])
             self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)
             self.ctrl = binding.Controller(cfg, self.traj)
         except binding.ControllerError as e:  # bad trajectory or settings, named by the library
@@ -103,7 +125,11 @@ class BindingController:
         o = self.ctrl.step_raw(t, (q1, q2), (qd1, qd2))
         td, qr, qdr = o.tau_demand, o.q_ref, o.qd_ref
         return (td[0], td[1], qr[0], qr[1], qdr[0], qdr[1], o.x_ref, o.y_ref, o.kappa_ref,
-                o.blend_weight, o.fault)
+                o.blend_weight, o.fault, o.mode_est, o.mode_conf, o.crossing_state)
+
+    def set_passive_angle(self, phi1: float) -> None:
+        """The passive-joint sensor's reading for the next step."""
+        self.ctrl.set_passive_angle(phi1)
 
     def close(self) -> None:
         self.ctrl = None  # type: ignore[assignment]
@@ -158,8 +184,14 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
                                s.plant["fmi_version"])
     except FmuError as e:
         raise CoSimError(str(e)) from None
+    if settings["estimator"]["passive_sensor"] and impl != "binding":
+        ctrl.close()
+        raise CoSimError("[estimator] passive_sensor = true needs [controller] implementation = "
+                         "'binding' (the controller FMU has no passive-joint input)")
+    script = Script(s.disturbances, _crossing_time(traj))
+    inputs = PLANT_INPUTS + (FEXT_INPUTS if script.uses_fext else ())
     try:
-        plant = Fmu(fmu_path, PLANT_INPUTS, PLANT_OUTPUTS, start, instance_name="plant",
+        plant = Fmu(fmu_path, inputs, PLANT_OUTPUTS, start, instance_name="plant",
                     start_time=t0)
     except FmuError as e:
         ctrl.close()
@@ -176,19 +208,24 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
         for k in range(n_steps + 1):
             if k:
                 t += h  # accumulated as an FMU does (t + h), so every part sees the same t
-            q1, q2, qd1, qd2, x, yy, kappa, resid = y
+            q1, q2, qd1, qd2, x, yy, kappa, resid, phi1 = y
             m1, m2, v1, v2 = enc.measure(q1, q2, qd1, qd2)
+            if settings["estimator"]["passive_sensor"]:
+                ctrl.set_passive_angle(phi1)  # type: ignore[attr-defined]
             c = ctrl.step(t, m1, m2, v1, v2)
             fault = c[10]
             # sent this sample: the clipped demand (zero on a fault, as the controller does)
             tau1, tau2, sat = act.command(c[0], c[1]) if not fault else (0.0, 0.0, 0)
             a1, a2 = act.delay(tau1, tau2)  # what reaches the plant now
+            scale1, scale2, fx, fy = script.at(t)
+            a1, a2 = a1 * scale1, a2 * scale2  # a drive that loses torque
             rows.append((t, q1, q2, qd1, qd2, c[2], c[3], c[4], c[5], x, yy, c[6], c[7], kappa,
-                         c[8], c[0], c[1], tau1, tau2, c[9], sat, fault, m1, m2, resid, a1, a2))
+                         c[8], c[0], c[1], tau1, tau2, c[9], sat, fault, m1, m2, resid, a1, a2,
+                         c[11], c[12], c[13], fx, fy))
             if k == n_steps:
                 break
             try:
-                y = plant.step(t, h, (a1, a2))
+                y = plant.step(t, h, (a1, a2, fx, fy) if script.uses_fext else (a1, a2))
             except (FMICallException, FmuError) as e:
                 # the plant cannot go on (solver failure): record it as a fault and stop
                 last = list(rows[-1])
@@ -205,9 +242,39 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
     wall = time.perf_counter() - wall0
     summary = summarize(log, controller=f"{s.controller['variant']} ({impl})",
                         trajectory=s.trajectory_name, bounds=s.bounds, wall_time_s=wall,
+                        mode_band=s.estimator["kappa_band"],
                         extra=_run_extra(s, impl, fmu_path, model, settings, plant_error, wall,
                                          loop, log))
     return RunResult(log=log, summary=summary)
+
+
+def _crossing_time(traj: trajectory_file.TrajectoryFile) -> float | None:
+    """The planned crossing instant: the first sign change of the reference's kappa."""
+    k = traj.col("kappa")
+    idx = np.flatnonzero(np.sign(k[1:]) != np.sign(k[:-1]))
+    return float(traj.col("t")[idx[0] + 1]) if len(idx) else None
+
+
+class Script:
+    """Scripted plant inputs ([[disturbance]]): at time t, the torque factors of the two drives
+    and the external force at C (neutral outside every disturbance's interval)."""
+
+    def __init__(self, disturbances: tuple, crossing_time: float | None) -> None:
+        self.items = []
+        for d in disturbances:
+            if d.relative_to == "crossing" and crossing_time is None:
+                raise CoSimError(f"[[disturbance]] {d.input}: relative_to = 'crossing' but the "
+                                 f"trajectory never crosses kappa = 0")
+            t0 = d.start + (crossing_time if d.relative_to == "crossing" else 0.0)
+            self.items.append((d.input, d.value, t0, t0 + d.duration))
+        self.uses_fext = any(i[0].startswith("fext") for i in self.items)
+
+    def at(self, t: float) -> tuple[float, float, float, float]:
+        v = {"torque_scale[1]": 1.0, "torque_scale[2]": 1.0, "fext.x": 0.0, "fext.y": 0.0}
+        for name, value, a, b in self.items:
+            if a <= t + 1e-12 < b:
+                v[name] = value
+        return v["torque_scale[1]"], v["torque_scale[2]"], v["fext.x"], v["fext.y"]
 
 
 def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, settings: dict[str, Any],
@@ -225,6 +292,8 @@ def _run_extra(s: Scenario, impl: str, fmu_path: Path, model: Params, settings: 
         "controller_settings": settings,
         "controller_model": {k: v for k, v in model.as_dict().items() if k != "working_mode"},
         "sensor": dict(s.sensor),
+        "estimator": settings["estimator"],
+        "disturbances": [vars(d) for d in s.disturbances],
         "period_s": s.simulation["period"],
         "plant_error": plant_error,
         "real_time_factor": sim / wall if wall > 0 else math.inf,     # whole run, set-up included

@@ -94,6 +94,15 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "max_tracking_error_mm": F("float", 2.0, "length_mm", 0.0, 1e3, lo_open=True),
         "final_error_mm": F("float", 1.0, "length_mm", 0.0, 1e3, lo_open=True),
     },
+    "estimator": {  # assembly-mode estimator and failed-crossing supervision (controller)
+        "enabled": F("bool", False),
+        "window": F("int", 20, lo=4, hi=200),                  # samples
+        "decide_llr": F("float", 9.2, "ratio", 0.0, 1e6, lo_open=True),
+        "kappa_band": F("float", 0.05, "ratio", 0.0, 1.0, lo_open=True),
+        "ref_margin": F("float", 0.05, "ratio", 0.0, 1.0),
+        "reaction": F("str", "stop", choices=("stop", "hold")),
+        "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
+    },
     "montecarlo": {  # half-widths of the uniform draws of model_error
         "samples": F("int", 200, lo=1, hi=10**6),
         "seed": F("int", 1, lo=0, hi=2**63),
@@ -129,6 +138,9 @@ class Scenario:
     montecarlo: dict[str, Any]
     description: str = ""
     raw: dict = field(default_factory=dict, compare=False, repr=False)
+    estimator: dict[str, Any] = field(default_factory=lambda: {
+        k: f.default for k, f in SCHEMA["estimator"].items()})
+    disturbances: tuple["Disturbance", ...] = ()
 
     def with_model_error(self, err: ModelError) -> "Scenario":
         """The same scenario with other model errors (Monte Carlo samples)."""
@@ -195,6 +207,51 @@ def _quantity(v: Any, unit_kind: str, name: str, where: str) -> float:
     return x * units[unit]
 
 
+# Plant inputs a scenario can script over time ([[disturbance]] tables): the plant FMU's
+# external force at C, and a factor on the torque that reaches one drive (0 = it loses torque).
+DISTURBANCE_INPUTS = ("fext.x", "fext.y", "torque_scale[1]", "torque_scale[2]")
+DISTURBANCE_SCHEMA: dict[str, Field] = {
+    "input": F("str", choices=DISTURBANCE_INPUTS),
+    "value": F("float", unit="ratio", lo=-1e4, hi=1e4),        # N for fext, factor for torque_scale
+    "start": F("float", unit="time", lo=-100.0, hi=100.0),     # s, from 'relative_to'
+    "duration": F("float", unit="time", lo=0.0, hi=100.0, lo_open=True),
+    "relative_to": F("str", "start", choices=("start", "crossing")),  # crossing: the planned instant
+}
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """One scripted plant input: input = value over [start, start + duration), else neutral."""
+
+    input: str
+    value: float
+    start: float
+    duration: float
+    relative_to: str = "start"
+
+
+def _disturbances(raw: Any, where: str) -> tuple[Disturbance, ...]:
+    if not isinstance(raw, list) or not all(isinstance(d, dict) for d in raw):
+        raise ScenarioError(f"{where}: disturbance must be an array of tables [[disturbance]]")
+    out = []
+    for i, d in enumerate(raw, start=1):
+        name = f"[[disturbance]] #{i}"
+        for key in d:
+            if key not in DISTURBANCE_SCHEMA:
+                raise ScenarioError(f"{where}: unknown key {name} {key} "
+                                    f"(known: {', '.join(DISTURBANCE_SCHEMA)})")
+        vals = {}
+        for key, f in DISTURBANCE_SCHEMA.items():
+            if key in d:
+                vals[key] = _convert(d[key], f, f"{name} {key}", where)
+            elif f.default is not None:
+                vals[key] = f.default
+            else:
+                raise ScenarioError(f"{where}: missing key {name} {key}")
+        out.append(Disturbance(**vals))
+    return tuple(out)
+
+
 def _check_consistency(s: Scenario, where: str) -> None:
     c = s.controller
     if c["kappa_off"] > c["kappa_on"]:
@@ -209,6 +266,8 @@ def parse(raw: dict, where: str, base_dir: Path | None = None, check_files: bool
         if key in ("name", "description"):
             if not isinstance(value, str):
                 raise ScenarioError(f"{where}: {key} = {value!r} must be a string")
+        elif key == "disturbance":
+            continue  # an array of tables, checked by _disturbances
         elif key not in SCHEMA:
             raise ScenarioError(f"{where}: unknown key {key!r} (sections: {', '.join(SCHEMA)})")
         elif not isinstance(value, dict):
@@ -255,7 +314,8 @@ def parse(raw: dict, where: str, base_dir: Path | None = None, check_files: bool
     me = sections.pop("model_error")
     s = Scenario(name=raw.get("name", Path(where).stem), source=where, trajectory_file=tfile,
                  trajectory_name=tname, model_error=ModelError(**me),
-                 description=raw.get("description", ""), raw=raw, **sections)
+                 description=raw.get("description", ""), raw=raw,
+                 disturbances=_disturbances(raw.get("disturbance", []), where), **sections)
     _check_consistency(s, where)
     return s
 

@@ -1,7 +1,8 @@
 # Controller library (libc + libm only): models, trajectory, multi-model CTC, supervisor.
 # One object library, two products: a static archive (FMU, bench runtime) and the
 # shared library of the Python binding in build/lib/.
-add_library(fivebar_controller_obj OBJECT src/models.c src/trajectory.c src/controller.c)
+add_library(fivebar_controller_obj OBJECT src/models.c src/trajectory.c src/controller.c
+  src/mode_estimator.c)
 target_include_directories(fivebar_controller_obj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fivebar_controller_obj PUBLIC fivebar_mechanics)
 
@@ -43,7 +44,7 @@ if(TARGET fmu_fmi2_obj)
     ${CMAKE_CURRENT_SOURCE_DIR}/fmu/controller_model.c ${FBC_HEADER}
     ${CMAKE_CURRENT_SOURCE_DIR}/include/fivebar_controller.h
     ${CMAKE_CURRENT_SOURCE_DIR}/src/models.c ${CMAKE_CURRENT_SOURCE_DIR}/src/trajectory.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.c ${CMAKE_CURRENT_SOURCE_DIR}/src/mode_estimator.c
     ${CMAKE_SOURCE_DIR}/mechanics/src/fivebar_mechanics.c
     ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
     ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h

@@ -54,13 +54,32 @@ class FbParams(C.Structure):
     _fields_ += [("working_mode", I2)]
 
 
+class FbcModeConfig(C.Structure):
+    _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
+                ("kappa_band", C.c_double), ("delay_steps", C.c_int)]
+
+
+class FbcModeOutput(C.Structure):
+    _fields_ = [("mode", C.c_int), ("confidence", C.c_double), ("state", C.c_int),
+                ("llr", C.c_double), ("rss", D2), ("abs_kappa", C.c_double),
+                ("contradictions", C.c_ulong)]
+
+
+REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
+CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
+MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps")
+
+
 class FbcConfig(C.Structure):
     _fields_ = [("model", FbParams), ("variant", C.c_int), ("kp", D2), ("kd", D2),
                 ("kappa_on", C.c_double), ("kappa_off", C.c_double), ("blend", C.c_int),
                 ("tau_max", D2), ("q_min", D2), ("q_max", D2), ("qd_max", D2),
                 ("following_error_max", C.c_double), ("type1_min", C.c_double),
                 ("b1b2_min", C.c_double), ("traj_tol", C.c_double), ("ff_advance", C.c_double),
-                ("stale_steps", C.c_int), ("stale_qd_ref_min", C.c_double)]
+                ("stale_steps", C.c_int), ("stale_qd_ref_min", C.c_double),
+                ("mode_estimator", C.c_int), ("mode", FbcModeConfig),
+                ("mode_ref_margin", C.c_double), ("failed_crossing_reaction", C.c_int),
+                ("passive_sensor", C.c_int)]
 
 
 class FbcOutput(C.Structure):
@@ -70,7 +89,10 @@ class FbcOutput(C.Structure):
                 ("kappa", C.c_double), ("error", D2), ("active_model", C.c_int),
                 ("blend_weight", C.c_double), ("saturated", I2),
                 ("saturation_count", C.c_ulong * 2), ("steps", C.c_ulong),
-                ("fault", C.c_int), ("fault_message", C.c_char_p)]
+                ("fault", C.c_int), ("fault_message", C.c_char_p),
+                ("mode_est", C.c_int), ("mode_conf", C.c_double), ("crossing_state", C.c_int),
+                ("mode_sensor", C.c_int), ("mode_disagreements", C.c_ulong),
+                ("holding", C.c_int)]
 
 
 class FbcReference(C.Structure):
@@ -127,6 +149,13 @@ def lib() -> C.CDLL:
         "fbc_fault_code": (C.c_int, [C.c_void_p]),
         "fbc_fault_message": (cp, [C.c_void_p]),
         "fbc_fault_name": (cp, [C.c_int]),
+        "fbc_set_passive_angle": (None, [C.c_void_p, C.c_double]),
+        "fbc_mode_config_default": (FbcModeConfig, []),
+        "fbc_mode_config_check": (C.c_int, [P(FbcModeConfig), cp, sz]),
+        "fbc_mode_estimator_size": (sz, []),
+        "fbc_mode_init": (None, [C.c_void_p, P(FbcModeConfig), C.c_int]),
+        "fbc_mode_update": (P(FbcModeOutput), [C.c_void_p, P(FbParams), C.c_double, dp, dp]),
+        "fbc_crossing_state_name": (cp, [C.c_int]),
     }
     for name, (res, args) in sig.items():
         f = getattr(L, name)
@@ -316,6 +345,11 @@ class Config:
     ff_advance: float
     stale_steps: int
     stale_qd_ref_min: float
+    mode_estimator: bool
+    mode: dict  # fbc_mode_config: window, sigma_q, decide_llr, kappa_band, delay_steps
+    mode_ref_margin: float
+    failed_crossing_reaction: str  # "stop" or "hold"
+    passive_sensor: bool
 
     @classmethod
     def default(cls, model: Params | None = None) -> "Config":
@@ -336,7 +370,12 @@ class Config:
                    qd_max=t2(c.qd_max), following_error_max=c.following_error_max,
                    type1_min=c.type1_min, b1b2_min=c.b1b2_min, traj_tol=c.traj_tol,
                    ff_advance=c.ff_advance, stale_steps=int(c.stale_steps),
-                   stale_qd_ref_min=c.stale_qd_ref_min)
+                   stale_qd_ref_min=c.stale_qd_ref_min, mode_estimator=bool(c.mode_estimator),
+                   mode={k: getattr(c.mode, k) for k in MODE_FIELDS},
+                   mode_ref_margin=c.mode_ref_margin,
+                   failed_crossing_reaction={v: k for k, v in REACTIONS.items()}.get(
+                       c.failed_crossing_reaction, str(c.failed_crossing_reaction)),
+                   passive_sensor=bool(c.passive_sensor))
 
     def with_changes(self, **changes) -> "Config":
         """A copy with some fields replaced (validated when used)."""
@@ -364,10 +403,30 @@ class Config:
             setattr(c, name, float(getattr(self, name)))
         c.stale_steps = int(self.stale_steps)
         c.blend = 1 if self.blend else 0
+        c.mode_estimator = 1 if self.mode_estimator else 0
+        c.mode = mode_config_to_c(self.mode)
+        c.mode_ref_margin = float(self.mode_ref_margin)
+        if self.failed_crossing_reaction not in REACTIONS:
+            raise ControllerError(f"config: failed_crossing_reaction = "
+                                  f"{self.failed_crossing_reaction!r}: must be one of {sorted(REACTIONS)}")
+        c.failed_crossing_reaction = REACTIONS[self.failed_crossing_reaction]
+        c.passive_sensor = 1 if self.passive_sensor else 0
         m = _msg()
         if lib().fbc_config_check(C.byref(c), m, MSG_LEN) != 0:
             raise ControllerError(f"config: {m.value.decode()}")
         return c
+
+
+def mode_config_to_c(mode: dict) -> FbcModeConfig:
+    """Estimator settings (any subset of MODE_FIELDS over the C defaults) as the C struct."""
+    unknown = set(mode) - set(MODE_FIELDS)
+    if unknown:
+        raise ControllerError(f"config: mode.{sorted(unknown)[0]}: unknown estimator setting "
+                              f"(known: {', '.join(MODE_FIELDS)})")
+    c = lib().fbc_mode_config_default()
+    for k, v in mode.items():
+        setattr(c, k, int(v) if k in ("window", "delay_steps") else float(v))
+    return c
 
 
 # --- trajectory ------------------------------------------------------------------------
@@ -485,6 +544,12 @@ class StepOutput:
     steps: int
     fault: int
     fault_message: str
+    mode_est: int
+    mode_conf: float
+    crossing_state: str
+    mode_sensor: int
+    mode_disagreements: int
+    holding: bool
 
     @classmethod
     def from_c(cls, o: FbcOutput) -> "StepOutput":
@@ -497,7 +562,11 @@ class StepOutput:
                    saturated=(bool(o.saturated[0]), bool(o.saturated[1])),
                    saturation_count=(int(o.saturation_count[0]), int(o.saturation_count[1])),
                    steps=int(o.steps), fault=int(o.fault),
-                   fault_message=(o.fault_message or b"").decode())
+                   fault_message=(o.fault_message or b"").decode(), mode_est=int(o.mode_est),
+                   mode_conf=float(o.mode_conf),
+                   crossing_state=CROSSING_STATES.get(o.crossing_state, str(o.crossing_state)),
+                   mode_sensor=int(o.mode_sensor), mode_disagreements=int(o.mode_disagreements),
+                   holding=bool(o.holding))
 
 
 class Controller:
@@ -535,6 +604,10 @@ class Controller:
         """Clear the latched fault, counters and switching state."""
         lib().fbc_reset(self._h)
 
+    def set_passive_angle(self, phi1: float) -> None:
+        """The passive-joint sensor's phi1 (rad) for the next step (passive_sensor on)."""
+        lib().fbc_set_passive_angle(self._h, float(phi1))
+
     @property
     def fault(self) -> int:
         return int(lib().fbc_fault_code(self._h))
@@ -547,3 +620,27 @@ class Controller:
 def fault_name(code: int) -> str:
     """Short name of a fault code, from the C library."""
     return lib().fbc_fault_name(int(code)).decode()
+
+
+class ModeEstimator:
+    """The assembly-mode estimator alone (fbc_mode_*): feed it measured q and the previous
+    torque command, sample by sample."""
+
+    def __init__(self, mode0: int, params: Params | None = None, **settings: float) -> None:
+        self._cfg = mode_config_to_c(settings)
+        m = _msg()
+        if lib().fbc_mode_config_check(C.byref(self._cfg), m, MSG_LEN) != 0:
+            raise ControllerError(f"estimator: {m.value.decode()}")
+        self._par = _par(params)
+        self._buf = C.create_string_buffer(int(lib().fbc_mode_estimator_size()))
+        lib().fbc_mode_init(self._buf, C.byref(self._cfg), int(mode0))
+        self._q, self._tau = D2(), D2()
+
+    def update(self, t: float, q: Sequence[float], tau_cmd_prev: Sequence[float]) -> FbcModeOutput:
+        """One sample; returns a copy of the estimate (mode, confidence, state, llr, ...)."""
+        self._q[0], self._q[1] = q[0], q[1]
+        self._tau[0], self._tau[1] = tau_cmd_prev[0], tau_cmd_prev[1]
+        o = lib().fbc_mode_update(self._buf, C.byref(self._par), float(t), self._q, self._tau)
+        out = FbcModeOutput()
+        C.pointer(out)[0] = o[0]
+        return out

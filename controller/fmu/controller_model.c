@@ -68,6 +68,10 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_B1B2MIN: return &c->b1b2_min;
     case FBC_VR_TRAJTOL: return &c->traj_tol;
     case FBC_VR_STALEQDREFMIN: return &c->stale_qd_ref_min;
+    case FBC_VR_MODESIGMAQ: return &c->mode.sigma_q;
+    case FBC_VR_MODEDECIDELLR: return &c->mode.decide_llr;
+    case FBC_VR_MODEKAPPABAND: return &c->mode.kappa_band;
+    case FBC_VR_MODEREFMARGIN: return &c->mode_ref_margin;
     case FBC_VR_MODEL_GEOMETRY_D: return &p->d;
     case FBC_VR_MODEL_GEOMETRY_L1: return &p->l1;
     case FBC_VR_MODEL_GEOMETRY_L2: return &p->l2;
@@ -119,6 +123,9 @@ static fmu_status set_integer(void *mv, uint32_t vr, int32_t v)
     case FBC_VR_MODEL_WORKINGMODE_1: m->cfg.model.working_mode[0] = v; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_2: m->cfg.model.working_mode[1] = v; return FMU_OK;
     case FBC_VR_STALESTEPS: m->cfg.stale_steps = v; return FMU_OK;
+    case FBC_VR_MODEWINDOW: m->cfg.mode.window = v; return FMU_OK;
+    case FBC_VR_MODEDELAYSTEPS: m->cfg.mode.delay_steps = v; return FMU_OK;
+    case FBC_VR_FAILEDCROSSINGREACTION: m->cfg.failed_crossing_reaction = v; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Integer", vr);
     return FMU_ERROR;
@@ -129,6 +136,10 @@ static fmu_status set_boolean(void *mv, uint32_t vr, int v)
     model *m = mv;
     if (vr == FBC_VR_BLEND) {
         m->cfg.blend = v ? 1 : 0;
+        return FMU_OK;
+    }
+    if (vr == FBC_VR_MODEESTIMATOR) {
+        m->cfg.mode_estimator = v ? 1 : 0;
         return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Boolean", vr);
@@ -171,6 +182,7 @@ static fmu_status get_real(void *mv, uint32_t vr, double *v)
     case FBC_VR_EE_Y: *v = isfinite(o->y) ? o->y : 0.0; return FMU_OK;
     case FBC_VR_ERROR_1: *v = o->error[0]; return FMU_OK;
     case FBC_VR_ERROR_2: *v = o->error[1]; return FMU_OK;
+    case FBC_VR_MODECONFIDENCE: *v = o->mode_conf; return FMU_OK;
     }
     if ((p = real_ptr(m, vr))) { *v = *p; return FMU_OK; }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a Real", vr);
@@ -189,6 +201,11 @@ static fmu_status get_integer(void *mv, uint32_t vr, int32_t *v)
     case FBC_VR_MODEL_WORKINGMODE_1: *v = m->cfg.model.working_mode[0]; return FMU_OK;
     case FBC_VR_MODEL_WORKINGMODE_2: *v = m->cfg.model.working_mode[1]; return FMU_OK;
     case FBC_VR_STALESTEPS: *v = m->cfg.stale_steps; return FMU_OK;
+    case FBC_VR_MODEESTIMATE: *v = m->out.mode_est; return FMU_OK;
+    case FBC_VR_CROSSINGSTATE: *v = m->out.crossing_state; return FMU_OK;
+    case FBC_VR_MODEWINDOW: *v = m->cfg.mode.window; return FMU_OK;
+    case FBC_VR_MODEDELAYSTEPS: *v = m->cfg.mode.delay_steps; return FMU_OK;
+    case FBC_VR_FAILEDCROSSINGREACTION: *v = m->cfg.failed_crossing_reaction; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not an Integer", vr);
     return FMU_ERROR;
@@ -202,6 +219,7 @@ static fmu_status get_boolean(void *mv, uint32_t vr, int *v)
     case FBC_VR_SATURATED_1: *v = m->out.saturated[0]; return FMU_OK;
     case FBC_VR_SATURATED_2: *v = m->out.saturated[1]; return FMU_OK;
     case FBC_VR_BLEND: *v = m->cfg.blend; return FMU_OK;
+    case FBC_VR_MODEESTIMATOR: *v = m->cfg.mode_estimator; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a Boolean", vr);
     return FMU_ERROR;

@@ -29,8 +29,10 @@ extern "C" {
 /** Version of this API; bumped on every compatible extension
  *  (2: fbc_forward_dynamics, fbc_config.ff_advance, fbc_state_*;
  *   3: stale-measurement supervision, fbc_config.stale_steps/stale_qd_min;
- *   4: stale check on the reference speed, stale_qd_ref_min, on by default). */
-#define FBC_API_VERSION 4
+ *   4: stale check on the reference speed, stale_qd_ref_min, on by default;
+ *   5: assembly-mode estimator fbc_mode_*, failed-crossing supervision and reaction,
+ *      passive-joint sensor; fields appended to fbc_config and fbc_output). */
+#define FBC_API_VERSION 5
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -151,6 +153,78 @@ const char *fbc_trajectory_meta(const fbc_trajectory *traj, const char *key);
 int fbc_trajectory_eval(const fbc_trajectory *traj, double t, fbc_reference *ref);
 
 /* ------------------------------------------------------------------------- */
+/* Assembly-mode estimator (src/mode_estimator.c)                            */
+/* ------------------------------------------------------------------------- */
+
+/** Longest estimator window (samples), longest torque delay (samples) + 1, ring length. */
+#define FBC_MODE_MAX_WINDOW 200
+#define FBC_MODE_MAX_DELAY 8
+#define FBC_MODE_RING (FBC_MODE_MAX_WINDOW + 2)
+
+/** Crossing state (fbc_mode_output.state; the controller FMU's crossingState). */
+typedef enum {
+    FBC_CROSS_APPROACHING = 0, /* no band passage yet: still in the start mode */
+    FBC_CROSS_IN_BAND = 1,     /* |kappa| < kappa_band, or left it and not yet decided */
+    FBC_CROSS_CROSSED = 2,     /* decided after a band passage: the other mode than at start */
+    FBC_CROSS_RETURNED = 3     /* decided after a band passage: back in the start mode */
+} fbc_crossing_state;
+
+/** Estimator settings. Start from fbc_mode_config_default(). */
+typedef struct {
+    int window;         /* samples of the fit window, [4, FBC_MODE_MAX_WINDOW]; default 20 */
+    double sigma_q;     /* encoder noise std (rad), >= 0; default 17-bit quantization res/sqrt(12) */
+    double decide_llr;  /* |log-likelihood ratio| that decides after a band passage; default 9.2 */
+    double kappa_band;  /* |kappa| below which the modes are not told apart; default 0.05 */
+    int delay_steps;    /* samples between a torque command and the plant; default 1 */
+} fbc_mode_config;
+
+/** Estimate after one sample. */
+typedef struct {
+    int mode;           /* +1, -1, or 0 while undecided */
+    double confidence;  /* posterior of mode from the most decisive window since the band
+                           passage, in [0, 1]; 1 for the known start mode; 0 when undecided */
+    int state;          /* fbc_crossing_state */
+    double llr;         /* log-likelihood ratio of the current window, > 0 favours +1 */
+    double rss[2];      /* residual sums of squares of the window fits, modes +1 and -1 (rad^2) */
+    double abs_kappa;   /* |kappa| of the measured q (the same on both branches) */
+    unsigned long contradictions; /* samples where the window contradicted the held mode */
+} fbc_mode_output;
+
+/** Estimator state: plain data of fixed size (embedded in the controller and its saved state). */
+typedef struct {
+    fbc_mode_config cfg;
+    int start_mode, held, in_band;
+    unsigned long passages, contradictions;
+    double best_llr;
+    int head, count;                      /* ring of the last samples */
+    double t[FBC_MODE_RING], q[FBC_MODE_RING][2];
+    double acc[2][FBC_MODE_RING][2];      /* predicted qdd of interval j, per hypothesis */
+    double cmd[FBC_MODE_MAX_DELAY][2];    /* last torque commands, newest first */
+    fbc_mode_output out;
+} fbc_mode_estimator;
+
+/** Default settings (17-bit encoders, 20-sample window, one sample of delay). */
+fbc_mode_config fbc_mode_config_default(void);
+
+/** Validate settings; 0, or -1 and "mode.field = value: reason" in msg. */
+int fbc_mode_config_check(const fbc_mode_config *cfg, char *msg, size_t msg_len);
+
+/** Start an estimator in the known start mode mode0 (+1 or -1). */
+void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0);
+
+/** One sample: measured q at time t and the torque commanded at the previous sample (the
+ *  estimator delays it by cfg.delay_steps to get what acted on the plant). model: the
+ *  controller's parameters. No allocation. Returns the estimate (owned by e). */
+const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
+                                       const double q[2], const double tau_cmd_prev[2]);
+
+/** sizeof(fbc_mode_estimator), for bindings that allocate it. */
+size_t fbc_mode_estimator_size(void);
+
+/** Name of a crossing state ("approaching", "in band", "crossed", "returned"). */
+const char *fbc_crossing_state_name(int state);
+
+/* ------------------------------------------------------------------------- */
 /* Controller                                                                */
 /* ------------------------------------------------------------------------- */
 
@@ -182,8 +256,18 @@ typedef enum {
     FBC_FAULT_B1B2 = 8,             /* measured elbows closer than b1b2_min */
     FBC_FAULT_MODEL = 9,            /* model singular or non-finite torque demand */
     FBC_FAULT_NOT_STARTED = 10,     /* reserved: step on a controller that failed init */
-    FBC_FAULT_STALE_MEASUREMENT = 11 /* q_i bitwise frozen stale_steps steps, reference moving */
+    FBC_FAULT_STALE_MEASUREMENT = 11, /* q_i bitwise frozen stale_steps steps, reference moving */
+    FBC_FAULT_FAILED_CROSSING = 12  /* the robot's assembly mode (estimated or read) differs from
+                                       the reference's once it left the band by a margin; the
+                                       reaction (failed_crossing_reaction) may keep a torque */
 } fbc_fault;
+
+/** What the controller does on FBC_FAULT_FAILED_CROSSING. */
+typedef enum {
+    FBC_REACT_STOP = 0, /* zero torque, as every other fault */
+    FBC_REACT_HOLD = 1  /* hold the pose of the fault instant in the true mode, with that mode's
+                           model (multi-model weight on its own |kappa|); any later fault stops */
+} fbc_reaction;
 
 /** Controller configuration. Start from fbc_config_default() and change fields. */
 typedef struct {
@@ -205,6 +289,16 @@ typedef struct {
                                    while |qd_ref_i| > stale_qd_ref_min (a frozen sensor); 0 = off;
                                    default 20 */
     double stale_qd_ref_min;    /* rad/s, >= 0; default 0.05 */
+    /* assembly mode (API 5) */
+    int mode_estimator;         /* 1: estimate the mode (fbc_mode_*), use its branch for the
+                                   measured pose (simplified model only while undecided) and
+                                   supervise it; 0: the DGM branch closest to the reference; default 0 */
+    fbc_mode_config mode;       /* estimator settings */
+    double mode_ref_margin;     /* failed crossing: the reference's |kappa| > mode.kappa_band + this
+                                   and its mode differs from the robot's; >= 0, default 0.05 */
+    int failed_crossing_reaction; /* fbc_reaction; default FBC_REACT_STOP */
+    int passive_sensor;         /* 1: phi1 is measured (fbc_set_passive_angle before every step):
+                                   the mode is read from it and the estimate cross-checked; default 0 */
 } fbc_config;
 
 /** Output of one control step. */
@@ -223,6 +317,15 @@ typedef struct {
     unsigned long steps;        /* steps since init/reset */
     int fault;                  /* fbc_fault, latched */
     const char *fault_message;  /* "" when fault == 0; owned by the controller */
+    int mode_est;               /* robot's assembly mode as the controller takes it: the
+                                   sensor's, else the estimate (+1/-1, 0 undecided), else (estimator
+                                   off) the sign of the branch closest to the reference */
+    double mode_conf;           /* confidence in mode_est, [0, 1] (1 read from the sensor, 0 with
+                                   the estimator off or undecided) */
+    int crossing_state;         /* fbc_crossing_state of the estimator (APPROACHING when off) */
+    int mode_sensor;            /* mode read from the passive-joint sensor, 0 without one */
+    unsigned long mode_disagreements; /* steps where estimate and sensor (both decided) differed */
+    int holding;                /* 1 while the hold reaction of a failed crossing drives the robot */
 } fbc_output;
 
 /** Opaque controller state. */
@@ -261,6 +364,12 @@ int fbc_fault_code(const fbc_controller *ctrl);
 
 /** Latched fault message ("" when none). */
 const char *fbc_fault_message(const fbc_controller *ctrl);
+
+/** Measured absolute angle of distal link 1 (rad) for the next fbc_step (passive_sensor = 1). */
+void fbc_set_passive_angle(fbc_controller *ctrl, double phi1);
+
+/** The assembly-mode estimator of the controller (its state after the last step). */
+const fbc_mode_estimator *fbc_get_mode_estimator(const fbc_controller *ctrl);
 
 /** Short name of a fault code ("none", "position limit", ...). */
 const char *fbc_fault_name(int code);

@@ -18,6 +18,14 @@ struct fbc_controller {
     unsigned long sat_count[2], steps;
     double prev_q[2];  /* last measured q, for the stale-measurement check */
     int repeats[2];    /* consecutive steps q_i repeated bit for bit while |qd_ref_i| is high */
+    int start_mode;    /* sign of the reference's kappa at its first sample */
+    fbc_mode_estimator est;
+    double last_tau[2]; /* torque output of the previous step (the estimator's input) */
+    double phi1_meas;  /* passive-joint sensor reading for the next step (NaN: none given) */
+    unsigned long disagreements;
+    int holding;       /* hold reaction active */
+    double hold_q[2], hold_C[2], hold_kappa;
+    int hold_mode;
 };
 
 fbc_config fbc_config_default(void)
@@ -45,6 +53,11 @@ fbc_config fbc_config_default(void)
      * encoder at 1 kHz (5 at 4 kHz); a reference at rest (qd_ref = 0) never trips it */
     c.stale_steps = 20;
     c.stale_qd_ref_min = 0.05;
+    c.mode_estimator = 0;
+    c.mode = fbc_mode_config_default();
+    c.mode_ref_margin = 0.05;
+    c.failed_crossing_reaction = FBC_REACT_STOP;
+    c.passive_sensor = 0;
     return c;
 }
 
@@ -121,6 +134,22 @@ int fbc_config_check(const fbc_config *c, char *msg, size_t n)
         snprintf(msg, n, "blend = %d: must be 0 or 1", c->blend);
         return -1;
     }
+    if (c->mode_estimator != 0 && c->mode_estimator != 1) {
+        snprintf(msg, n, "mode_estimator = %d: must be 0 or 1", c->mode_estimator);
+        return -1;
+    }
+    if (c->passive_sensor != 0 && c->passive_sensor != 1) {
+        snprintf(msg, n, "passive_sensor = %d: must be 0 or 1", c->passive_sensor);
+        return -1;
+    }
+    if (c->failed_crossing_reaction != FBC_REACT_STOP && c->failed_crossing_reaction != FBC_REACT_HOLD) {
+        snprintf(msg, n, "failed_crossing_reaction = %d: must be 0 (stop) or 1 (hold)",
+                 c->failed_crossing_reaction);
+        return -1;
+    }
+    if (check_pos("mode_ref_margin", c->mode_ref_margin, 0, msg, n) ||
+        fbc_mode_config_check(&c->mode, msg, n))
+        return -1;
     if (c->type1_min >= 1.0) {
         snprintf(msg, n, "type1_min = %g: must be < 1 (it bounds |sin(phi_i - q_i)|)", c->type1_min);
         return -1;
@@ -183,6 +212,11 @@ fbc_controller *fbc_create(const fbc_config *cfg, const fbc_trajectory *traj, ch
     }
     c->cfg = *cfg;
     c->traj = traj;
+    double t0, t1;
+    fbc_reference r0;
+    fbc_trajectory_span(traj, &t0, &t1);
+    fbc_trajectory_eval(traj, t0, &r0);
+    c->start_mode = r0.kappa >= 0.0 ? 1 : -1;
     fbc_reset(c);
     return c;
 }
@@ -198,6 +232,21 @@ void fbc_reset(fbc_controller *c)
     c->steps = 0;
     c->prev_q[0] = c->prev_q[1] = NAN; /* never equal */
     c->repeats[0] = c->repeats[1] = 0;
+    fbc_mode_init(&c->est, &c->cfg.mode, c->start_mode);
+    c->last_tau[0] = c->last_tau[1] = 0.0;
+    c->phi1_meas = NAN;
+    c->disagreements = 0;
+    c->holding = 0;
+}
+
+void fbc_set_passive_angle(fbc_controller *c, double phi1) { c->phi1_meas = phi1; }
+
+const fbc_mode_estimator *fbc_get_mode_estimator(const fbc_controller *c) { return &c->est; }
+
+/* The failed-crossing fault with the hold reaction keeps driving the robot. */
+static int hold_active(const fbc_controller *c)
+{
+    return c->holding && c->fault == FBC_FAULT_FAILED_CROSSING;
 }
 
 int fbc_fault_code(const fbc_controller *c) { return c->fault; }
@@ -236,6 +285,7 @@ const char *fbc_fault_name(int code)
     case FBC_FAULT_MODEL: return "model failure";
     case FBC_FAULT_NOT_STARTED: return "not started";
     case FBC_FAULT_STALE_MEASUREMENT: return "stale measurement";
+    case FBC_FAULT_FAILED_CROSSING: return "failed crossing";
     }
     return "unknown fault";
 }
@@ -275,13 +325,69 @@ static void zero_torque(fbc_output *o)
 
 static int finish(fbc_controller *c, fbc_output *o)
 {
-    if (c->fault) zero_torque(o);
+    if (c->fault && !hold_active(c)) zero_torque(o);
+    c->last_tau[0] = o->tau[0];
+    c->last_tau[1] = o->tau[1];
+    o->holding = hold_active(c);
+    o->mode_disagreements = c->disagreements;
     o->saturation_count[0] = c->sat_count[0];
     o->saturation_count[1] = c->sat_count[1];
     o->steps = c->steps;
     o->fault = c->fault;
     o->fault_message = c->fault_msg;
     return c->fault;
+}
+
+/* The reference of the hold reaction: the pose of the fault instant, at rest. */
+static void hold_reference(const fbc_controller *c, fbc_reference *r, fbc_output *o)
+{
+    memset(r, 0, sizeof *r);
+    r->q[0] = c->hold_q[0];
+    r->q[1] = c->hold_q[1];
+    r->x = c->hold_C[0];
+    r->y = c->hold_C[1];
+    r->kappa = c->hold_kappa;
+    for (int i = 0; i < 2; i++) {
+        o->q_ref[i] = r->q[i];
+        o->qd_ref[i] = o->qdd_ref[i] = 0.0;
+    }
+    o->x_ref = r->x; o->y_ref = r->y; o->kappa_ref = r->kappa;
+}
+
+/* The mode the supervisor takes for the robot this step: read from the passive-joint sensor,
+ * else estimated; 0 when unknown. Writes the mode outputs. -1 on a sensor fault. */
+static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output *o)
+{
+    const fbc_config *g = &c->cfg;
+    int mode = 0;
+    if (g->mode_estimator) {
+        const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, c->last_tau);
+        mode = m->mode;
+        o->mode_est = m->mode;
+        o->mode_conf = m->confidence;
+        o->crossing_state = m->state;
+    }
+    if (g->passive_sensor) {
+        double Cp[2], Cm[2], php[2], phm[2];
+        const double phi1 = c->phi1_meas;
+        c->phi1_meas = NAN; /* one reading per step */
+        if (!isfinite(phi1)) {
+            TRIP(c, FBC_FAULT_NONFINITE_MEAS, "t = %g: passive_sensor = 1 but phi1 = %g (no finite "
+                 "reading given with fbc_set_passive_angle)", t, phi1);
+            return -1;
+        }
+        if (fb_dgm(&g->model, q, 1, Cp, php) == FB_OK && fb_dgm(&g->model, q, -1, Cm, phm) == FB_OK) {
+            const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
+            const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
+            o->mode_sensor = ep <= em ? 1 : -1;
+        }
+        if (g->mode_estimator && mode != 0 && o->mode_sensor != 0 && mode != o->mode_sensor)
+            c->disagreements++;
+        mode = o->mode_sensor;
+        o->mode_est = mode;
+        o->mode_conf = mode != 0 ? 1.0 : 0.0;
+    }
+    return mode;
 }
 
 static int all_finite(const double *v, int n)
@@ -313,7 +419,11 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
             r.qdd[1] = o->qdd_ref[1] = ra.qdd[1];
         }
     }
-    if (c->fault) return finish(c, o);
+    if (hold_active(c)) hold_reference(c, &r, o);
+    o->mode_est = c->cfg.mode_estimator ? c->est.out.mode : 0;
+    o->mode_conf = c->cfg.mode_estimator ? c->est.out.confidence : 0.0;
+    o->crossing_state = c->est.out.state;
+    if (c->fault && !hold_active(c)) return finish(c, o);
 
     /* --- supervisor: measurements and reference -------------------------------------- */
     if (!isfinite(t) || !all_finite(q, 2) || !all_finite(qd, 2)) {
@@ -326,6 +436,25 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
         TRIP(c, FBC_FAULT_NONFINITE_REF, "at t = %g: q_ref = (%g, %g), qd_ref = (%g, %g), "
              "qdd_ref = (%g, %g)", t, r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1]);
         return finish(c, o);
+    }
+    const int known = g->mode_estimator || g->passive_sensor;
+    const int mode = known ? robot_mode(c, t, q, o) : 0;
+    if (c->fault && !hold_active(c)) return finish(c, o);
+    if (known && mode != 0 && !c->holding && fabs(r.kappa) > g->mode.kappa_band + g->mode_ref_margin &&
+        mode != (r.kappa > 0.0 ? 1 : -1)) {
+        TRIP(c, FBC_FAULT_FAILED_CROSSING, "t = %g: robot in mode %+d (confidence %.3f, %s), "
+             "reference in mode %+d (kappa_ref = %.3f); reaction: %s", t, mode, o->mode_conf,
+             g->passive_sensor ? "passive-joint sensor" : "estimated", r.kappa > 0.0 ? 1 : -1,
+             r.kappa, g->failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop");
+        if (g->failed_crossing_reaction != FBC_REACT_HOLD) return finish(c, o);
+        double C[2], phi[2];
+        if (fb_dgm(par, q, mode, C, phi) != FB_OK) return finish(c, o); /* cannot hold: stop */
+        c->holding = 1;
+        c->hold_mode = mode;
+        c->hold_q[0] = q[0]; c->hold_q[1] = q[1];
+        c->hold_C[0] = C[0]; c->hold_C[1] = C[1];
+        c->hold_kappa = fb_kappa(phi);
+        hold_reference(c, &r, o);
     }
     if (g->stale_steps > 0) {
         /* A joint whose reference moves faster than stale_qd_ref_min cannot keep the same
@@ -378,7 +507,10 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
         return finish(c, o);
     }
     const double dp = hypot(Cp[0] - r.x, Cp[1] - r.y), dm = hypot(Cm[0] - r.x, Cm[1] - r.y);
-    const double *Cmeas = dp <= dm ? Cp : Cm, *phi = dp <= dm ? php : phm;
+    /* the robot's mode when known (hold: the mode of the fault), else the closest branch */
+    const int branch = c->holding ? c->hold_mode : (mode != 0 ? mode : (dp <= dm ? 1 : -1));
+    const double *Cmeas = branch > 0 ? Cp : Cm, *phi = branch > 0 ? php : phm;
+    if (!known) o->mode_est = branch;
     const double p[4] = {q[0], q[1], phi[0], phi[1]};
     o->x = Cmeas[0]; o->y = Cmeas[1]; o->kappa = fb_kappa(phi);
     if (fbc_type1_clearance(p) < g->type1_min) {
@@ -391,7 +523,9 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
     double v[2];
     for (int i = 0; i < 2; i++)
         v[i] = r.qdd[i] + g->kd[i] * (r.qd[i] - qd[i]) + g->kp[i] * o->error[i];
-    const double w = full_weight(c, fabs(o->kappa));
+    /* mode unknown (undecided estimate): the simplified model only, never the full model of
+     * a branch that may be the wrong one */
+    const double w = known && mode == 0 && !c->holding ? 0.0 : full_weight(c, fabs(o->kappa));
     double tf[2] = {0.0, 0.0}, ts[2] = {0.0, 0.0};
     if (w > 0.0) {
         double phid[2], phidd[2];

@@ -1,0 +1,232 @@
+/* Assembly-mode estimator (fivebar_controller.h, fbc_mode_*).
+ *
+ * Both assembly modes share q, so the encoders alone cannot tell them apart; their dynamics
+ * differ: for the same q, qd and torque the two branches predict different joint
+ * accelerations. Each hypothesis a = +-1 predicts the joint motion over a sliding window of
+ * measured samples (forward dynamics on the DGM branch a, the torques that reached the plant);
+ * the hypothesis whose double-integrated acceleration, plus a free offset and rate per axis,
+ * fits the measured angles better wins. The log-likelihood ratio of the two fits (Gaussian
+ * residuals, variance the larger of the encoder's and the better fit's own) is the evidence.
+ *
+ * The mode can only change where |kappa| (the same for both branches, known from q) is near
+ * 0, so: outside that band the estimate is held (continuity); in it the estimate is 0
+ * (undecided); after leaving it the window refills and the first decisive window (|LLR| >=
+ * decide_llr) sets the new estimate, held until the next band passage. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fivebar_controller.h"
+
+fbc_mode_config fbc_mode_config_default(void)
+{
+    fbc_mode_config c;
+    memset(&c, 0, sizeof c);
+    c.window = 20;
+    c.sigma_q = 2.0 * 3.14159265358979323846 / 131072.0 / sqrt(12.0); /* 17-bit quantization */
+    c.decide_llr = 9.2; /* 1e4 : 1 */
+    c.kappa_band = 0.05;
+    c.delay_steps = 1;
+    return c;
+}
+
+int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
+{
+    if (c->window < 4 || c->window > FBC_MODE_MAX_WINDOW) {
+        snprintf(msg, n, "mode.window = %d: must be in [4, %d] samples", c->window,
+                 FBC_MODE_MAX_WINDOW);
+        return -1;
+    }
+    if (!isfinite(c->sigma_q) || !(c->sigma_q >= 0.0)) {
+        snprintf(msg, n, "mode.sigma_q = %g: must be a finite number >= 0 (rad)", c->sigma_q);
+        return -1;
+    }
+    if (!isfinite(c->decide_llr) || !(c->decide_llr > 0.0)) {
+        snprintf(msg, n, "mode.decide_llr = %g: must be a finite number > 0", c->decide_llr);
+        return -1;
+    }
+    if (!isfinite(c->kappa_band) || !(c->kappa_band > 0.0) || !(c->kappa_band < 1.0)) {
+        snprintf(msg, n, "mode.kappa_band = %g: must be in (0, 1)", c->kappa_band);
+        return -1;
+    }
+    if (c->delay_steps < 0 || c->delay_steps >= FBC_MODE_MAX_DELAY) {
+        snprintf(msg, n, "mode.delay_steps = %d: must be in [0, %d]", c->delay_steps,
+                 FBC_MODE_MAX_DELAY - 1);
+        return -1;
+    }
+    return 0;
+}
+
+void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
+{
+    memset(e, 0, sizeof *e);
+    e->cfg = *cfg;
+    e->held = mode0 >= 0 ? 1 : -1;
+    e->start_mode = e->held;
+    e->out.mode = e->held;
+    e->out.confidence = 1.0; /* the start pose is known */
+    e->out.state = FBC_CROSS_APPROACHING;
+    e->best_llr = INFINITY;
+}
+
+/* Joint accelerations of hypothesis a at (q, qd) under tau; 0 on success. */
+static int predict(const fb_params *par, const double q[2], const double qd[2],
+                   const double tau[2], int a, double qdd[2])
+{
+    double C[2], phi[2], phid[2], pdd[4];
+    if (fb_dgm(par, q, a, C, phi) != FB_OK) return -1;
+    const double p[4] = {q[0], q[1], phi[0], phi[1]};
+    if (fb_passive_velocity(par, p, qd, phid) != FB_OK) return -1;
+    const double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
+    if (fbc_forward_dynamics(par, p, pd, tau, pdd, NULL) != FB_OK) return -1;
+    if (!isfinite(pdd[0]) || !isfinite(pdd[1])) return -1;
+    qdd[0] = pdd[0];
+    qdd[1] = pdd[1];
+    return 0;
+}
+
+/* Residual sum of squares of the measured window against hypothesis h (0: a = +1, 1: a = -1):
+ * q_j - s_j, s the double integral of the predicted accelerations from the window's first
+ * sample, fitted by a free offset and rate per axis (least squares on the sample times). */
+static double window_rss(const fbc_mode_estimator *e, int h)
+{
+    const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
+    double rss = 0.0;
+    for (int ax = 0; ax < 2; ax++) {
+        double s = 0.0, u = 0.0, st = 0, stt = 0, sr = 0, str = 0, srr = 0;
+        const double t0 = e->t[first];
+        for (int k = 0; k < n; k++) {
+            const int j = (first + k) % cap;
+            const double tj = e->t[j] - t0, r = e->q[j][ax] - s;
+            st += tj; stt += tj * tj; sr += r; str += tj * r; srr += r * r;
+            if (k + 1 < n) { /* advance to the next sample with the acceleration of interval j */
+                const double dt = e->t[(j + 1) % cap] - e->t[j], acc = e->acc[h][j][ax];
+                s += dt * u + 0.5 * dt * dt * acc;
+                u += dt * acc;
+            }
+        }
+        /* residual of the line fit r ~ c0 + c1 t */
+        const double det = n * stt - st * st;
+        if (det > 0.0) {
+            const double c1 = (n * str - st * sr) / det, c0 = (sr - c1 * st) / n;
+            rss += srr - c0 * sr - c1 * str;
+        } else {
+            rss += srr;
+        }
+    }
+    return rss > 0.0 ? rss : 0.0;
+}
+
+static double sigmoid(double x) { return 1.0 / (1.0 + exp(-x)); }
+
+const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
+                                       const double q[2], const double tau_cmd_prev[2])
+{
+    const fbc_mode_config *g = &e->cfg;
+    const int cap = FBC_MODE_RING;
+    /* the torque that acted on the plant over the interval ending now: the command of
+     * delay_steps + 1 steps ago (the ring holds the last delay_steps + 1 commands) */
+    double tau_applied[2] = {e->cmd[g->delay_steps][0], e->cmd[g->delay_steps][1]};
+    memmove(e->cmd[1], e->cmd[0], sizeof e->cmd[0] * (size_t)g->delay_steps);
+    e->cmd[0][0] = tau_cmd_prev[0];
+    e->cmd[0][1] = tau_cmd_prev[1];
+    if (g->delay_steps == 0) {
+        tau_applied[0] = tau_cmd_prev[0];
+        tau_applied[1] = tau_cmd_prev[1];
+    }
+
+    double C[2], phi[2];
+    const int reach = fb_dgm(model, q, 1, C, phi) == FB_OK;
+    const double akap = reach ? fabs(fb_kappa(phi)) : 0.0;
+    e->out.abs_kappa = akap;
+    if (!reach || akap < g->kappa_band) {
+        /* in the band: the hypotheses coincide; undecided until the window refills outside */
+        e->count = 0;
+        e->passages += !e->in_band;
+        e->in_band = 1;
+        e->held = 0;
+        e->out.mode = 0;
+        e->out.confidence = 0.0;
+        e->out.llr = 0.0;
+        e->out.state = FBC_CROSS_IN_BAND;
+        return &e->out;
+    }
+    e->in_band = 0;
+
+    /* append sample k; complete sample k-1 (its acceleration needs the central rate) */
+    const int k = e->head;
+    e->t[k] = t;
+    e->q[k][0] = q[0];
+    e->q[k][1] = q[1];
+    e->head = (k + 1) % cap;
+    if (e->count < cap) e->count++;
+    if (e->count >= 3) {
+        const int j = (k - 1 + cap) % cap, i = (k - 2 + cap) % cap;
+        const double dt = e->t[k] - e->t[i];
+        const double qd[2] = {(e->q[k][0] - e->q[i][0]) / dt, (e->q[k][1] - e->q[i][1]) / dt};
+        for (int h = 0; h < 2; h++)
+            if (predict(model, e->q[j], qd, tau_applied, h == 0 ? 1 : -1, e->acc[h][j]) != 0) {
+                e->count = 0; /* no prediction: start the window again */
+                break;
+            }
+    } else if (e->count == 2) {
+        /* the first interval has no central rate: use the one-sided one */
+        const int j = (k - 1 + cap) % cap;
+        const double dt = e->t[k] - e->t[j];
+        const double qd[2] = {(e->q[k][0] - e->q[j][0]) / dt, (e->q[k][1] - e->q[j][1]) / dt};
+        for (int h = 0; h < 2; h++)
+            if (predict(model, e->q[j], qd, tau_applied, h == 0 ? 1 : -1, e->acc[h][j]) != 0) {
+                e->count = 0;
+                break;
+            }
+    }
+    /* the window holds count samples; the newest has no acceleration yet, so fit the first
+     * count - 1 (they all have one) */
+    if (e->count - 1 < g->window + 1) {
+        e->out.llr = 0.0;
+        if (e->held == 0) e->out.confidence = 0.0;
+        goto done;
+    }
+    {
+        const int saved_head = e->head, saved_count = e->count;
+        e->head = k; /* fit the window ending at sample k-1 */
+        e->count = g->window + 1;
+        const double rp = window_rss(e, 0), rm = window_rss(e, 1);
+        e->head = saved_head;
+        e->count = saved_count;
+        const int dof = 2 * (g->window + 1) - 4;
+        const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
+        const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
+        e->out.llr = llr;
+        e->out.rss[0] = rp;
+        e->out.rss[1] = rm;
+        if (e->held == 0 && fabs(llr) >= g->decide_llr) {
+            e->held = llr > 0 ? 1 : -1;
+            e->best_llr = fabs(llr);
+        } else if (e->held != 0) {
+            if (e->held * llr > e->best_llr) e->best_llr = e->held * llr;
+            if (e->held * llr <= -g->decide_llr) e->contradictions++;
+        }
+    }
+done:
+    e->out.mode = e->held;
+    e->out.confidence = e->held == 0 ? 0.0 : (isinf(e->best_llr) ? 1.0 : sigmoid(e->best_llr));
+    if (e->held == 0) e->out.state = FBC_CROSS_IN_BAND; /* left the band, not yet decided */
+    else if (e->passages == 0) e->out.state = FBC_CROSS_APPROACHING;
+    else e->out.state = e->held == e->start_mode ? FBC_CROSS_RETURNED : FBC_CROSS_CROSSED;
+    e->out.contradictions = e->contradictions;
+    return &e->out;
+}
+
+size_t fbc_mode_estimator_size(void) { return sizeof(fbc_mode_estimator); }
+
+const char *fbc_crossing_state_name(int state)
+{
+    switch (state) {
+    case FBC_CROSS_APPROACHING: return "approaching";
+    case FBC_CROSS_IN_BAND: return "in band";
+    case FBC_CROSS_CROSSED: return "crossed";
+    case FBC_CROSS_RETURNED: return "returned";
+    }
+    return "unknown";
+}
