@@ -88,7 +88,7 @@ def tracking_error_mm(log: Log) -> np.ndarray:
     return 1e3 * np.hypot(log["x"] - log["x_ref"], log["y"] - log["y_ref"])
 
 
-def mode_summary(log: Log, band: float = 0.05) -> dict[str, Any]:
+def mode_summary(log: Log, band: float = 0.15) -> dict[str, Any]:
     """Assembly-mode keys of a summary: whether a failed crossing was detected (the
     controller's fault 12), its latency after the true pose last left the band |kappa| < band
     before the detection (kappa is the plant's true one in a co-simulation), and the last
@@ -110,7 +110,7 @@ def mode_summary(log: Log, band: float = 0.05) -> dict[str, Any]:
 
 def summarize(log: Log, *, controller: str, trajectory: str, bounds: dict[str, float],
               wall_time_s: float | None = None, extra: dict[str, Any] | None = None,
-              mode_band: float = 0.05) -> dict[str, Any]:
+              mode_band: float = 0.15) -> dict[str, Any]:
     """The summary of a run from its log alone (works on bench logs too).
 
     crossed: the final assembly mode (sign of kappa) is the planned one and differs

@@ -21,7 +21,7 @@ from fivebar_params import Params
 
 from . import trajectory_file
 from .fmu import Fmu, FmuError
-from .log import COLUMNS, EXTRA_COLUMNS, Log, summarize
+from .log import COLUMNS, EXTRA_COLUMNS, FAULT_FAILED_CROSSING, Log, summarize
 from .model_error import controller_params
 from .scenario import REPO_ROOT, Scenario
 from .sensors import Actuator, Encoder
@@ -112,7 +112,8 @@ class BindingController:
                                    mode={"window": e["window"], "sigma_q": e["sigma_q"],
                                          "decide_llr": e["decide_llr"],
                                          "kappa_band": e["kappa_band"],
-                                         "delay_steps": e["delay_steps"]},
+                                         "delay_steps": e["delay_steps"],
+                                         "fit_gain": int(e["fit_gain"])},
                                    mode_ref_margin=e["ref_margin"],
                                    failed_crossing_reaction=e["reaction"],
                                    passive_sensor=e["passive_sensor"])
@@ -189,6 +190,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
         raise CoSimError("[estimator] passive_sensor = true needs [controller] implementation = "
                          "'binding' (the controller FMU has no passive-joint input)")
     script = Script(s.disturbances, _crossing_time(traj))
+    hold = settings["estimator"]["enabled"] and settings["estimator"]["reaction"] == "hold"
     inputs = PLANT_INPUTS + (FEXT_INPUTS if script.uses_fext else ())
     try:
         plant = Fmu(fmu_path, inputs, PLANT_OUTPUTS, start, instance_name="plant",
@@ -214,8 +216,10 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
                 ctrl.set_passive_angle(phi1)  # type: ignore[attr-defined]
             c = ctrl.step(t, m1, m2, v1, v2)
             fault = c[10]
-            # sent this sample: the clipped demand (zero on a fault, as the controller does)
-            tau1, tau2, sat = act.command(c[0], c[1]) if not fault else (0.0, 0.0, 0)
+            # sent this sample: the clipped demand (zero on a fault, as the controller does,
+            # except a failed crossing with the hold reaction, which keeps driving the robot)
+            drive = not fault or (fault == FAULT_FAILED_CROSSING and hold)
+            tau1, tau2, sat = act.command(c[0], c[1]) if drive else (0.0, 0.0, 0)
             a1, a2 = act.delay(tau1, tau2)  # what reaches the plant now
             scale1, scale2, fx, fy = script.at(t)
             a1, a2 = a1 * scale1, a2 * scale2  # a drive that loses torque

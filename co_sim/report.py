@@ -207,6 +207,10 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
 
     lines += workspace_section(out)
 
+    from .failed_crossings import section as failed_crossings_section  # experiment 6
+    lines += [ln.replace("](failed_crossings.png)", "](failed_crossings/failed_crossings.png)")
+              for ln in failed_crossings_section(out / "failed_crossings", montecarlo_samples)]
+
     if montecarlo_samples > 0:
         from .montecarlo import sweep, table_markdown
         shutil.rmtree(out / "montecarlo", ignore_errors=True)  # the report is always fresh

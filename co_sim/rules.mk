@@ -18,10 +18,13 @@ test-py: cosim-prereqs
 demo-cosim: cosim-prereqs ssp-cosim
 	$(PY) -m co_sim demo --out $(ROOT)/results/cosim --montecarlo-samples $(COSIM_DEMO_MC_SAMPLES)
 
-# experiment 4: criterion + full CTC vs robust + multi-model CTC over model errors
+# experiment 4: criterion + full CTC vs robust + multi-model CTC over model errors; and the
+# false alarms of experiment 6's estimator over the same draws (all COSIM_MC_SAMPLES)
 montecarlo: cosim-prereqs
 	$(PY) -m co_sim montecarlo $(COSIM_SCEN)/criterion-full.toml $(COSIM_SCEN)/robust-multimodel.toml \
 	  --samples $(COSIM_MC_SAMPLES) --out $(ROOT)/results/montecarlo
+	$(PY) -m co_sim.failed_crossings --out $(ROOT)/results/failed_crossings \
+	  --montecarlo-samples $(COSIM_MC_SAMPLES)
 
 # plant + controller FMUs as one SSP (co_sim/ssp/SystemStructure.ssd), runnable with fmpy.ssp
 ssp-cosim: cosim-prereqs

@@ -98,10 +98,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "enabled": F("bool", False),
         "window": F("int", 20, lo=4, hi=200),                  # samples
         "decide_llr": F("float", 9.2, "ratio", 0.0, 1e6, lo_open=True),
-        "kappa_band": F("float", 0.05, "ratio", 0.0, 1.0, lo_open=True),
+        "kappa_band": F("float", 0.15, "ratio", 0.0, 1.0, lo_open=True),
         "ref_margin": F("float", 0.05, "ratio", 0.0, 1.0),
         "reaction": F("str", "stop", choices=("stop", "hold")),
         "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
+        "fit_gain": F("bool", False),        # a free gain per axis on the predicted motion
     },
     "montecarlo": {  # half-widths of the uniform draws of model_error
         "samples": F("int", 200, lo=1, hi=10**6),

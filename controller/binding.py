@@ -56,7 +56,7 @@ class FbParams(C.Structure):
 
 class FbcModeConfig(C.Structure):
     _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
-                ("kappa_band", C.c_double), ("delay_steps", C.c_int)]
+                ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_gain", C.c_int)]
 
 
 class FbcModeOutput(C.Structure):
@@ -67,7 +67,7 @@ class FbcModeOutput(C.Structure):
 
 REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
 CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
-MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps")
+MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_gain")
 
 
 class FbcConfig(C.Structure):
@@ -92,7 +92,7 @@ class FbcOutput(C.Structure):
                 ("fault", C.c_int), ("fault_message", C.c_char_p),
                 ("mode_est", C.c_int), ("mode_conf", C.c_double), ("crossing_state", C.c_int),
                 ("mode_sensor", C.c_int), ("mode_disagreements", C.c_ulong),
-                ("holding", C.c_int)]
+                ("holding", C.c_int), ("mode_llr", C.c_double)]
 
 
 class FbcReference(C.Structure):
@@ -425,7 +425,7 @@ def mode_config_to_c(mode: dict) -> FbcModeConfig:
                               f"(known: {', '.join(MODE_FIELDS)})")
     c = lib().fbc_mode_config_default()
     for k, v in mode.items():
-        setattr(c, k, int(v) if k in ("window", "delay_steps") else float(v))
+        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_gain") else float(v))
     return c
 
 
@@ -550,6 +550,7 @@ class StepOutput:
     mode_sensor: int
     mode_disagreements: int
     holding: bool
+    mode_llr: float
 
     @classmethod
     def from_c(cls, o: FbcOutput) -> "StepOutput":
@@ -566,7 +567,7 @@ class StepOutput:
                    mode_conf=float(o.mode_conf),
                    crossing_state=CROSSING_STATES.get(o.crossing_state, str(o.crossing_state)),
                    mode_sensor=int(o.mode_sensor), mode_disagreements=int(o.mode_disagreements),
-                   holding=bool(o.holding))
+                   holding=bool(o.holding), mode_llr=float(o.mode_llr))
 
 
 class Controller:

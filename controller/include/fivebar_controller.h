@@ -174,8 +174,10 @@ typedef struct {
     int window;         /* samples of the fit window, [4, FBC_MODE_MAX_WINDOW]; default 20 */
     double sigma_q;     /* encoder noise std (rad), >= 0; default 17-bit quantization res/sqrt(12) */
     double decide_llr;  /* |log-likelihood ratio| that decides after a band passage; default 9.2 */
-    double kappa_band;  /* |kappa| below which the modes are not told apart; default 0.05 */
+    double kappa_band;  /* |kappa| below which the modes are not told apart; default 0.15 */
     int delay_steps;    /* samples between a torque command and the plant; default 1 */
+    int fit_gain;       /* 1: a free gain per axis on the predicted motion (absorbs inertia
+                           errors of the model); 0: the model's motion as it is; default 0 */
 } fbc_mode_config;
 
 /** Estimate after one sample. */
@@ -326,6 +328,7 @@ typedef struct {
     int mode_sensor;            /* mode read from the passive-joint sensor, 0 without one */
     unsigned long mode_disagreements; /* steps where estimate and sensor (both decided) differed */
     int holding;                /* 1 while the hold reaction of a failed crossing drives the robot */
+    double mode_llr;            /* the estimator's log-likelihood ratio this step (> 0 favours +1) */
 } fbc_output;
 
 /** Opaque controller state. */

@@ -366,6 +366,7 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
         o->mode_est = m->mode;
         o->mode_conf = m->confidence;
         o->crossing_state = m->state;
+        o->mode_llr = m->llr;
     }
     if (g->passive_sensor) {
         double Cp[2], Cm[2], php[2], phm[2];

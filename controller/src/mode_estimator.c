@@ -25,8 +25,9 @@ fbc_mode_config fbc_mode_config_default(void)
     c.window = 20;
     c.sigma_q = 2.0 * 3.14159265358979323846 / 131072.0 / sqrt(12.0); /* 17-bit quantization */
     c.decide_llr = 9.2; /* 1e4 : 1 */
-    c.kappa_band = 0.05;
+    c.kappa_band = 0.15;
     c.delay_steps = 1;
+    c.fit_gain = 0;
     return c;
 }
 
@@ -52,6 +53,10 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
     if (c->delay_steps < 0 || c->delay_steps >= FBC_MODE_MAX_DELAY) {
         snprintf(msg, n, "mode.delay_steps = %d: must be in [0, %d]", c->delay_steps,
                  FBC_MODE_MAX_DELAY - 1);
+        return -1;
+    }
+    if (c->fit_gain != 0 && c->fit_gain != 1) {
+        snprintf(msg, n, "mode.fit_gain = %d: must be 0 or 1", c->fit_gain);
         return -1;
     }
     return 0;
@@ -85,33 +90,63 @@ static int predict(const fb_params *par, const double q[2], const double qd[2],
     return 0;
 }
 
+/* Solve the n x n (n <= 3) symmetric system A x = b by Gaussian elimination; -1 if singular. */
+static int solve_small(int n, double A[3][3], double b[3])
+{
+    for (int c = 0; c < n; c++) {
+        int piv = c;
+        for (int r = c + 1; r < n; r++)
+            if (fabs(A[r][c]) > fabs(A[piv][c])) piv = r;
+        if (!(fabs(A[piv][c]) > 1e-300)) return -1;
+        for (int k = 0; k < n; k++) { double t = A[c][k]; A[c][k] = A[piv][k]; A[piv][k] = t; }
+        double t = b[c]; b[c] = b[piv]; b[piv] = t;
+        for (int r = c + 1; r < n; r++) {
+            const double f = A[r][c] / A[c][c];
+            for (int k = c; k < n; k++) A[r][k] -= f * A[c][k];
+            b[r] -= f * b[c];
+        }
+    }
+    for (int r = n - 1; r >= 0; r--) {
+        for (int k = r + 1; k < n; k++) b[r] -= A[r][k] * b[k];
+        b[r] /= A[r][r];
+    }
+    return 0;
+}
+
 /* Residual sum of squares of the measured window against hypothesis h (0: a = +1, 1: a = -1):
- * q_j - s_j, s the double integral of the predicted accelerations from the window's first
- * sample, fitted by a free offset and rate per axis (least squares on the sample times). */
+ * per axis, q_j ~ c0 + c1 t_j + c2 s_j by least squares, s the double integral of the
+ * predicted accelerations from the window's first sample (c0, c1: the unknown start angle and
+ * rate; c2, with fit_gain, a free gain that absorbs an inertia error of the model, else 1). */
 static double window_rss(const fbc_mode_estimator *e, int h)
 {
     const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
+    const int m = e->cfg.fit_gain ? 3 : 2;
     double rss = 0.0;
     for (int ax = 0; ax < 2; ax++) {
-        double s = 0.0, u = 0.0, st = 0, stt = 0, sr = 0, str = 0, srr = 0;
+        double s = 0.0, u = 0.0, A[3][3] = {{0}}, b[3] = {0}, yy = 0.0;
         const double t0 = e->t[first];
         for (int k = 0; k < n; k++) {
             const int j = (first + k) % cap;
-            const double tj = e->t[j] - t0, r = e->q[j][ax] - s;
-            st += tj; stt += tj * tj; sr += r; str += tj * r; srr += r * r;
+            const double x[3] = {1.0, e->t[j] - t0, s};
+            const double y = e->q[j][ax] - (m == 2 ? s : 0.0) - e->q[first][ax];
+            for (int r = 0; r < m; r++) {
+                for (int c = 0; c < m; c++) A[r][c] += x[r] * x[c];
+                b[r] += x[r] * y;
+            }
+            yy += y * y;
             if (k + 1 < n) { /* advance to the next sample with the acceleration of interval j */
                 const double dt = e->t[(j + 1) % cap] - e->t[j], acc = e->acc[h][j][ax];
                 s += dt * u + 0.5 * dt * dt * acc;
                 u += dt * acc;
             }
         }
-        /* residual of the line fit r ~ c0 + c1 t */
-        const double det = n * stt - st * st;
-        if (det > 0.0) {
-            const double c1 = (n * str - st * sr) / det, c0 = (sr - c1 * st) / n;
-            rss += srr - c0 * sr - c1 * str;
+        double bb[3] = {b[0], b[1], b[2]};
+        if (solve_small(m, A, bb) == 0) {
+            double fit = 0.0;
+            for (int r = 0; r < m; r++) fit += bb[r] * b[r];
+            rss += yy - fit;
         } else {
-            rss += srr;
+            rss += yy;
         }
     }
     return rss > 0.0 ? rss : 0.0;
@@ -125,15 +160,11 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
     const fbc_mode_config *g = &e->cfg;
     const int cap = FBC_MODE_RING;
     /* the torque that acted on the plant over the interval ending now: the command of
-     * delay_steps + 1 steps ago (the ring holds the last delay_steps + 1 commands) */
-    double tau_applied[2] = {e->cmd[g->delay_steps][0], e->cmd[g->delay_steps][1]};
+     * delay_steps samples before the previous one (the ring holds the last delay_steps + 1) */
     memmove(e->cmd[1], e->cmd[0], sizeof e->cmd[0] * (size_t)g->delay_steps);
     e->cmd[0][0] = tau_cmd_prev[0];
     e->cmd[0][1] = tau_cmd_prev[1];
-    if (g->delay_steps == 0) {
-        tau_applied[0] = tau_cmd_prev[0];
-        tau_applied[1] = tau_cmd_prev[1];
-    }
+    const double tau_applied[2] = {e->cmd[g->delay_steps][0], e->cmd[g->delay_steps][1]};
 
     double C[2], phi[2];
     const int reach = fb_dgm(model, q, 1, C, phi) == FB_OK;
@@ -194,7 +225,7 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         const double rp = window_rss(e, 0), rm = window_rss(e, 1);
         e->head = saved_head;
         e->count = saved_count;
-        const int dof = 2 * (g->window + 1) - 4;
+        const int dof = 2 * (g->window + 1) - (g->fit_gain ? 6 : 4);
         const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
         const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
         e->out.llr = llr;

@@ -1,0 +1,80 @@
+"""Experiment 6's failed crossing where the joints keep tracking (a push along the
+uncontrollable motion at the crossing makes the robot fall back): misreported as crossed
+without the assembly-mode estimator, detected with it; the controller FMU reports the same
+estimate as the library; scripted disturbances are validated."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from co_sim import failed_crossings as fc
+from co_sim import scenario as sc
+from co_sim.log import FAULT_FAILED_CROSSING, SUMMARY_KEYS
+from co_sim.master import simulate
+
+FALLS_BACK = next(c for c in fc.CASES if c.push_N and c.version == "falls back")
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict:
+    out = {}
+    for est in (False, True):
+        r = simulate(fc.case_scenario(FALLS_BACK, est))
+        out[est] = (r.log, r.summary)
+    return out
+
+
+def test_without_estimator_the_failed_crossing_is_misreported(runs):
+    log, sm = runs[False]
+    assert fc.truth(log)["failed"] and np.sign(log["kappa"][-1]) == 1, \
+        "the push must make the robot fall back into its start mode"
+    assert sm["first_fault_code"] == 0, "nothing trips: the joints keep tracking"
+    assert np.max(np.abs(log["q1"] - log["q1_ref"])) < 0.1
+    assert log["mode_est"][-1] == -1, "the controller believes it crossed"
+    assert sm["failed_crossing_detected"] is False
+
+
+def test_with_estimator_the_failed_crossing_is_detected(runs):
+    log, sm = runs[True]
+    assert sm["failed_crossing_detected"] is True
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1, "the estimate is the true mode"
+    assert log["mode_conf"][k] > 0.99
+    assert sm["failed_crossing_latency_ms"] is not None and sm["failed_crossing_latency_ms"] <= 30.0
+    # never the full model of the wrong mode: while the robot is in +1 and the reference in -1
+    # the model weight is 0 (simplified model) until the stop
+    wrong = (np.sign(log["kappa"][:k]) == 1) & (np.sign(log["kappa_ref"][:k]) == -1)
+    assert wrong.any() and np.all(log["model_weight"][:k][wrong] == 0.0)
+    assert np.all(log["tau1"][k:] == 0.0) and np.all(log["tau2"][k:] == 0.0), "reaction: stop"
+    for key in SUMMARY_KEYS:
+        assert key in sm
+
+
+def test_hold_reaction_keeps_the_true_mode(runs):
+    s = fc.case_scenario(FALLS_BACK, True).with_changes("estimator", reaction="hold")
+    r = simulate(s)
+    log = r.log
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert np.all(np.sign(log["kappa"][k:]) == 1), "held in the true mode"
+    assert np.any(log["tau1"][k:] != 0.0), "the hold reaction drives the robot"
+    assert np.max(np.abs(log["q1"][-50:] - log["q1_ref"][-50:])) < 0.02, "at rest at the held pose"
+
+
+def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):
+    log_b, _ = runs[True]
+    log_f = simulate(fc.case_scenario(FALLS_BACK, True), implementation="fmu").log
+    for c in ("mode_est", "mode_conf", "crossing_state", "fault_code", "tau1", "tau2"):
+        np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
+
+
+@pytest.mark.parametrize("table,needle", [
+    ({"input": "tau[9]", "value": 1.0, "start": 0.1, "duration": 0.01}, "input = 'tau[9]'"),
+    ({"input": "fext.x", "value": 1.0, "start": 0.1}, "missing key [[disturbance]] #1 duration"),
+    ({"input": "fext.x", "value": 1.0, "start": 0.1, "duration": 0.01, "at": 3}, "unknown key"),
+    ({"input": "fext.x", "value": 1.0, "start": 0.1, "duration": "-1 ms"}, "duration"),
+])
+def test_bad_disturbances_are_named(table, needle):
+    raw = dict(sc.load(fc.BASE).raw)
+    raw["disturbance"] = [table]
+    with pytest.raises(sc.ScenarioError, match=needle.replace("[", r"\[").replace("]", r"\]")):
+        sc.parse(raw, "t.toml", base_dir=fc.SCEN_DIR)

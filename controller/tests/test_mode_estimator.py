@@ -1,0 +1,116 @@
+"""The assembly-mode estimator (fbc_mode_*) on synthetic data from the plant FMU: both modes,
+both directions, at rest, at the band edge, with encoder quantization and torque delay.
+
+The plant runs open loop under constant torques (from rest, they push it through kappa = 0);
+the estimator sees only what a robot has: the quantized encoder angles and the torque
+commands, delayed as the plant received them."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from controller.binding import ControllerError, ModeEstimator
+from controller.mode_limits import decision, extracted_plant, synthetic
+from plant_fmu.tests.conftest import make_plant, require_fmus
+
+H = 1e-3
+BAND = 0.15
+
+
+@pytest.fixture(scope="module")
+def plant_dir() -> Path:
+    require_fmus()
+    return extracted_plant()
+
+
+def check_never_wrong(r: dict) -> None:
+    """A decided estimate is always the true mode (sign of the plant's kappa)."""
+    decided = r["mode"] != 0
+    wrong = decided & (r["mode"] != np.sign(r["kappa"]))
+    assert not wrong.any(), f"wrong estimate at t = {r['t'][wrong][:5]}"
+
+
+@pytest.mark.parametrize("mode0,torque,max_ms", [(1, 0.1, 30.0), (-1, 0.1, 30.0),
+                                                (1, 0.02, 200.0), (-1, 0.02, 200.0)],
+                         ids=["plus-to-minus-fast", "minus-to-plus-fast", "plus-to-minus-slow",
+                              "minus-to-plus-slow"])
+def test_crossing_is_seen_in_both_directions(plant_dir, mode0, torque, max_ms):
+    """Decided right, and within max_ms of the true pose leaving the band (measured by
+    python -m controller.mode_limits: 21 ms for the fast crossing = the 20-sample window, 140 ms
+    for the slow one, whose dynamics tell the modes apart only from |kappa| ~ 0.47)."""
+    r = synthetic(plant_dir, mode0, (torque, -torque), 0.3 if torque > 0.05 else 0.8)  # one crossing
+    assert np.sign(r["kappa"][0]) == mode0 and np.sign(r["kappa"][-1]) == -mode0, \
+        "the scenario must cross kappa = 0"
+    check_never_wrong(r)
+    assert r["mode"][0] == mode0 and r["conf"][0] == 1.0, "the start mode is known"
+    assert r["mode"][-1] == -mode0 and r["state"][-1] == 2, "crossed: the new mode is found"
+    assert 0.5 < r["conf"][-1] <= 1.0
+    d = decision(r, BAND, -mode0)
+    assert d["decided"] and not d["wrong"] and d["delay_ms"] <= max_ms, d
+
+
+def test_at_rest_the_start_mode_is_kept(plant_dir):
+    """No torque, at rest: no dynamic evidence either way, and none is needed: the mode
+    cannot change without passing the band, so the start mode stays, fully confident."""
+    for mode0 in (1, -1):
+        r = synthetic(plant_dir, mode0, (0.0, 0.0), 0.1)
+        assert np.all(r["mode"] == mode0) and np.all(r["conf"] == 1.0)
+        assert np.all(r["state"] == 0), "approaching: no band passage"
+
+
+def test_band_edge(plant_dir):
+    """Inside |kappa| < band the estimate is undecided (0, confidence 0, state in band);
+    just outside it is never wrong."""
+    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8)
+    inside = r["abs_kappa"] < BAND
+    assert inside.any() and np.all(r["mode"][inside] == 0) and np.all(r["conf"][inside] == 0.0)
+    assert np.all(r["state"][inside] == 1)
+    near = (np.abs(r["kappa"]) > BAND) & (np.abs(r["kappa"]) < BAND + 0.05)
+    assert near.any()
+    check_never_wrong(r)
+    # the estimator's |kappa| is the measured one: within quantization of the true one away
+    # from kappa = 0 (at 0, |kappa|(q) has a square-root corner: one count moves it by ~0.01)
+    away = np.abs(r["kappa"]) > 0.05
+    assert np.max(np.abs(r["abs_kappa"] - np.abs(r["kappa"]))[away]) < 2e-3
+
+
+@pytest.mark.parametrize("cpr,delay", [(0, 0), (131072, 1), (131072, 2), (65536, 1)],
+                         ids=["ideal-no-delay", "17bit-1", "17bit-2", "16bit-1"])
+def test_quantization_and_delay(plant_dir, cpr, delay):
+    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8, cpr=cpr, delay=delay)
+    check_never_wrong(r)
+    assert r["mode"][-1] == -1
+
+
+def test_a_wrong_torque_delay_is_noticed(plant_dir):
+    """The estimator's evidence depends on the torque timing: told delay 0 while the plant gets
+    the command 3 samples late under a torque that changes sign every 20 ms, its fits are worse.
+    (So the delay setting is not decorative.)"""
+    def run(delay_told: int) -> float:
+        p = make_plant(plant_dir, 2)
+        p.init({"encoder.countsPerRev": 131072})
+        e = ModeEstimator(1, delay_steps=delay_told)
+        line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
+        for k in range(200):
+            t = k * H
+            o = e.update(t, (p.get("q[1]"), p.get("q[2]")), prev)
+            rss.append(o.rss[0])
+            prev = (0.05, -0.05) if (k // 20) % 2 == 0 else (-0.05, 0.05)
+            line.append(prev)
+            a = line.pop(0)
+            p.set({"tau[1]": a[0], "tau[2]": a[1]})
+            p.step(t, H)
+        p.free()
+        return float(np.mean(rss[50:]))
+    assert run(3) < 0.5 * run(0)
+
+
+def test_bad_settings_are_named():
+    with pytest.raises(ControllerError, match="mode.window = 2"):
+        ModeEstimator(1, window=2)
+    with pytest.raises(ControllerError, match="mode.kappa_band = 1.5"):
+        ModeEstimator(1, kappa_band=1.5)
+    with pytest.raises(ControllerError, match="unknown estimator setting"):
+        ModeEstimator(1, windows=20)
