@@ -103,6 +103,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "reaction": F("str", "stop", choices=("stop", "hold")),
         "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
         "fit_gain": F("bool", False),        # a free gain per axis on the predicted motion
+        "confirm": F("int", 3, lo=1, hi=200),  # decisive windows of one sign that decide
     },
     "montecarlo": {  # half-widths of the uniform draws of model_error
         "samples": F("int", 200, lo=1, hi=10**6),

@@ -178,6 +178,8 @@ typedef struct {
     int delay_steps;    /* samples between a torque command and the plant; default 1 */
     int fit_gain;       /* 1: a free gain per axis on the predicted motion (absorbs inertia
                            errors of the model); 0: the model's motion as it is; default 0 */
+    int confirm;        /* windows with |LLR| >= decide_llr of one sign, none of the other sign
+                           between them, that a decision needs, >= 1; default 3 */
 } fbc_mode_config;
 
 /** Estimate after one sample. */
@@ -195,7 +197,7 @@ typedef struct {
 /** Estimator state: plain data of fixed size (embedded in the controller and its saved state). */
 typedef struct {
     fbc_mode_config cfg;
-    int start_mode, held, in_band;
+    int start_mode, held, in_band, streak; /* streak: signed count of decisive windows */
     unsigned long passages, contradictions;
     double best_llr;
     int head, count;                      /* ring of the last samples */

@@ -14,6 +14,7 @@
  * decide_llr) sets the new estimate, held until the next band passage. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fivebar_controller.h"
@@ -28,6 +29,7 @@ fbc_mode_config fbc_mode_config_default(void)
     c.kappa_band = 0.15;
     c.delay_steps = 1;
     c.fit_gain = 0;
+    c.confirm = 3;
     return c;
 }
 
@@ -53,6 +55,11 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
     if (c->delay_steps < 0 || c->delay_steps >= FBC_MODE_MAX_DELAY) {
         snprintf(msg, n, "mode.delay_steps = %d: must be in [0, %d]", c->delay_steps,
                  FBC_MODE_MAX_DELAY - 1);
+        return -1;
+    }
+    if (c->confirm < 1 || c->confirm > FBC_MODE_MAX_WINDOW) {
+        snprintf(msg, n, "mode.confirm = %d: must be in [1, %d] windows", c->confirm,
+                 FBC_MODE_MAX_WINDOW);
         return -1;
     }
     if (c->fit_gain != 0 && c->fit_gain != 1) {
@@ -173,6 +180,7 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
     if (!reach || akap < g->kappa_band) {
         /* in the band: the hypotheses coincide; undecided until the window refills outside */
         e->count = 0;
+        e->streak = 0;
         e->passages += !e->in_band;
         e->in_band = 1;
         e->held = 0;
@@ -231,8 +239,13 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         e->out.llr = llr;
         e->out.rss[0] = rp;
         e->out.rss[1] = rm;
-        if (e->held == 0 && fabs(llr) >= g->decide_llr) {
-            e->held = llr > 0 ? 1 : -1;
+        /* decisive windows of one sign, with no decisive window of the other sign between them
+         * (the first windows after the band can be decisive and wrong when the exit is slow:
+         * measured, experiment 6) */
+        const int sgn = fabs(llr) >= g->decide_llr ? (llr > 0 ? 1 : -1) : 0;
+        if (sgn != 0) e->streak = sgn * e->streak > 0 ? e->streak + sgn : sgn; /* opposite: restart */
+        if (e->held == 0 && abs(e->streak) >= g->confirm) {
+            e->held = sgn;
             e->best_llr = fabs(llr);
         } else if (e->held != 0) {
             if (e->held * llr > e->best_llr) e->best_llr = e->held * llr;

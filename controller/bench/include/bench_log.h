@@ -18,6 +18,8 @@ typedef struct {
     double x, y, x_ref, y_ref, kappa, kappa_ref;
     double tau_demand[2], tau[2], model_weight;
     int saturated, fault_code;
+    int mode_est;        /* extra columns after the contract ones: the controller's assembly mode */
+    double mode_conf;
 } bench_record;
 
 /** The CSV header line (without newline). */

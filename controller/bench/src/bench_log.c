@@ -13,7 +13,7 @@
 
 const char *const bench_log_header =
     "t,q1,q2,qd1,qd2,q1_ref,q2_ref,qd1_ref,qd2_ref,x,y,x_ref,y_ref,kappa,kappa_ref,"
-    "tau1_demand,tau2_demand,tau1,tau2,model_weight,saturated,fault_code";
+    "tau1_demand,tau2_demand,tau1,tau2,model_weight,saturated,fault_code,mode_est,mode_conf";
 
 #define LOG_IOBUF (1 << 20)
 
@@ -43,9 +43,13 @@ int bench_log_format(const bench_record *r, char *buf, size_t len) {
         if (!p || p == end) return -1;
         *p++ = ',';
     }
-    int n = snprintf(p, (size_t)(end - p), "%d,%d\n", r->saturated, r->fault_code);
+    int n = snprintf(p, (size_t)(end - p), "%d,%d,%d,", r->saturated, r->fault_code, r->mode_est);
     if (n < 0 || n >= end - p) return -1;
-    return (int)(p - buf) + n;
+    p += n;
+    p = bench_format_double(p, end, r->mode_conf);
+    if (!p || end - p < 2) return -1;
+    *p++ = '\n';
+    return (int)(p - buf);
 }
 
 /* Write every record available; returns how many. */

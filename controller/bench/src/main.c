@@ -91,6 +91,8 @@ static void fill_record(bench_record *r, double t, const bench_meas *m, const fb
     r->model_weight = o->blend_weight;
     r->saturated = o->saturated[0] || o->saturated[1];
     r->fault_code = fault;
+    r->mode_est = o->mode_est;
+    r->mode_conf = o->mode_conf;
 }
 
 typedef struct {
