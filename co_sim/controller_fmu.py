@@ -46,6 +46,7 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
                       "modeSigmaQ": e["sigma_q"], "modeDecideLlr": e["decide_llr"],
                       "modeKappaBand": e["kappa_band"], "modeDelaySteps": int(e["delay_steps"]),
                       "modeRefMargin": e["ref_margin"], "modeConfirm": int(e["confirm"]),
+                      "modeFitExtra": int(e["fit_extra"]),
                       "failedCrossingReaction": {"stop": 0, "hold": 1}[e["reaction"]]})
     for i in (1, 2):
         start.update({f"kp[{i}]": wn * wn, f"kd[{i}]": 2 * zeta * wn, f"tauMax[{i}]": settings["tau_max"]})

@@ -62,13 +62,13 @@ def singular_direction_at_crossing(s: sc.Scenario) -> np.ndarray:
     return np.array([-math.sin(phi[0]), math.cos(phi[0])])
 
 
-def case_scenario(case: Case, estimator: bool) -> sc.Scenario:
+def case_scenario(case: Case, estimator: bool, **settings: Any) -> sc.Scenario:
     """The base scenario with the case's changes, its scripted disturbances and the estimator."""
     base = sc.load(BASE)
     raw = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.raw.items()}
     for section, values in case.changes.items():
         raw.setdefault(section, {}).update(values)
-    raw["estimator"] = {"enabled": estimator, "reaction": "stop"}
+    raw["estimator"] = {"enabled": estimator, "reaction": "stop", **settings}
     dist = []
     if case.push_N:
         f = case.push_N * singular_direction_at_crossing(base)
@@ -96,11 +96,11 @@ def truth(log: Log) -> dict[str, Any]:
             "belief": int(log["mode_est"][end] or log["mode_est"][max(end - 1, 0)])}
 
 
-def evaluate(case: Case) -> dict[str, Any]:
+def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
     """Run a case with the estimator on and off; the per-scenario figures of experiment 6."""
     row: dict[str, Any] = {"cause": case.cause, "version": case.version}
     for est in (True, False):
-        s = case_scenario(case, est)
+        s = case_scenario(case, est, **settings)
         res = simulate(s)
         log, sm = res.log, res.summary
         band = s.estimator["kappa_band"]
@@ -178,15 +178,17 @@ def _f(v: Any) -> str:
     return str(v)
 
 
-def section(out: Path, montecarlo_samples: int) -> list[str]:
-    """Run experiment 6 into out/ and return its report section (markdown lines)."""
+def section(out: Path, montecarlo_samples: int, **settings: Any) -> list[str]:
+    """Run experiment 6 into out/ and return its report section (markdown lines); settings
+    override the scenario's [estimator] keys (e.g. window)."""
     out.mkdir(parents=True, exist_ok=True)
-    rows = [evaluate(c) for c in CASES]
+    rows = [evaluate(c, **settings) for c in CASES]
+    window = case_scenario(CASES[0], True, **settings).estimator["window"]
     plot(rows, out / "failed_crossings.png")
     band = rows[0]["band"]
     lines = ["## Experiment 6: failed crossings and the assembly-mode estimator", "",
              "Robust trajectory + multi-model CTC with the model error above, 17-bit encoders, one "
-             "sample of delay; estimator window 20 samples, undecided for |kappa| < "
+             f"sample of delay; estimator window {window} samples, undecided for |kappa| < "
              f"{band:g}, reaction stop. *failed*: the plant's true mode is not the planned final one "
              "at the first fault (or at the end without one). *latency*: from the true "
              f"|kappa| last leaving {band:g} to the failed-crossing fault. *false alarm*: that fault "
@@ -224,8 +226,9 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m co_sim.failed_crossings", description=__doc__)
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--montecarlo-samples", type=int, default=0)
+    p.add_argument("--window", type=int, help="estimator window, samples (default: the scenario's)")
     a = p.parse_args(argv)
-    section(a.out, a.montecarlo_samples)
+    section(a.out, a.montecarlo_samples, **({"window": a.window} if a.window else {}))
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0
 

@@ -113,7 +113,7 @@ class BindingController:
                                          "decide_llr": e["decide_llr"],
                                          "kappa_band": e["kappa_band"],
                                          "delay_steps": e["delay_steps"],
-                                         "fit_gain": int(e["fit_gain"]),
+                                         "fit_extra": int(e["fit_extra"]),
                                          "confirm": e["confirm"]},
                                    mode_ref_margin=e["ref_margin"],
                                    failed_crossing_reaction=e["reaction"],

@@ -102,7 +102,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "ref_margin": F("float", 0.05, "ratio", 0.0, 1.0),
         "reaction": F("str", "stop", choices=("stop", "hold")),
         "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
-        "fit_gain": F("bool", False),        # a free gain per axis on the predicted motion
+        "fit_extra": F("int", 2, choices=(0, 1, 2)),  # 1 free gain, 2 free constant acceleration
         "confirm": F("int", 3, lo=1, hi=200),  # decisive windows of one sign that decide
     },
     "montecarlo": {  # half-widths of the uniform draws of model_error

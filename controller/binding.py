@@ -56,7 +56,7 @@ class FbParams(C.Structure):
 
 class FbcModeConfig(C.Structure):
     _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
-                ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_gain", C.c_int),
+                ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_extra", C.c_int),
                 ("confirm", C.c_int)]
 
 
@@ -68,7 +68,7 @@ class FbcModeOutput(C.Structure):
 
 REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
 CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
-MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_gain",
+MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_extra",
                "confirm")
 
 
@@ -427,7 +427,7 @@ def mode_config_to_c(mode: dict) -> FbcModeConfig:
                               f"(known: {', '.join(MODE_FIELDS)})")
     c = lib().fbc_mode_config_default()
     for k, v in mode.items():
-        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_gain", "confirm") else float(v))
+        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_extra", "confirm") else float(v))
     return c
 
 

@@ -82,17 +82,19 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m controller.mode_limits", description=__doc__)
     ap.add_argument("--model-error-inertia", type=float, default=0.0,
                     help="relative error of the estimator's inertias and distal masses")
+    ap.add_argument("--fit-extra", type=int, default=0, choices=(0, 1, 2),
+                    help="estimator fit: 0 plain, 1 free gain, 2 free constant acceleration")
     a = ap.parse_args(argv)
     d = extracted_plant()
-    print(f"estimator model inertia error {a.model_error_inertia:+.0%}; 17-bit encoders, "
-          f"1 sample of delay, window 20 samples")
+    print(f"estimator model inertia error {a.model_error_inertia:+.0%}, fit_extra {a.fit_extra}; "
+          f"17-bit encoders, 1 sample of delay, window 20 samples")
     print("| torque (N.m) | direction | band | right | |kappa| at decision | ms after leaving the band |")
     print("|---|---|---|---|---|---|")
-    for tq in (0.02, 0.05, 0.1):
+    for tq in (0.02, 0.1):
         for mode0 in (1, -1):
-            for band in (0.02, 0.05, 0.1, 0.15, 0.2):
+            for band in (0.02, 0.05, 0.1, 0.15):
                 r = synthetic(d, mode0, (tq, -tq), 0.8, kappa_band=band,
-                              inertia_error=a.model_error_inertia)
+                              inertia_error=a.model_error_inertia, fit_extra=a.fit_extra)
                 if np.sign(r["kappa"][-1]) == mode0:
                     print(f"| {tq:g} | {mode0:+d} -> | {band:g} | (did not cross) | | |")
                     continue

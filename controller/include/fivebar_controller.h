@@ -176,8 +176,9 @@ typedef struct {
     double decide_llr;  /* |log-likelihood ratio| that decides after a band passage; default 9.2 */
     double kappa_band;  /* |kappa| below which the modes are not told apart; default 0.15 */
     int delay_steps;    /* samples between a torque command and the plant; default 1 */
-    int fit_gain;       /* 1: a free gain per axis on the predicted motion (absorbs inertia
-                           errors of the model); 0: the model's motion as it is; default 0 */
+    int fit_extra;      /* one more free parameter per axis in the window fit: 0 none, 1 a gain
+                           on the predicted motion (an inertia error), 2 a constant
+                           acceleration (a torque offset: friction, payload); default 2 */
     int confirm;        /* windows with |LLR| >= decide_llr of one sign, none of the other sign
                            between them, that a decision needs, >= 1; default 3 */
 } fbc_mode_config;

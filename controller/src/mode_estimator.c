@@ -28,7 +28,7 @@ fbc_mode_config fbc_mode_config_default(void)
     c.decide_llr = 9.2; /* 1e4 : 1 */
     c.kappa_band = 0.15;
     c.delay_steps = 1;
-    c.fit_gain = 0;
+    c.fit_extra = 2;
     c.confirm = 3;
     return c;
 }
@@ -62,8 +62,9 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
                  FBC_MODE_MAX_WINDOW);
         return -1;
     }
-    if (c->fit_gain != 0 && c->fit_gain != 1) {
-        snprintf(msg, n, "mode.fit_gain = %d: must be 0 or 1", c->fit_gain);
+    if (c->fit_extra < 0 || c->fit_extra > 2) {
+        snprintf(msg, n, "mode.fit_extra = %d: must be 0 (none), 1 (gain) or 2 (acceleration)",
+                 c->fit_extra);
         return -1;
     }
     return 0;
@@ -121,21 +122,23 @@ static int solve_small(int n, double A[3][3], double b[3])
 }
 
 /* Residual sum of squares of the measured window against hypothesis h (0: a = +1, 1: a = -1):
- * per axis, q_j ~ c0 + c1 t_j + c2 s_j by least squares, s the double integral of the
- * predicted accelerations from the window's first sample (c0, c1: the unknown start angle and
- * rate; c2, with fit_gain, a free gain that absorbs an inertia error of the model, else 1). */
+ * per axis, q_j ~ c0 + c1 t_j + s_j (+ c2 t_j^2 / 2 with fit_extra = 2, or c2 s_j instead of
+ * s_j with fit_extra = 1) by least squares, s the double integral of the predicted
+ * accelerations from the window's first sample (c0, c1: the unknown start angle and rate). */
 static double window_rss(const fbc_mode_estimator *e, int h)
 {
     const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
-    const int m = e->cfg.fit_gain ? 3 : 2;
+    const int m = e->cfg.fit_extra ? 3 : 2;
     double rss = 0.0;
     for (int ax = 0; ax < 2; ax++) {
         double s = 0.0, u = 0.0, A[3][3] = {{0}}, b[3] = {0}, yy = 0.0;
         const double t0 = e->t[first];
         for (int k = 0; k < n; k++) {
             const int j = (first + k) % cap;
-            const double x[3] = {1.0, e->t[j] - t0, s};
-            const double y = e->q[j][ax] - (m == 2 ? s : 0.0) - e->q[first][ax];
+            const double tj = e->t[j] - t0;
+            const int gain = e->cfg.fit_extra == 1;
+            const double x[3] = {1.0, tj, gain ? s : 0.5 * tj * tj};
+            const double y = e->q[j][ax] - (gain ? 0.0 : s) - e->q[first][ax];
             for (int r = 0; r < m; r++) {
                 for (int c = 0; c < m; c++) A[r][c] += x[r] * x[c];
                 b[r] += x[r] * y;
@@ -233,7 +236,7 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         const double rp = window_rss(e, 0), rm = window_rss(e, 1);
         e->head = saved_head;
         e->count = saved_count;
-        const int dof = 2 * (g->window + 1) - (g->fit_gain ? 6 : 4);
+        const int dof = 2 * (g->window + 1) - (g->fit_extra ? 6 : 4);
         const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
         const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
         e->out.llr = llr;

@@ -45,7 +45,7 @@ static double quantize(double q, double res) { return res > 0 ? round(q / res) *
  * number of samples whose decided estimate differed from the true mode; *final the last
  * estimate, *crossed whether the true mode changed. */
 static int run_plant(const fb_params *par, int mode0, const double tau[2], int delay, int n,
-                     int *final, int *crossed, int *max_state)
+                     int fit_extra, int *final, int *crossed, int *max_state)
 {
     const double res = 2 * M_PI / 131072.0, h = 1e-3;
     const double C0[2] = {0.0, 0.12};
@@ -60,6 +60,7 @@ static int run_plant(const fb_params *par, int mode0, const double tau[2], int d
     }
     fbc_mode_config mc = fbc_mode_config_default();
     mc.delay_steps = delay;
+    mc.fit_extra = fit_extra;
     fbc_mode_estimator e;
     fbc_mode_init(&e, &mc, mode0);
     double line[8][2] = {{0}};
@@ -104,17 +105,21 @@ static void test_estimator_on_model_data(const fb_params *par)
     /* at rest, no torque: no evidence, none needed; the start mode stays */
     const double zero[2] = {0, 0};
     for (int m = -1; m <= 1; m += 2) {
-        CHECK(run_plant(par, m, zero, 1, 100, &final, &crossed, &st) == 0 && final == m && st == 0,
+        CHECK(run_plant(par, m, zero, 1, 100, 2, &final, &crossed, &st) == 0 && final == m && st == 0,
               "at rest in mode %d: final %d state %d", m, final, st);
     }
-    /* constant torques drive it through kappa = 0, both directions, delays 0..2 */
+    /* constant torques drive it through kappa = 0, both directions, delays 0..2: decided
+     * right with the plain fit; with the default free constant acceleration (fit_extra 2) a
+     * constant torque leaves almost nothing to tell the modes apart: never wrong, undecided */
     const double tq[2] = {0.1, -0.1};
     for (int m = -1; m <= 1; m += 2)
         for (int d = 0; d <= 2; d++) {
-            int wrong = run_plant(par, m, tq, d, 300, &final, &crossed, &st);
+            int wrong = run_plant(par, m, tq, d, 300, 0, &final, &crossed, &st);
             CHECK(crossed, "mode %d: the torques must cross", m);
             CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED,
                   "mode %d delay %d: %d wrong samples, final %d, state %d", m, d, wrong, final, st);
+            wrong = run_plant(par, m, tq, d, 300, 2, &final, &crossed, &st);
+            CHECK(wrong == 0, "fit_extra 2, mode %d delay %d: %d wrong samples", m, d, wrong);
         }
 }
 

@@ -40,7 +40,8 @@ def test_crossing_is_seen_in_both_directions(plant_dir, mode0, torque, max_ms):
     """Decided right, and within max_ms of the true pose leaving the band (measured by
     python -m controller.mode_limits: 21 ms for the fast crossing = the 20-sample window, 140 ms
     for the slow one, whose dynamics tell the modes apart only from |kappa| ~ 0.47)."""
-    r = synthetic(plant_dir, mode0, (torque, -torque), 0.3 if torque > 0.05 else 0.8)  # one crossing
+    r = synthetic(plant_dir, mode0, (torque, -torque), 0.3 if torque > 0.05 else 0.8,  # one crossing
+                  fit_extra=0)
     assert np.sign(r["kappa"][0]) == mode0 and np.sign(r["kappa"][-1]) == -mode0, \
         "the scenario must cross kappa = 0"
     check_never_wrong(r)
@@ -63,7 +64,7 @@ def test_at_rest_the_start_mode_is_kept(plant_dir):
 def test_band_edge(plant_dir):
     """Inside |kappa| < band the estimate is undecided (0, confidence 0, state in band);
     just outside it is never wrong."""
-    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8)
+    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8, fit_extra=0)
     inside = r["abs_kappa"] < BAND
     assert inside.any() and np.all(r["mode"][inside] == 0) and np.all(r["conf"][inside] == 0.0)
     assert np.all(r["state"][inside] == 1)
@@ -79,9 +80,19 @@ def test_band_edge(plant_dir):
 @pytest.mark.parametrize("cpr,delay", [(0, 0), (131072, 1), (131072, 2), (65536, 1)],
                          ids=["ideal-no-delay", "17bit-1", "17bit-2", "16bit-1"])
 def test_quantization_and_delay(plant_dir, cpr, delay):
-    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8, cpr=cpr, delay=delay)
+    r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8, cpr=cpr, delay=delay, fit_extra=0)
     check_never_wrong(r)
     assert r["mode"][-1] == -1
+
+
+def test_default_fit_is_never_wrong_on_constant_torque(plant_dir):
+    """The default fit (a free constant acceleration per axis, fit_extra = 2, against torque
+    offsets: friction, payload) cannot tell the modes apart under a constant torque in open
+    loop: it stays undecided there, and is never wrong."""
+    for mode0 in (1, -1):
+        r = synthetic(plant_dir, mode0, (0.1, -0.1), 0.3)
+        check_never_wrong(r)
+        assert np.sign(r["kappa"][-1]) == -mode0
 
 
 def test_a_wrong_torque_delay_is_noticed(plant_dir):
@@ -91,7 +102,7 @@ def test_a_wrong_torque_delay_is_noticed(plant_dir):
     def run(delay_told: int) -> float:
         p = make_plant(plant_dir, 2)
         p.init({"encoder.countsPerRev": 131072})
-        e = ModeEstimator(1, delay_steps=delay_told)
+        e = ModeEstimator(1, delay_steps=delay_told, fit_extra=0)
         line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
         for k in range(200):
             t = k * H
