@@ -62,13 +62,15 @@ def singular_direction_at_crossing(s: sc.Scenario) -> np.ndarray:
     return np.array([-math.sin(phi[0]), math.cos(phi[0])])
 
 
-def case_scenario(case: Case, estimator: bool, **settings: Any) -> sc.Scenario:
+def case_scenario(case: Case, estimator: bool, passive_sensor: bool = False,
+                  **settings: Any) -> sc.Scenario:
     """The base scenario with the case's changes, its scripted disturbances and the estimator."""
     base = sc.load(BASE)
     raw = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.raw.items()}
     for section, values in case.changes.items():
         raw.setdefault(section, {}).update(values)
-    raw["estimator"] = {"enabled": estimator, "reaction": "stop", **settings}
+    raw["estimator"] = {"enabled": estimator, "reaction": "stop", "passive_sensor": passive_sensor,
+                        **settings}
     dist = []
     if case.push_N:
         f = case.push_N * singular_direction_at_crossing(base)
@@ -122,6 +124,10 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
         if est:
             row["log"] = {c: log[c] for c in ("t", "kappa", "kappa_ref", "mode_est", "mode_conf")}
             row["band"] = band
+    # the hardware answer: an encoder on distal joint 1 (the mode read, no estimator)
+    sm = simulate(case_scenario(case, False, passive_sensor=True, **settings)).summary
+    row["sensor"] = {"detected": sm["failed_crossing_detected"],
+                     "latency_ms": sm["failed_crossing_latency_ms"]}
     return row
 
 
@@ -183,12 +189,14 @@ def section(out: Path, montecarlo_samples: int, **settings: Any) -> list[str]:
     override the scenario's [estimator] keys (e.g. window)."""
     out.mkdir(parents=True, exist_ok=True)
     rows = [evaluate(c, **settings) for c in CASES]
-    window = case_scenario(CASES[0], True, **settings).estimator["window"]
+    est = case_scenario(CASES[0], True, **settings).estimator
+    window = est["window"]
     plot(rows, out / "failed_crossings.png")
     band = rows[0]["band"]
     lines = ["## Experiment 6: failed crossings and the assembly-mode estimator", "",
              "Robust trajectory + multi-model CTC with the model error above, 17-bit encoders, one "
-             f"sample of delay; estimator window {window} samples, undecided for |kappa| < "
+             f"sample of delay; estimator window {window} samples, fit_extra {est['fit_extra']}, "
+             "undecided for |kappa| < "
              f"{band:g}, reaction stop. *failed*: the plant's true mode is not the planned final one "
              "at the first fault (or at the end without one). *latency*: from the true "
              f"|kappa| last leaving {band:g} to the failed-crossing fault. *false alarm*: that fault "
@@ -197,15 +205,17 @@ def section(out: Path, montecarlo_samples: int, **settings: Any) -> list[str]:
              "shown. A detection (fault 12) stops the robot: its final mode is where it coasted to.", "",
              "| cause | version | failed (truth) | detected | latency (ms) | false alarm | "
              "first fault | peak demanded torque (N.m) | true final mode | estimate at fault/end | "
-             "estimator off: first fault / belief / peak torque |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "estimator off: first fault / belief / peak torque | passive-joint sensor: detected "
+             "(latency ms) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         a, b = r["on"], r["off"]
         lines.append(f"| {r['cause']} | {r['version']} | {_f(a['failed'])} | {_f(a['detected'])} | "
                      f"{_f(a['latency_ms'])} | {_f(a['false_alarm'])} | {a['first_fault_code']} | "
                      f"{_f(a['peak_torque_Nm'])} | {a['true_mode_final']:+d} | "
                      f"{a['belief']:+d} | {b['first_fault_code']} / "
-                     f"{b['belief']:+d} / {_f(b['peak_torque_Nm'])} |")
+                     f"{b['belief']:+d} / {_f(b['peak_torque_Nm'])} | "
+                     f"{_f(r['sensor']['detected'])} ({_f(r['sensor']['latency_ms'])}) |")
     lines += ["", "Fault codes: 0 none, 5 following error, 12 failed crossing.", "",
               "![failed crossings](failed_crossings.png)", ""]
     if montecarlo_samples > 0:
@@ -227,8 +237,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--montecarlo-samples", type=int, default=0)
     p.add_argument("--window", type=int, help="estimator window, samples (default: the scenario's)")
+    p.add_argument("--fit-extra", type=int, choices=(0, 1, 2),
+                   help="estimator fit (default: the scenario's): 0 plain, 1 gain, 2 constant acceleration")
     a = p.parse_args(argv)
-    section(a.out, a.montecarlo_samples, **({"window": a.window} if a.window else {}))
+    over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra)) if v is not None}
+    section(a.out, a.montecarlo_samples, **over)
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0
 

@@ -69,6 +69,19 @@ def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):
         np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
 
 
+def test_passive_joint_sensor_reads_the_mode():
+    """With an encoder on distal joint 1 the mode is read: the fall-back is caught as soon as
+    the reference is beyond the band, with confidence 1, and no estimator is needed."""
+    s = fc.case_scenario(FALLS_BACK, False).with_changes("estimator", passive_sensor=True)
+    log, sm = (r := simulate(s)).log, r.summary
+    assert sm["failed_crossing_detected"] is True
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1 and log["mode_conf"][k] == 1.0
+    assert abs(log["kappa_ref"][k]) > s.estimator["kappa_band"] + s.estimator["ref_margin"]
+    assert abs(log["kappa_ref"][k - 1]) <= s.estimator["kappa_band"] + s.estimator["ref_margin"], \
+        "caught at the first step the supervisor looks"
+
+
 @pytest.mark.parametrize("table,needle", [
     ({"input": "tau[9]", "value": 1.0, "start": 0.1, "duration": 0.01}, "input = 'tau[9]'"),
     ({"input": "fext.x", "value": 1.0, "start": 0.1}, "missing key [[disturbance]] #1 duration"),
