@@ -156,17 +156,17 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def montecarlo_false_alarms(out: Path, samples: int) -> dict[str, Any]:
+def montecarlo_false_alarms(out: Path, samples: int, scenario: Path = MC_SCENARIO) -> dict[str, Any]:
     """Experiment 4's draws of model error on the nominal robust crossing with the estimator
     on: a false alarm is a failed-crossing fault on a run that crossed."""
     from .montecarlo import load_samples, sweep
     shutil.rmtree(out, ignore_errors=True)
-    sweep([MC_SCENARIO], out, samples, progress=False)
-    name = sc.load(MC_SCENARIO).name
+    sweep([scenario], out, samples, progress=False)
+    name = sc.load(scenario).name
     ss = load_samples(out, name, samples)
     crossed = [s for s in ss if s["crossed"]]
     alarms = [s for s in crossed if s["failed_crossing_detected"]]
-    planned = int(np.sign(trajectory_file.read(sc.load(MC_SCENARIO).trajectory_file).col("kappa")[-1]))
+    planned = int(np.sign(trajectory_file.read(sc.load(scenario).trajectory_file).col("kappa")[-1]))
     wrong_final = [s for s in crossed if s["mode_estimate_final"] not in (0, None, planned)]
     return {"samples": len(ss), "crossed": len(crossed), "false_alarms": len(alarms),
             "false_alarm_samples": [s["sample"] for s in alarms],
@@ -184,7 +184,8 @@ def _f(v: Any) -> str:
     return str(v)
 
 
-def section(out: Path, montecarlo_samples: int, **settings: Any) -> list[str]:
+def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
+            **settings: Any) -> list[str]:
     """Run experiment 6 into out/ and return its report section (markdown lines); settings
     override the scenario's [estimator] keys (e.g. window)."""
     out.mkdir(parents=True, exist_ok=True)
@@ -219,9 +220,9 @@ def section(out: Path, montecarlo_samples: int, **settings: Any) -> list[str]:
     lines += ["", "Fault codes: 0 none, 5 following error, 12 failed crossing.", "",
               "![failed crossings](failed_crossings.png)", ""]
     if montecarlo_samples > 0:
-        mc = montecarlo_false_alarms(out / "montecarlo", montecarlo_samples)
+        mc = montecarlo_false_alarms(out / "montecarlo", montecarlo_samples, mc_scenario)
         lines += [f"False alarms over the Monte Carlo of nominal crossings ({mc['samples']} samples "
-                  f"of experiment 4's model-error draws, scenario {MC_SCENARIO.name}): "
+                  f"of experiment 4's model-error draws, scenario {mc_scenario.name}): "
                   f"{mc['false_alarms']} false alarm(s) among {mc['crossed']} runs that crossed; "
                   f"{mc['undecided_final']} run(s) ended undecided, {mc['wrong_final_estimate']} crossed run(s) "
                   f"ended with the wrong estimate.", ""]
@@ -239,9 +240,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--window", type=int, help="estimator window, samples (default: the scenario's)")
     p.add_argument("--fit-extra", type=int, choices=(0, 1, 2),
                    help="estimator fit (default: the scenario's): 0 plain, 1 gain, 2 constant acceleration")
+    p.add_argument("--montecarlo-scenario", type=Path, default=MC_SCENARIO,
+                   help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")
     a = p.parse_args(argv)
     over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra)) if v is not None}
-    section(a.out, a.montecarlo_samples, **over)
+    section(a.out, a.montecarlo_samples, a.montecarlo_scenario, **over)
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0
 

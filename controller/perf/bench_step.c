@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 /* Benchmark of fbc_step: median cost per step, by variant, along a trajectory
- * through the Type 2 singularity (measured = reference + a small error).
+ * through the Type 2 singularity (measured = reference + a small error), and the blend law
+ * with the assembly-mode estimator on.
  * Usage: bench_controller_step [repeats]   (prints a Markdown table) */
 #include <math.h>
 #include <stdio.h>
@@ -47,13 +48,15 @@ int main(int argc, char **argv)
     char msg[FBC_MSG_LEN];
     fbc_trajectory *tr = fbc_trajectory_from_rows(rows, n, &par, 1e-6, msg, sizeof msg);
     if (!tr) { fprintf(stderr, "%s\n", msg); return 1; }
-    const char *names[] = {"full", "simplified", "multimodel (hysteresis)", "multimodel (blend)"};
+    const char *names[] = {"full", "simplified", "multimodel (hysteresis)", "multimodel (blend)",
+                           "multimodel (blend) + mode estimator"};
     printf("| variant | median ns/step | p95 ns/step | steps |\n|---|---|---|---|\n");
     double worst = 0;
-    for (int v = 0; v < 4; v++) {
+    for (int v = 0; v < 5; v++) {
         fbc_config c = fbc_config_default();
         c.variant = v < 2 ? (fbc_variant)v : FBC_VARIANT_MULTIMODEL;
-        c.blend = v == 3;
+        c.blend = v >= 3;
+        c.mode_estimator = v == 4;
         fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
         if (!ctl) { fprintf(stderr, "%s\n", msg); return 1; }
         const size_t nb = (n / BATCH) * repeats;
@@ -76,12 +79,13 @@ int main(int argc, char **argv)
         }
         qsort(per, b, sizeof(double), cmp);
         const double med = per[b / 2], p95 = per[(size_t)(0.95 * (b - 1))];
-        worst = fmax(worst, med);
+        if (v < 4) worst = fmax(worst, med); /* the budget is the laws'; the estimator is extra */
         printf("| %s | %.0f | %.0f | %zu |\n", names[v], med, p95, b * BATCH);
         free(per);
         fbc_destroy(ctl);
     }
-    printf("\nworst median: %.0f ns/step (budget 2000 ns)\n", worst);
+    printf("\nworst median of the laws: %.0f ns/step (budget 2000 ns; the mode estimator's row "
+           "is reported, not budgeted)\n", worst);
     fbc_trajectory_free(tr);
     free(rows);
     return worst < 2000 ? 0 : 2;
