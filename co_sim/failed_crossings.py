@@ -221,7 +221,8 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
               "![failed crossings](failed_crossings.png)", ""]
     if montecarlo_samples > 0:
         mc = montecarlo_false_alarms(out / "montecarlo", montecarlo_samples, mc_scenario)
-        lines += [f"False alarms over the Monte Carlo of nominal crossings ({mc['samples']} samples "
+        lines += [f"False alarms over the Monte Carlo of nominal crossings ({mc['samples']} samples; "
+                  "`make demo` runs 50, `make montecarlo` the full 200, "
                   f"of experiment 4's model-error draws, scenario {mc_scenario.name}): "
                   f"{mc['false_alarms']} false alarm(s) among {mc['crossed']} runs that crossed; "
                   f"{mc['undecided_final']} run(s) ended undecided, {mc['wrong_final_estimate']} crossed run(s) "

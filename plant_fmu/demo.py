@@ -39,8 +39,9 @@ SCENARIOS = {
 def simulate(fmu: Path, params: dict, tau: tuple[float, float] | None, stop: float) -> np.ndarray:
     inp = None
     if tau is not None:
-        inp = np.array([(0.0, *tau), (stop, *tau)],
-                       dtype=[("time", float), ("tau[1]", float), ("tau[2]", float)])
+        inp = np.array([(0.0, *tau, 0.0, 0.0), (stop, *tau, 0.0, 0.0)],  # no external force
+                       dtype=[("time", float), ("tau[1]", float), ("tau[2]", float),
+                              ("fext.x", float), ("fext.y", float)])
     return simulate_fmu(str(fmu), stop_time=stop, output_interval=1e-3, start_values=params,
                         input=inp, output=OUT)
 
