@@ -48,21 +48,21 @@ if(TARGET fmu_fmi2_obj)
     ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
     ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_model.h ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.c
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/LICENSE.txt)
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_layer.c ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmu_platform.h
+    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/glibc_compat.h)
   # the same model library and variable table, behind the FMI 2.0 and the FMI 3.0 layers
   # (as plant_fmu/ builds FiveBar.fmu and FiveBar-fmi3.fmu); the packer has no resources,
   # add_resources.py then adds the default resources/trajectory.csv
   set(FBC_FMI2_SOURCES
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmi2.c
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2Functions.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2FunctionTypes.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi2TypesPlatform.h)
+    ${FMI_HEADERS_DIR}/fmi2Functions.h
+    ${FMI_HEADERS_DIR}/fmi2FunctionTypes.h
+    ${FMI_HEADERS_DIR}/fmi2TypesPlatform.h)
   set(FBC_FMI3_SOURCES
     ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/fmi3.c
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3Functions.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3FunctionTypes.h
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers/fmi3PlatformTypes.h)
+    ${FMI_HEADERS_DIR}/fmi3Functions.h
+    ${FMI_HEADERS_DIR}/fmi3FunctionTypes.h
+    ${FMI_HEADERS_DIR}/fmi3PlatformTypes.h)
   # default resources/trajectory.csv (a String parameter trajectory.file can name another)
   set(FBC_TRAJ ${CMAKE_BINARY_DIR}/controller/resources/trajectory.csv)
   add_custom_command(OUTPUT ${FBC_TRAJ}

@@ -3,11 +3,9 @@
 add_subdirectory(fmi)
 include(fmi/FmuHelpers.cmake)
 
-# SUNDIALS IDA and ARKODE (ERKStep), static; each archive holds the same core, serial N_Vector
-# and dense objects, the linker takes them once
-find_library(SUNDIALS_IDA_STATIC NAMES libsundials_ida.a REQUIRED)
-find_library(SUNDIALS_ARKODE_STATIC NAMES libsundials_arkode.a REQUIRED)
-find_path(SUNDIALS_INCLUDE_DIR ida/ida.h REQUIRED)
+# SUNDIALS IDA and ARKODE (ERKStep), static, from the Debian source package's files
+# (target fmu_sundials; FMU_SUNDIALS_SOURCES_AS puts the same files into sources/)
+add_subdirectory(sundials)
 
 set(FB_GEN ${CMAKE_BINARY_DIR}/generated/plant_fmu)
 fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NAME FiveBar
@@ -15,11 +13,11 @@ fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NA
 
 add_library(fivebar_plant_model STATIC model/fivebar_model.c model/small_dense_ls.c)
 add_dependencies(fivebar_plant_model FiveBar_variables)
-target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN} PRIVATE ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} ${SUNDIALS_ARKODE_STATIC} m)
+target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN})
+target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics fmu_sundials m)
 set_target_properties(fivebar_plant_model PROPERTIES C_VISIBILITY_PRESET hidden)
 
-# what goes into sources/ of both FMUs (builds with SUNDIALS 6 IDA + ARKODE installed)
+# what goes into sources/ of both FMUs (with SUNDIALS' files: FMU_SUNDIALS_SOURCES_AS)
 set(FB_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.c ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.h
   ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.c ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.h
@@ -28,35 +26,38 @@ set(FB_SOURCES
   ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h
   ${FIVEBAR_GENERATED_DIR}/fivebar_params_default.h
   ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_model.h ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.h
-  ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.c ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/LICENSE.txt)
+  ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_layer.c ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmu_platform.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/fmi/glibc_compat.h)
 set(FB_DOCS ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
 
 fmu_add_fmu(NAME FiveBar FMI 2 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI2}
   OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar.fmu
   SOURCES ${FB_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi2.c
-          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2Functions.h
-          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2FunctionTypes.h
-          ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi2TypesPlatform.h
+          ${FMI_HEADERS_DIR}/fmi2Functions.h
+          ${FMI_HEADERS_DIR}/fmi2FunctionTypes.h
+          ${FMI_HEADERS_DIR}/fmi2TypesPlatform.h
+  SOURCES_AS ${FMU_SUNDIALS_SOURCES_AS}
   DOCS ${FB_DOCS})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c)
   fmu_add_fmu(NAME FiveBar FMI 3 MODEL_LIB fivebar_plant_model MODEL_DESCRIPTION ${FB_FMI3}
     OUTPUT ${CMAKE_BINARY_DIR}/fmu/FiveBar-fmi3.fmu
     SOURCES ${FB_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fmi/fmi3.c
-            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3Functions.h
-            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3FunctionTypes.h
-            ${CMAKE_CURRENT_SOURCE_DIR}/fmi/headers/fmi3PlatformTypes.h
+            ${FMI_HEADERS_DIR}/fmi3Functions.h
+            ${FMI_HEADERS_DIR}/fmi3FunctionTypes.h
+            ${FMI_HEADERS_DIR}/fmi3PlatformTypes.h
+    SOURCES_AS ${FMU_SUNDIALS_SOURCES_AS}
     DOCS ${FB_DOCS})
 endif()
 
 # ---- benchmark drivers and C tests ----------------------------------------------------
 add_executable(fivebar_fmu_driver bench/fmu_driver.c)
 add_dependencies(fivebar_fmu_driver FiveBar_variables)
-target_include_directories(fivebar_fmu_driver PRIVATE ${FB_GEN} fmi fmi/headers)
+target_include_directories(fivebar_fmu_driver PRIVATE ${FB_GEN} fmi ${FMI_HEADERS_DIR})
 target_link_libraries(fivebar_fmu_driver PRIVATE ${CMAKE_DL_LIBS} m)
 
 add_executable(fmu_stress tests/fmu_stress.c)
 add_dependencies(fmu_stress FiveBar_variables)
-target_include_directories(fmu_stress PRIVATE ${FB_GEN} fmi fmi/headers)
+target_include_directories(fmu_stress PRIVATE ${FB_GEN} fmi ${FMI_HEADERS_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(fmu_stress PRIVATE ${CMAKE_DL_LIBS} Threads::Threads m)
 set(FB_SO2 ${CMAKE_BINARY_DIR}/fmu/FiveBar_fmi2/FiveBar.so)
@@ -76,6 +77,30 @@ add_executable(fivebar_residual_bench bench/residual_bench.c)
 target_link_libraries(fivebar_residual_bench PRIVATE fivebar_plant_model fmu_fmi2)
 
 add_executable(test_plant_model tests/test_model.c)
-target_include_directories(test_plant_model PRIVATE ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(test_plant_model PRIVATE fivebar_plant_model fmu_fmi2)
 add_test(NAME plant_fmu_model COMMAND test_plant_model)
+
+# ---- the platform driver: one C file, built for every shipped platform (test_platforms.py) --
+add_executable(platform_driver tests/platform_driver.c)
+add_dependencies(platform_driver FiveBar_variables FiveBarController_variables)
+set(FBC_GEN_DIR ${CMAKE_BINARY_DIR}/generated/controller_fmu)
+target_include_directories(platform_driver PRIVATE ${FB_GEN} ${FBC_GEN_DIR} fmi ${FMI_HEADERS_DIR})
+target_link_libraries(platform_driver PRIVATE ${CMAKE_DL_LIBS} m)
+set_target_properties(platform_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(drv_src ${CMAKE_CURRENT_SOURCE_DIR}/tests/platform_driver.c)
+set(drv_flags -std=c11 -O2 -Wall -Wextra -Werror -I${FB_GEN} -I${FBC_GEN_DIR} -I${FMI_HEADERS_DIR}
+  -I${CMAKE_CURRENT_SOURCE_DIR}/fmi)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/x86_64-windows/platform_driver.exe
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/bin/x86_64-windows
+  COMMAND ${FMU_MINGW_CC} ${drv_flags} -D__USE_MINGW_ANSI_STDIO=1 -static ${drv_src}
+          -o ${CMAKE_BINARY_DIR}/bin/x86_64-windows/platform_driver.exe
+  DEPENDS ${drv_src} ${FB_HEADER} FiveBarController_variables
+  COMMENT "Cross-compiling the win64 platform driver")
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/bin/aarch64-linux
+  COMMAND ${FMU_AARCH64_CC} ${drv_flags} ${drv_src} -o ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver
+          -ldl -lm
+  DEPENDS ${drv_src} ${FB_HEADER} FiveBarController_variables
+  COMMENT "Cross-compiling the aarch64 platform driver")
+add_custom_target(platform_drivers ALL DEPENDS ${CMAKE_BINARY_DIR}/bin/x86_64-windows/platform_driver.exe
+  ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver)

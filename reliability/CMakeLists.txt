@@ -5,7 +5,7 @@ option(RELIABILITY_FUZZ "build the libFuzzer harnesses (clang only)" OFF)
 # the controller FMU's resources/ folder (trajectory.csv), made by controller/CMakeLists.txt
 set(RELIABILITY_CONTROLLER_RESOURCES ${CMAKE_BINARY_DIR}/controller/resources/)
 
-set(REL_FMI_HEADERS ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers ${CMAKE_SOURCE_DIR}/plant_fmu/fmi)
+set(REL_FMI_HEADERS ${FMI_HEADERS_DIR} ${CMAKE_SOURCE_DIR}/plant_fmu/fmi)
 set(FB_SO2 ${CMAKE_BINARY_DIR}/fmu/FiveBar_fmi2/FiveBar.so)
 set(FB_SO3 ${CMAKE_BINARY_DIR}/fmu/FiveBar_fmi3/FiveBar.so)
 set(FBC_SO ${CMAKE_BINARY_DIR}/fmu/FiveBarController_fmi2/FiveBarController.so)

@@ -3,7 +3,11 @@
 # Usage: tools/setup_system.sh   (idempotent; a no-op when all are present)
 set -euo pipefail
 PACKAGES=(build-essential cmake pkg-config libsundials-dev libzip-dev libxml2-dev valgrind
-          clang libclang-rt-14-dev iproute2 libtomlplusplus-dev g++)
+          clang libclang-rt-14-dev iproute2 libtomlplusplus-dev g++
+          # SUNDIALS' sources (apt-get source, dpkg-source) and the other platforms' FMU binaries:
+          # win64 (MinGW-w64, run by wine64) and aarch64 Linux (run by qemu-user)
+          dpkg-dev xz-utils gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+          qemu-user)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -16,5 +20,5 @@ if [ "$(id -u)" -ne 0 ]; then
   SUDO=sudo
 fi
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+$SUDO apt-get -o DPkg::Lock::Timeout=600 update -qq
+$SUDO apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -12,7 +12,7 @@ add_library(fivebar_bench_core STATIC
   src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c)
 target_include_directories(fivebar_bench_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers)
+  PRIVATE ${FMI_HEADERS_DIR})
 target_link_libraries(fivebar_bench_core PUBLIC fivebar_controller_static PkgConfig::LIBZIP
   PkgConfig::LIBXML2 Threads::Threads ${CMAKE_DL_LIBS} m)
 

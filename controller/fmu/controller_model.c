@@ -9,7 +9,12 @@
  * that is empty. */
 #include <math.h>
 #include <stdio.h>
+#ifdef _WIN32
+#include <direct.h>
+#define getcwd _getcwd
+#else
 #include <unistd.h>
+#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -301,7 +306,7 @@ static fmu_status exit_init(void *mv)
     if (!m->traj) {
         /* msg starts with "path:line:column:"; a relative path also gets its directory */
         char cwd[1024] = "";
-        if (path[0] != '/' && !getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+        if (!fmu_path_is_absolute(path) && !getcwd(cwd, (int)sizeof cwd)) cwd[0] = '\0';
         if (m->traj_file && *m->traj_file)
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "trajectory.file = \"%s\"%s%s%s: %s",
                      m->traj_file, cwd[0] ? " (relative to " : "", cwd, cwd[0] ? ")" : "", msg);

@@ -11,6 +11,23 @@
 
 #include "fivebar_controller.h"
 
+#ifdef _WIN32
+#include <windows.h>
+/* paths are UTF-8 (FMI strings): Windows' fopen reads the ANSI code page, _wfopen UTF-16 */
+static FILE *fopen_utf8(const char *path, const char *mode)
+{
+    wchar_t wpath[4096], wmode[8];
+    if (!MultiByteToWideChar(CP_UTF8, MB_ERR_INVALID_CHARS, path, -1, wpath, 4096) ||
+        !MultiByteToWideChar(CP_UTF8, 0, mode, -1, wmode, 8)) {
+        errno = EINVAL;
+        return NULL;
+    }
+    return _wfopen(wpath, wmode);
+}
+#else
+#define fopen_utf8 fopen
+#endif
+
 #define META_MAX 64 /* metadata lines kept; further ones are plain comments */
 #define META_KEY 64
 
@@ -297,7 +314,7 @@ fail:
 fbc_trajectory *fbc_trajectory_load(const char *path, const fb_params *par, double tol_q,
                                     char *msg, size_t msg_len)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = fopen_utf8(path, "rb");
     if (!f) {
         snprintf(msg, msg_len, "%s: cannot open: %s", path, strerror(errno));
         return NULL;

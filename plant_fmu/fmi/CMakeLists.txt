@@ -4,7 +4,7 @@
 # `fmu_model_api` for the include paths.
 add_library(fmu_model_api INTERFACE)
 target_include_directories(fmu_model_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${CMAKE_CURRENT_SOURCE_DIR}/headers)
+  ${FMI_HEADERS_DIR})
 
 foreach(v 2 3)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fmi${v}.c)

@@ -1,4 +1,6 @@
 /* FMI 2.0 Co-Simulation layer over fmu_model.h: every fmi2* function, stubs included. */
+#include "fmu_platform.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -6,7 +8,7 @@
 #include "fmi2Functions.h"
 #include "fmu_layer.h"
 
-#define EXPORT __attribute__((visibility("default")))
+#define EXPORT FMU_EXPORT
 #define IN ((fmu_instance *)c)
 
 /* the importer's logger is variadic: pass the message as a "%s" argument (no format injection);

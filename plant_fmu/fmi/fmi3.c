@@ -1,12 +1,14 @@
 /* FMI 3.0 Co-Simulation layer over fmu_model.h: every fmi3* function, stubs included
  * (Model Exchange and Scheduled Execution instantiate return NULL). */
+#include "fmu_platform.h"
+
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
 #include "fmu_layer.h"
 
-#define EXPORT __attribute__((visibility("default")))
+#define EXPORT FMU_EXPORT
 #define IN ((fmu_instance *)instance)
 
 typedef struct {
@@ -78,7 +80,11 @@ EXPORT fmi3Instance fmi3InstantiateCoSimulation(
             return NULL;
         }
         memcpy(res, resourcePath, n + 1);
+#ifdef _WIN32
+        if (res[n - 1] != '/' && res[n - 1] != '\\') strcpy(res + n, "/");
+#else
         if (res[n - 1] != '/') strcpy(res + n, "/");
+#endif
     }
     fmu_instance *in = fmu_layer_new(instanceName, token, res, sink3, s, loggingOn);
     free(res);

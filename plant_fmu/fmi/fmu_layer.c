@@ -1,7 +1,10 @@
 /* The version-independent FMI layer: state machine, value-reference checks, logging,
  * FMU state blobs. No globals except constant tables. */
+#include "fmu_platform.h"
+
 #include "fmu_layer.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -518,9 +521,31 @@ static char *uri_decode(const char *uri, int as_dir)
         free(out);
         return NULL;
     }
+#ifdef _WIN32
+    /* file:///C:/dir -> C:/dir (the drive letter follows the URI's root slash) */
+    if (k >= 3 && out[0] == '/' && isalpha((unsigned char)out[1]) && out[2] == ':') {
+        memmove(out, out + 1, k - 1);
+        k--;
+    }
+    if (as_dir && (k == 0 || (out[k - 1] != '/' && out[k - 1] != '\\'))) out[k++] = '/';
+#else
     if (as_dir && (k == 0 || out[k - 1] != '/')) out[k++] = '/';
+#endif
     out[k] = '\0';
     return out;
+}
+
+int fmu_path_is_absolute(const char *path)
+{
+    if (!path || !*path) return 0;
+#ifdef _WIN32
+    /* C:\x, C:/x, \\server\share, //server/share; \x and /x (root of the current drive) too */
+    if (isalpha((unsigned char)path[0]) && path[1] == ':' && (path[2] == '\\' || path[2] == '/'))
+        return 1;
+    return path[0] == '\\' || path[0] == '/';
+#else
+    return path[0] == '/';
+#endif
 }
 
 char *fmu_uri_to_path(const char *uri) { return uri_decode(uri, 1); }

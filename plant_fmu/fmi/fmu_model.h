@@ -40,6 +40,8 @@
 #ifndef FMU_MODEL_H
 #define FMU_MODEL_H
 
+#include "fmu_platform.h"
+
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -114,10 +116,7 @@ typedef struct fmu_env fmu_env;
 /** Log a printf-style message in a category. Error-category messages (or status >= FMU_ERROR)
  *  always reach the importer; others only when that category is enabled. env may be NULL. */
 void fmu_logf(fmu_env *env, fmu_status status, fmu_log_category category, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
+    FMU_PRINTF_LIKE(4, 5);
 
 /** Name of the instance (for messages); "" when env is NULL. */
 const char *fmu_instance_name(const fmu_env *env);
@@ -187,6 +186,10 @@ extern const fmu_model_desc FMU_MODEL;
 
 /** Helpers for models: look up a row of the table by value reference (NULL if unknown). */
 const fmu_var_info *fmu_find_var(const fmu_model_desc *md, uint32_t vr);
+
+/** 1 if path is absolute on the platform the binary runs on (POSIX: starts with '/'; Windows:
+ *  a drive letter with a separator, a UNC path, or a root-relative path), else 0. */
+int fmu_path_is_absolute(const char *path);
 
 /** Plain path of a file URI (file:///p, file://localhost/p, file:/p, percent-decoded), malloc'ed;
  *  NULL if uri is not a file URI, names a remote host or decodes to an empty path or a NUL. */

@@ -6,14 +6,16 @@ import math
 import re
 import subprocess
 import zipfile
+from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import fivebar_params
-from plant_fmu.tests.conftest import FMU2, FMU3, FREE_CROSSING, ROOT, make_plant, run
+from plant_fmu.tests.conftest import FMU2, FMU3, FREE_CROSSING, make_plant, run
 
 CONTRACT = {  # name: (causality, unit)
     "tau[1]": ("input", "N.m"), "tau[2]": ("input", "N.m"),
@@ -66,7 +68,7 @@ def test_start_values_come_from_the_parameter_file():
 def declared_functions(path) -> set[str]:  # noqa: ANN001
     """Every function the FMI standard's header declares for this FMU's version."""
     v = "fmi2" if path == FMU2 else "fmi3"
-    header = (ROOT / "plant_fmu" / "fmi" / "headers" / f"{v}Functions.h").read_text()
+    header = (Path(fmpy.__file__).parent / "c-code" / f"{v}Functions.h").read_text()
     return set(re.findall(rf"FMI{v[-1]}_Export\s+{v}\w+TYPE\s+({v}\w+);", header))
 
 

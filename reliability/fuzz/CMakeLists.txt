@@ -14,7 +14,7 @@ pkg_check_modules(REL_XML REQUIRED IMPORTED_TARGET libxml-2.0)
 # backend_fmu.c is compiled inside the harnesses: its include paths and libraries
 foreach(t fuzz_modeldesc fuzz_fmu_zip)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/controller/bench/include
-    ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers)
+    ${FMI_HEADERS_DIR})
   target_link_libraries(${t} PRIVATE fivebar_controller_static PkgConfig::REL_ZIP
     PkgConfig::REL_XML ${CMAKE_DL_LIBS} m)
 endforeach()
