@@ -27,7 +27,8 @@ test-asan: build
 	  -DCMAKE_C_FLAGS="$(SAN_FLAGS)" -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" \
 	  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
 	  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-	  -DPython3_EXECUTABLE=$(REL)/tools/python-asan -DRELIABILITY_SANITIZED=ON >/dev/null
+	  -DPython3_EXECUTABLE=$(REL)/tools/python-asan -DRELIABILITY_SANITIZED=ON \
+	  -DFMU_SUNDIALS_CACHE=$(BUILD)/sundials -DFMU_CROSS=OFF >/dev/null
 	@$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) $(CTEST) --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -E valgrind
 	@# the hypothesis FMI call-sequence fuzzing again, on the sanitized FMUs (a report = a dead child)
@@ -40,7 +41,8 @@ fuzz-build: build
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_C_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
 	  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
-	  -DPython3_EXECUTABLE=$(PY) -DRELIABILITY_FUZZ=ON >/dev/null
+	  -DPython3_EXECUTABLE=$(PY) -DRELIABILITY_FUZZ=ON \
+	  -DFMU_SUNDIALS_CACHE=$(BUILD)/sundials -DFMU_CROSS=OFF >/dev/null
 	@$(CMAKE) --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
 
 # each harness: the committed corpus, then FUZZ_RUNS mutations with a fixed seed (reproducible);

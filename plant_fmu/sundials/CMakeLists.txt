@@ -3,8 +3,11 @@
 # N_Vector, dense/band matrix, dense linear solver, Newton solver, core), with the hand-written
 # configuration headers of include/sundials/. The same files go into the FMUs' sources/ and are
 # compiled there by every cross target (plant_fmu/tools/build_from_sources.py).
-set(SUNDIALS_SRC_ROOT ${CMAKE_BINARY_DIR}/sundials/src)
-execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fetch_sources.sh ${CMAKE_BINARY_DIR}/sundials
+# other build trees of the same checkout (build/asan, build/fuzz) reuse build/sundials
+set(FMU_SUNDIALS_CACHE ${CMAKE_BINARY_DIR}/sundials CACHE PATH
+  "where fetch_sources.sh unpacks Debian's SUNDIALS source package (once)")
+set(SUNDIALS_SRC_ROOT ${FMU_SUNDIALS_CACHE}/src)
+execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fetch_sources.sh ${FMU_SUNDIALS_CACHE}
   RESULT_VARIABLE fetch_rc)
 if(NOT fetch_rc EQUAL 0)
   message(FATAL_ERROR "plant_fmu/sundials/fetch_sources.sh failed (${fetch_rc}): no SUNDIALS sources")
