@@ -6,7 +6,8 @@ PACKAGES=(build-essential cmake pkg-config libsundials-dev libzip-dev libxml2-de
           clang libclang-rt-14-dev iproute2 libtomlplusplus-dev g++
           # SUNDIALS' sources (apt-get source, dpkg-source) and the other platforms' FMU binaries:
           # win64 (MinGW-w64, run by wine64) and aarch64 Linux (run by qemu-user)
-          dpkg-dev xz-utils gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+          dpkg-dev xz-utils gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu g++-aarch64-linux-gnu
+          libc6-dev-arm64-cross
           qemu-user)
 missing=()
 for p in "${PACKAGES[@]}"; do
