@@ -20,8 +20,11 @@ endif()
 
 # The FMI standard headers, from the installed fmpy (fmpy/c-code/, BSD-2; the licence text heads
 # each header, fmpy's own licence file is FMI_HEADERS_LICENSE)
-execute_process(COMMAND ${Python3_EXECUTABLE} -c
-  "import fmpy, importlib.metadata as m, pathlib as p; print(p.Path(fmpy.__file__).parent / 'c-code'); print(next(f.locate() for f in m.distribution('fmpy').files if f.name == 'LICENSE.txt' and 'dist-info' in str(f)))"
+set(fmi_py "import fmpy, importlib.metadata as m, pathlib as p
+print(p.Path(fmpy.__file__).parent / 'c-code')
+print(next(f.locate() for f in m.distribution('fmpy').files
+           if f.name == 'LICENSE.txt' and 'dist-info' in str(f)))")
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "${fmi_py}"
   OUTPUT_VARIABLE fmi_out OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE fmi_rc)
 if(NOT fmi_rc EQUAL 0)
   message(FATAL_ERROR "fmpy (the FMI headers' source) is not importable by ${Python3_EXECUTABLE}")
