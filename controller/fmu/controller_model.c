@@ -9,7 +9,12 @@
  * from <resources>/trajectory.csv when that is empty. */
 #include <math.h>
 #include <stdio.h>
+#ifdef _WIN32
+#include <direct.h>
+#define getcwd _getcwd
+#else
 #include <unistd.h>
+#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -322,7 +327,7 @@ static fmu_status exit_init(void *mv)
     m->traj = fbc_trajectory_load(path, &m->cfg.model, m->cfg.traj_tol, msg, sizeof msg);
     /* a relative path is resolved against the process's working directory: say so, with it */
     char cwd[1024] = "";
-    if (path[0] != '/' && !getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+    if (!fmu_path_is_absolute(path) && !getcwd(cwd, (int)sizeof cwd)) cwd[0] = '\0';
     const char *base = cwd[0] ? " (a relative path: resolved against the working directory " : "";
     if (!m->traj) {
         /* msg starts with "path:line:column:" */
