@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#ifndef FIVEBAR_FSTAT /* plant_fmu/fmi/glibc_compat.h pins it on Linux builds for old glibc */
+#define FIVEBAR_FSTAT(fd, st) fstat((fd), (st))
+#endif
 
 #include "fivebar_controller.h"
 
@@ -411,7 +414,7 @@ fbc_trajectory *fbc_trajectory_load(const char *path, const fb_params *par, doub
         return NULL;
     }
     struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (FIVEBAR_FSTAT(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
         fclose(f);
         snprintf(msg, msg_len, "%s: not a regular file", path);
         return NULL;

@@ -17,6 +17,16 @@ FIVEBAR_PIN(exp) FIVEBAR_PIN(exp2) FIVEBAR_PIN(log) FIVEBAR_PIN(log2) FIVEBAR_PI
 FIVEBAR_PIN(expf) FIVEBAR_PIN(exp2f) FIVEBAR_PIN(logf) FIVEBAR_PIN(log2f) FIVEBAR_PIN(powf)
 FIVEBAR_PIN(hypot) FIVEBAR_PIN(hypotf)
 #undef FIVEBAR_PIN
+/* fstat became a libc symbol in glibc 2.33; older <sys/stat.h> turned it into a call of
+ * __fxstat(_STAT_VER, ...), which every glibc still exports: FIVEBAR_FSTAT makes that call */
+struct stat;
+extern int __fxstat(int ver, int fd, struct stat *st);
+__asm__(".symver __fxstat,__fxstat@" FIVEBAR_GLIBC_BASE);
+#if defined(__x86_64__)
+#define FIVEBAR_FSTAT(fd, st) __fxstat(1, (fd), (st)) /* _STAT_VER_LINUX */
+#else
+#define FIVEBAR_FSTAT(fd, st) __fxstat(0, (fd), (st)) /* generic: _STAT_VER_KERNEL */
+#endif
 #endif
 #endif
 #endif

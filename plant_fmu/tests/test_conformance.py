@@ -26,7 +26,8 @@ CONTROLLER_TABLE = ROOT / "controller" / "fmu" / "variables.toml"
 ALL_FMUS = {"FiveBar.fmu": PLANT_TABLE, "FiveBar-fmi3.fmu": PLANT_TABLE,
             "FiveBarController.fmu": CONTROLLER_TABLE,
             "FiveBarController-fmi3.fmu": CONTROLLER_TABLE}
-SUNDIALS_COPYRIGHT = Path("/usr/share/doc/libsundials-dev/copyright")
+# SUNDIALS is compiled in from the Debian source package unpacked in the build tree
+SUNDIALS_LICENSE = BUILD / "sundials" / "src" / "LICENSE"
 # the plant's outputs computed from the current input (all others: from the state)
 FEEDTHROUGH = {"tauApplied[1]": "tau[1]", "tauApplied[2]": "tau[2]",
                "saturated[1]": "tau[1]", "saturated[2]": "tau[2]"}
@@ -226,8 +227,9 @@ def test_documentation_index_and_licenses(name):
         assert "BSD-2-Clause" in fmi_lic and "Modelica Association" in fmi_lic
         if name.startswith("FiveBar.") or name.startswith("FiveBar-"):  # the plant links SUNDIALS
             sundials = z.read("documentation/licenses/SUNDIALS.txt")
-            assert sundials == SUNDIALS_COPYRIGHT.read_bytes()
-            assert b"License: BSD-3-clause" in sundials
+            assert sundials == SUNDIALS_LICENSE.read_bytes()
+            assert sundials == z.read("sources/sundials_src/LICENSE")  # the sources' own licence
+            assert sundials.startswith(b"BSD 3-Clause License")
         else:
             assert "documentation/licenses/SUNDIALS.txt" not in files
 
