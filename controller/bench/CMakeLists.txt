@@ -9,7 +9,7 @@ find_package(Threads REQUIRED)
 
 add_library(fivebar_bench_core STATIC
   src/bench_config.cpp src/bench_format.cpp src/bench_rt.c src/bench_log.c src/can_udp.c src/can_socketcan.c
-  src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c)
+  src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c src/bench_signals.c src/bench_bus.c)
 target_include_directories(fivebar_bench_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_SOURCE_DIR}/plant_fmu/fmi/headers)
@@ -19,6 +19,13 @@ target_link_libraries(fivebar_bench_core PUBLIC fivebar_controller_static PkgCon
 add_executable(fivebar-bench src/main.c)
 target_link_libraries(fivebar-bench PRIVATE fivebar_bench_core)
 set_target_properties(fivebar-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# test build: the same runtime with a SIGSEGV injectable at a trajectory time (FIVEBAR_BENCH_CRASH_AT),
+# to test the fatal-signal path (tests/test_bench_failsafe.py); never installed or shipped
+add_executable(fivebar-bench-crashtest src/main.c)
+target_compile_definitions(fivebar-bench-crashtest PRIVATE BENCH_FAULT_INJECTION)
+target_link_libraries(fivebar-bench-crashtest PRIVATE fivebar_bench_core)
+set_target_properties(fivebar-bench-crashtest PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # benchmark of the log writer (make bench-runtime)
 add_executable(bench_log_writer tools/bench_log_writer.c)

@@ -7,6 +7,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "bench_config.h"
 
@@ -38,6 +39,7 @@ typedef struct {
     double q[2], qd[2];   /* actuated joints (rad, rad/s) */
     double tau_actual[2]; /* torque the drive reports (N.m), NAN when unknown */
     int has_pose;         /* 1: the backend measures the passive side too (FMU) */
+    double bus_latency;   /* SYNC sent -> last TPDO of this cycle received (s); -1 when no bus */
     double x, y, kappa, phi[2];
 } bench_meas;
 
@@ -64,6 +66,11 @@ struct bench_backend {
  *  the config overrides them). NULL with the reason in msg on error. */
 bench_backend *bench_fmu_backend_open(const bench_config *cfg, const double q0[2], int assembly_mode,
                                       char *msg, size_t msg_len);
+
+/** The dry run of --check: start-up as for a run (identity, PDOs, units, limits), then a table of
+ *  what the drives report on out (identity, rated/max torque, encoder resolution, positions);
+ *  never enables a drive (every controlword sent is 0x0000). 0, or -1 with msg. */
+int bench_cia402_check(const bench_config *cfg, FILE *out, char *msg, size_t msg_len);
 
 /** The CiA 402 backend (NMT start-up and SDO configuration happen here, drives stay disabled). */
 bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, size_t msg_len);

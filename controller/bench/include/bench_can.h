@@ -25,6 +25,7 @@ typedef struct bench_can bench_can;
 /** A transport: send, receive with a timeout, close. */
 struct bench_can {
     int (*send)(bench_can *bus, const bench_can_frame *f);                 /* 0, or -1 */
+    int (*send_raw)(bench_can *bus, const bench_can_frame *f);  /* async-signal-safe: no error text */
     int (*recv)(bench_can *bus, bench_can_frame *f, int64_t timeout_ns);  /* 1 frame, 0 timeout, -1 error */
     void (*close)(bench_can *bus);                                         /* frees bus */
     int fd;

@@ -31,17 +31,23 @@ enum {
 typedef struct {
     int node;
     uint16_t statusword;
-    int32_t position, velocity; /* counts, counts/s */
-    int16_t torque;             /* per-mille of rated torque */
-    unsigned fresh;             /* bit 0: TPDO1, bit 1: TPDO2 received since the last SYNC */
-    int missed;                 /* consecutive cycles without both TPDOs */
+    int8_t mode_display;        /* 0x6061 as the drive reports it (compact layout: with the statusword) */
+    int status_seen;            /* a statusword arrived since the start-up */
+    int32_t position, velocity; /* raw: position units, velocity units of 0x606C */
+    int16_t torque;             /* per-mille of rated torque (full layout only) */
+    unsigned fresh;             /* TPDOs of this cycle received since the last SYNC (bit k: TPDO k+1) */
+    int missed;                 /* consecutive cycles without this cycle's TPDOs */
+    uint32_t cycle;             /* the SYNC cycle whose TPDOs the values are */
     int64_t last_heartbeat_ns;
     int heartbeat_seen, booted;
     uint8_t nmt_state;
     int emcy;                   /* an EMCY with a nonzero code arrived */
     uint16_t emcy_code;
     uint8_t emcy_register;
-    uint32_t rated_mNm;         /* 0x6076 read at start-up */
+    uint32_t device_type, vendor_id, product_code, revision; /* 0x1000, 0x1018:1..3 */
+    uint32_t encoder_increments, encoder_revolutions;       /* 0x608F:1/2, 0 when absent */
+    uint32_t velocity_si_unit;  /* 0x60A9, 0 when absent */
+    double rated_Nm;            /* motor side, what the per-mille refer to (0x6076 or the config) */
     uint16_t max_permille;      /* 0x6072 written at start-up */
     uint16_t controlword;       /* sent in the next RPDO */
     int reset_sent;             /* cycles a fault reset has been held (fault_reset = true) */
@@ -53,7 +59,23 @@ typedef struct {
     bench_cia402_config cfg;
     double period;
     cia402_drive d[2];
+    unsigned fresh_need;        /* the fresh bits a complete cycle has (layout) */
+    uint32_t cycle;             /* SYNCs sent */
+    int64_t sync_ns;            /* when the last SYNC was sent */
+    int64_t complete_ns;        /* when this cycle's last TPDO arrived, 0 until then */
+    int64_t next_heartbeat_ns;  /* the master's own heartbeat (0x700 + master_node_id) */
 } cia402_master;
+
+/** The 0x60A9 code (SI unit velocity) of a velocity unit ("rpm" 0x00B44700, ...). */
+uint32_t cia402_velocity_si_code(bench_velocity_unit u);
+
+/** The 0x60C2 interpolation time period of a period: value (sub 1) and exponent of ten (sub 2),
+ *  value <= 255; -1 when the period cannot be written so exactly. */
+int cia402_interpolation_period(double period, uint8_t *value, int8_t *exponent);
+
+/** Async-signal-safe: disable voltage at zero torque (RPDO), SYNC, NMT pre-operational to each
+ *  drive, sent with the transport's raw send. For the fatal-signal handler. */
+void cia402_emergency_stop(cia402_master *m);
 
 /** Decode a statusword. */
 cia402_state cia402_decode(uint16_t statusword);
@@ -65,25 +87,28 @@ const char *cia402_state_name(cia402_state s);
  *  (fault reset only when allow_reset; from Fault otherwise: disable voltage). */
 uint16_t cia402_controlword_towards_enabled(cia402_state s, int allow_reset);
 
-/** Joint angle (rad) from encoder counts of axis i. */
+/** Joint angle (rad) from position actual of axis i (offset + polarity x counts / (cpr x gear)). */
 double cia402_position_rad(const bench_cia402_config *cfg, int i, int32_t counts);
 
-/** Joint velocity (rad/s) from counts/s of axis i. */
-double cia402_velocity_rad_s(const bench_cia402_config *cfg, int i, int32_t counts_per_s);
+/** Joint velocity (rad/s) from velocity actual of axis i in its velocity_unit. */
+double cia402_velocity_rad_s(const bench_cia402_config *cfg, int i, int32_t raw);
 
-/** Joint torque (N.m) from per-mille of the rated torque (motor side, times the gear). */
-double cia402_torque_nm(const bench_cia402_config *cfg, int i, uint32_t rated_mNm, int16_t permille);
+/** Joint torque (N.m) from per-mille of the rated torque (motor side N.m, times gear and polarity). */
+double cia402_torque_nm(const bench_cia402_config *cfg, int i, double rated_Nm, int16_t permille);
 
 /** Per-mille target torque for a joint torque; clamped to +-max_permille (the drive's own limit). */
-int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, uint32_t rated_mNm,
+int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, double rated_Nm,
                                uint16_t max_permille, double tau);
 
-/** NMT reset, boot-ups, SDO configuration (PDO mapping, mode 10, torque scaling, SYNC,
- *  heartbeat), NMT start. Drives stay disabled. 0, or a BENCH_FAULT_* and msg. */
+/** Per node: NMT reset communication and its boot-up, identity check (0x1000, 0x1018), every
+ *  default PDO disabled, the PDO layout, SYNC, 0x1006/0x1007/0x60C2, heartbeats (0x1017, 0x1016
+ *  consuming the master's), 0x6007/0x605A, mode 10 confirmed on 0x6061, units (0x60A9) and
+ *  torque scaling, the config's vendor SDO writes read back, NMT start. Drives stay disabled.
+ *  0, or a BENCH_FAULT_* and msg naming node, object, expected and found. */
 int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cfg, double period,
                  char *msg, size_t msg_len);
 
-/** Send SYNC and clear the fresh flags. 0, or BENCH_FAULT_BACKEND. */
+/** Send SYNC (and the master's heartbeat when due) and clear the fresh flags. 0, or BENCH_FAULT_BACKEND. */
 int cia402_sync(cia402_master *m, char *msg, size_t msg_len);
 
 /** Receive frames until both drives sent both TPDOs or until deadline_ns, then check

@@ -42,16 +42,56 @@ typedef struct {
     double param_value[16];
 } bench_fmu_config;
 
+/** Unit of velocity actual 0x606C as the drive reports it (checked against 0x60A9 where present). */
+typedef enum {
+    BENCH_VEL_COUNTS_PER_S = 0, BENCH_VEL_0_1_COUNTS_PER_S, BENCH_VEL_RPM, BENCH_VEL_0_1_RPM,
+    BENCH_VEL_0_01_RPM, BENCH_VEL_0_001_RPM
+} bench_velocity_unit;
+
+/** Unit of motor rated torque 0x6076 (CiA 402: mN.m; some drives differ). */
+typedef enum { BENCH_RATED_MNM = 0, BENCH_RATED_UNM = 1 } bench_rated_unit;
+
+/** One vendor SDO write of the config ([[cia402.sdo]]), read back after writing. */
+typedef struct {
+    int node;           /* node id (one of node_ids) */
+    int index, sub;
+    int size;           /* bytes: 1, 2 or 4 */
+    int is_signed;
+    long long value;
+} bench_sdo_write;
+
+#define BENCH_MAX_SDO_WRITES 32
+
 /** [cia402] section: two CiA 402 drives in cyclic synchronous torque mode. */
 typedef struct {
     bench_transport_kind transport;
     char interface[32];          /* SocketCAN interface name */
     int udp_port, udp_peer_port; /* loopback transport: our port, the drives' port (127.0.0.1) */
     int node_id[2];
-    double counts_per_rev[2];    /* encoder counts per motor revolution */
+    double counts_per_rev[2];    /* encoder counts per motor revolution (position unit of 0x6064) */
     double gear_ratio[2];        /* motor revolutions per joint revolution */
     double position_offset[2];   /* joint angle (rad) at encoder count 0 */
+    int polarity[2];             /* +1, or -1: the drive counts the other way round than the joint */
+    int velocity_from_drive[2];  /* 1: velocity actual 0x606C; 0: differentiated position */
+    bench_velocity_unit velocity_unit[2];
+    double rated_torque[2];      /* motor side (N.m) the per-mille refer to; 0 = read 0x6076 */
+    bench_rated_unit rated_torque_unit[2]; /* unit of 0x6076 when it is read */
     double max_torque[2];        /* joint-side torque limit written to 0x6072 (N.m) */
+    int has_vendor_id, has_product_code, has_revision; /* identity 0x1018 checked before writing */
+    unsigned long vendor_id[2], product_code[2], revision[2];
+    int n_sdo;                   /* vendor SDO writes, in order */
+    bench_sdo_write sdo[BENCH_MAX_SDO_WRITES];
+    double bit_rate;             /* bus bit rate (bit/s), for the bus budget */
+    int pdo_layout;              /* 0 compact (default: 1 TPDO/cycle per drive), 1 full (2 TPDOs) */
+    double status_inhibit;       /* compact: inhibit time of the event-driven statusword TPDO (s) */
+    double status_event_timer;   /* compact: the statusword TPDO at least this often (s) */
+    int master_node_id;          /* the master's heartbeat COB-ID is 0x700 + this */
+    double master_heartbeat_period; /* produced from the control loop (s) */
+    double drive_heartbeat_timeout; /* 0x1016 consumer time on each drive (s); 0 = not configured */
+    int abort_connection_option; /* 0x6007 (0 none, 1 fault, 2 disable voltage, 3 quick stop) */
+    int quick_stop_option;       /* 0x605A */
+    double sync_window;          /* 0x1007 (s); 0 = not written */
+    int write_interpolation_period; /* 0x60C2 = the control period */
     double heartbeat_period;     /* producer time written to 0x1017 (s) */
     double heartbeat_timeout;    /* consumer: fault when no heartbeat for this long (s) */
     double boot_timeout;         /* waiting for the drives' boot-up after NMT reset (s) */
@@ -70,6 +110,7 @@ typedef struct {
     bench_timing timing;
     double period;                 /* control period (s) */
     int rt_priority;               /* SCHED_FIFO priority when permitted (1..99) */
+    int cpu;                       /* CPU the process is pinned to, -1 = none */
     double stats_interval;         /* cycle statistics printed every this (s) */
     double settle;                 /* hold the final pose this long after the trajectory (s) */
     double ramp_down;              /* torque ramp to zero on stop (s) */

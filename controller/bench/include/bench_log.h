@@ -26,7 +26,9 @@ extern const char *const bench_log_header;
 /** Opaque logger. */
 typedef struct bench_logger bench_logger;
 
-/** Open path for writing, allocate 'capacity' records (a power of two) and start the
+/** Open the log for writing: a regular (or new) file as path + ".partial", renamed to path by
+ *  bench_log_close (a killed run leaves the .partial, the previous path untouched); a FIFO or
+ *  device directly. Allocate 'capacity' records (a power of two) and start the
  *  writer thread; NULL with the reason in msg on error. */
 bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_t msg_len);
 
@@ -43,11 +45,16 @@ int bench_log_push_wait(bench_logger *lg, const bench_record *r, double timeout_
  *  (the real-time thread never blocks on I/O); dropped when 8 are pending. */
 void bench_log_note(bench_logger *lg, const char *text);
 
+/** Nonzero (an errno) once a write to the log failed (e.g. EPIPE: a FIFO's reader went away);
+ *  lock-free, for the real-time loop. */
+int bench_log_failed(const bench_logger *lg);
+
 /** Records dropped because the ring was full. */
 uint64_t bench_log_dropped(const bench_logger *lg);
 
 /** Stop the writer after it drained the ring, append the trailer (lines to be prefixed
- *  with "# ", may be NULL), flush, fsync and close; frees lg. 0, or -1 on an I/O error. */
+ *  with "# ", may be NULL), flush, fsync, close and rename NAME.partial to NAME; frees lg.
+ *  0, or -1 on an I/O error. */
 int bench_log_close(bench_logger *lg, const char *trailer);
 
 /** Format a record as one CSV line with newline (shortest round-trip exact doubles); returns

@@ -20,13 +20,20 @@ typedef struct {
     uint32_t hist[BENCH_HIST_BINS + 1];
 } bench_stat;
 
-/** The cycle statistics: period between wake-ups, wake-up latency, execution time. */
+/** The cycle statistics: period between wake-ups, wake-up latency, execution time, and on a
+ *  bus the time from sending SYNC to the last TPDO of the cycle (empty for the fmu backend). */
 typedef struct {
-    bench_stat period, latency, exec;
+    bench_stat period, latency, exec, bus;
     uint64_t cycles;     /* cycles run */
     uint64_t overruns;   /* cycles that ended after the next deadline */
     uint64_t skipped;    /* whole periods skipped because of overruns */
 } bench_cycle_stats;
+
+/** Pin the calling thread (and the threads it creates later) to one CPU; 0, or -1 with msg. */
+int bench_rt_set_affinity(int cpu, char *msg, size_t msg_len);
+
+/** Median of the histogram (s), 0 when empty. */
+double bench_stat_p50(const bench_stat *s);
 
 /** CLOCK_MONOTONIC now, in nanoseconds. */
 int64_t bench_now_ns(void);

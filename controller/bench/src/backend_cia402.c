@@ -6,8 +6,10 @@
 #include <string.h>
 
 #include "bench_backend.h"
+#include "bench_bus.h"
 #include "bench_cia402.h"
 #include "bench_rt.h"
+#include "bench_signals.h"
 
 typedef struct {
     bench_backend base;
@@ -16,11 +18,15 @@ typedef struct {
     int free_running;
     int64_t period_ns;
     int enabled;
+    double prev_q[2];       /* velocity_source = "difference": the last position and its cycle */
+    uint32_t prev_cycle[2];
+    int have_prev[2];
 } cia_backend;
 
 /* Convert the last TPDOs; a drive's invalid marker (INT32_MIN) is a bad measurement. */
 static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     memset(me, 0, sizeof *me);
+    me->bus_latency = c->m.complete_ns ? (double)(c->m.complete_ns - c->m.sync_ns) * 1e-9 : -1.0;
     for (int i = 0; i < 2; ++i) {
         const cia402_drive *d = &c->m.d[i];
         if (d->position == INT32_MIN || d->velocity == INT32_MIN) {
@@ -30,8 +36,18 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
             return BENCH_FAULT_BAD_MEASUREMENT;
         }
         me->q[i] = cia402_position_rad(&c->m.cfg, i, d->position);
-        me->qd[i] = cia402_velocity_rad_s(&c->m.cfg, i, d->velocity);
-        me->tau_actual[i] = cia402_torque_nm(&c->m.cfg, i, d->rated_mNm, d->torque);
+        if (c->m.cfg.velocity_from_drive[i]) {
+            me->qd[i] = cia402_velocity_rad_s(&c->m.cfg, i, d->velocity);
+        } else { /* backward difference over the cycles between the two samples */
+            const uint32_t dk = d->cycle - c->prev_cycle[i];
+            me->qd[i] = c->have_prev[i] && dk > 0 ? (me->q[i] - c->prev_q[i]) / (dk * c->m.period) : 0.0;
+            if (!c->have_prev[i] || dk > 0) {
+                c->prev_q[i] = me->q[i];
+                c->prev_cycle[i] = d->cycle;
+                c->have_prev[i] = 1;
+            }
+        }
+        me->tau_actual[i] = c->m.cfg.pdo_layout ? cia402_torque_nm(&c->m.cfg, i, d->rated_Nm, d->torque) : NAN;
     }
     me->has_pose = 0;
     me->x = me->y = me->kappa = me->phi[0] = me->phi[1] = NAN;
@@ -58,7 +74,11 @@ static int cia_read_initial(bench_backend *b, bench_meas *me, char *msg, size_t 
         int64_t t = bench_now_ns();
         int rc = cycle(c, 0, 0, msg, msg_len);
         if (rc) return rc;
-        if (c->m.d[0].fresh == 3u && c->m.d[1].fresh == 3u) return convert(c, me, msg, msg_len);
+        if (c->m.d[0].fresh == c->m.fresh_need && c->m.d[1].fresh == c->m.fresh_need) {
+            rc = convert(c, me, msg, msg_len);
+            c->have_prev[0] = c->have_prev[1] = 0; /* not a sample: the difference starts in the loop */
+            return rc;
+        }
         if ((rc = cia402_send_rpdo(&c->m, zero, msg, msg_len))) return rc;
         if (!c->free_running) bench_sleep_until(t + c->period_ns);
     }
@@ -144,10 +164,14 @@ static void cia_disable(bench_backend *b) {
 
 static void cia_close(bench_backend *b) {
     cia_backend *c = (cia_backend *)b;
-    cia402_nmt(&c->m, 0x80, 0); /* back to pre-operational: PDOs stop */
+    bench_signals_set_emergency(NULL, NULL);
+    for (int i = 0; i < 2; ++i) /* back to pre-operational: PDOs stop */
+        cia402_nmt(&c->m, 0x80, (uint8_t)c->m.d[i].node);
     c->bus->close(c->bus);
     free(c);
 }
+
+static void emergency(void *arg) { cia402_emergency_stop(&((cia_backend *)arg)->m); }
 
 bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, size_t msg_len) {
     const bench_cia402_config *cc = &cfg->cia402;
@@ -164,7 +188,11 @@ bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, siz
     c->bus = bus;
     c->free_running = cfg->timing == BENCH_TIMING_FREE;
     c->period_ns = (int64_t)llround(cfg->period * 1e9);
+    c->m.bus = bus; /* the emergency routine may run during the start-up */
+    bench_signals_set_emergency(emergency, c);
     if (cia402_start(&c->m, bus, cc, cfg->period, msg, msg_len) != 0) {
+        bench_signals_set_emergency(NULL, NULL);
+        for (int i = 0; i < 2; ++i) cia402_nmt(&c->m, 0x80, (uint8_t)cc->node_id[i]);
         bus->close(bus);
         free(c);
         return NULL;
@@ -173,4 +201,59 @@ bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, siz
                               .measure = cia_measure, .apply = cia_apply, .disable = cia_disable,
                               .close = cia_close};
     return &c->base;
+}
+
+int bench_cia402_check(const bench_config *cfg, FILE *out, char *msg, size_t msg_len) {
+    const bench_cia402_config *cc = &cfg->cia402;
+    bench_bus_budget bb;
+    char line[512], why[512];
+    int fits = bench_bus_budget_compute(cc, cfg->period, &bb, why, sizeof why) == 0;
+    bench_bus_budget_format(cc, &bb, line, sizeof line);
+    fprintf(out, "%s%s%s\n", line, fits ? "" : ": DOES NOT FIT: ", fits ? "" : why);
+    bench_backend *b = bench_cia402_backend_open(cfg, msg, msg_len);
+    if (!b) return -1;
+    cia_backend *c = (cia_backend *)b;
+    bench_meas me;
+    int rc = b->read_initial(b, &me, msg, msg_len);
+    if (rc == 0) {
+        fprintf(out, "%-28s %18s %18s\n", "", "axis 1", "axis 2");
+        const cia402_drive *d = c->m.d;
+#define ROW(name, fmt, ...)                                                                      \
+    do {                                                                                         \
+        char v0[64], v1[64];                                                                     \
+        for (int i = 0; i < 2; ++i) snprintf(i ? v1 : v0, sizeof v0, fmt, __VA_ARGS__);          \
+        fprintf(out, "%-28s %18s %18s\n", name, v0, v1);                                         \
+    } while (0)
+        ROW("node id", "%d", d[i].node);
+        ROW("device type 0x1000", "0x%08X", (unsigned)d[i].device_type);
+        ROW("vendor id 0x1018:1", "0x%08X", (unsigned)d[i].vendor_id);
+        ROW("product code 0x1018:2", "0x%08X", (unsigned)d[i].product_code);
+        ROW("revision 0x1018:3", "0x%08X", (unsigned)d[i].revision);
+        ROW("state", "%s", cia402_state_name(cia402_decode(d[i].statusword)));
+        ROW("mode display 0x6061", "%d", d[i].mode_display);
+        ROW("rated torque (N.m, motor)", "%.6g", d[i].rated_Nm);
+        ROW("max torque 0x6072 (per-mille)", "%u", (unsigned)d[i].max_permille);
+        ROW("max torque (N.m, joint)", "%.6g", d[i].max_permille * d[i].rated_Nm * 1e-3 * cc->gear_ratio[i]);
+        ROW("encoder 0x608F inc/rev", d[i].encoder_revolutions ? "%u/%u" : "absent%.0u%.0u",
+            (unsigned)d[i].encoder_increments, (unsigned)d[i].encoder_revolutions);
+        ROW("config counts/rev x gear", "%.6g x %.6g", cc->counts_per_rev[i], cc->gear_ratio[i]);
+        ROW("SI unit velocity 0x60A9", d[i].velocity_si_unit ? "0x%08X" : "absent%.0u", (unsigned)d[i].velocity_si_unit);
+        ROW("velocity source", "%s", cc->velocity_from_drive[i] ? "0x606C" : "difference");
+        ROW("polarity", "%+d", cc->polarity[i]);
+        ROW("position actual 0x6064", "%d", (int)d[i].position);
+        ROW("joint angle (rad)", "%.6f", me.q[i]);
+        ROW("joint angle (deg)", "%.4f", me.q[i] * 180.0 / M_PI);
+        ROW("velocity (rad/s)", "%.6f", me.qd[i]);
+#undef ROW
+        fprintf(out, "master heartbeat 0x%03X every %g ms; drive consumer 0x1016 %s; 0x6007 = %d, 0x605A = %d\n",
+                0x700 + cc->master_node_id, cc->master_heartbeat_period * 1e3,
+                cc->drive_heartbeat_timeout > 0 ? "configured" : "NOT configured (the drives keep the torque "
+                                                                  "when the master dies)",
+                cc->abort_connection_option, cc->quick_stop_option);
+        if (cc->drive_heartbeat_timeout > 0) fprintf(out, "drive heartbeat consumer timeout %g ms\n",
+                                                     cc->drive_heartbeat_timeout * 1e3);
+    }
+    b->disable(b);
+    b->close(b);
+    return rc ? -1 : 0;
 }

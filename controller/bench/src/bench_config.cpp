@@ -1,7 +1,9 @@
 // TOML config -> bench_config (the only C++ of the runtime: Debian has no C TOML library).
 // Every key is declared here with its kind, unit and range; anything else is rejected.
 #include "bench_config.h"
+#include "bench_bus.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -303,7 +305,69 @@ void parse_fmu(Section &f, bench_fmu_config &fmu, const std::string &base_dir) {
     f.finish();
 }
 
-void parse_cia402(Section &c, bench_cia402_config &d) {
+// Unsigned 32-bit integers per axis (identity objects): a 2-array of integers, hex allowed.
+bool id_pair(Section &c, const std::string &key, unsigned long out[2]) {
+    const toml::node *n = c.get(key, false);
+    if (!n) return false;
+    auto a = n->as_array();
+    if (!a || a->size() != 2) c.fail(key, ": needs an array of 2 integers (one per drive, e.g. 0x0000009A)");
+    for (int i = 0; i < 2; ++i) out[i] = (unsigned long)c.integer_of(*a->get(i), key, 0, 0xFFFFFFFFLL);
+    return true;
+}
+
+// Per-axis strings from a fixed list: one string for both, or a 2-array.
+void choice_pair(Section &c, const std::string &key, const std::vector<std::string> &choices, int out[2]) {
+    const toml::node *n = c.get(key, false);
+    if (!n) return;
+    auto pick = [&](const toml::node &v) {
+        auto s = v.as_string();
+        std::string all;
+        for (const auto &ch : choices) all += (all.empty() ? "" : ", ") + ch;
+        if (s)
+            for (size_t k = 0; k < choices.size(); ++k)
+                if (choices[k] == s->get()) return int(k);
+        c.fail(key, " = " + fmt_node(v) + ": must be one of " + all);
+    };
+    if (auto a = n->as_array()) {
+        if (a->size() != 2) c.fail(key, " = " + fmt_node(*n) + ": needs 2 values (one per axis)");
+        for (int i = 0; i < 2; ++i) out[i] = pick(*a->get(i));
+    } else {
+        out[0] = out[1] = pick(*n);
+    }
+}
+
+void parse_sdo_writes(Section &c, bench_cia402_config &d, const std::string &where) {
+    const toml::node *n = c.get("sdo", false);
+    if (!n) return;
+    auto arr = n->as_array();
+    if (!arr) c.fail("sdo", ": must be an array of tables [[cia402.sdo]] (node, index, sub, type, value)");
+    for (size_t k = 0; k < arr->size(); ++k) {
+        auto t = arr->get(k)->as_table();
+        std::string name = "cia402.sdo[" + std::to_string(k) + "]";
+        if (!t) c.fail("sdo", ": entry " + std::to_string(k) + " is not a table");
+        if (d.n_sdo >= BENCH_MAX_SDO_WRITES) c.fail("sdo", ": more than " + std::to_string(BENCH_MAX_SDO_WRITES) + " entries");
+        Section e(t, name, where);
+        bench_sdo_write &w = d.sdo[d.n_sdo];
+        w.node = int(e.integer("node", 1, 127, nullptr));
+        if (w.node != d.node_id[0] && w.node != d.node_id[1])
+            e.fail("node", " = " + std::to_string(w.node) + ": not one of node_ids");
+        w.index = int(e.integer("index", 0x1000, 0xFFFF, nullptr));
+        if (w.index >= 0x1400 && w.index <= 0x1BFF)
+            e.fail("index", ": PDO parameters are the master's (the PDO layout), not a vendor write");
+        w.sub = int(e.integer("sub", 0, 255, nullptr));
+        std::string ty = e.str("type", {"u8", "u16", "u32", "i8", "i16", "i32"}, nullptr);
+        w.size = ty.substr(1) == "8" ? 1 : ty.substr(1) == "16" ? 2 : 4;
+        w.is_signed = ty[0] == 'i';
+        const int64_t bits = 8 * w.size;
+        const int64_t lo = w.is_signed ? -(int64_t(1) << (bits - 1)) : 0;
+        const int64_t hi = w.is_signed ? (int64_t(1) << (bits - 1)) - 1 : (int64_t(1) << bits) - 1;
+        w.value = (long long)e.integer("value", lo, hi, nullptr);
+        e.finish();
+        d.n_sdo++;
+    }
+}
+
+void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::string &where) {
     std::string tr = c.str("transport", {"udp", "socketcan"}, nullptr);
     d.transport = tr == "udp" ? BENCH_TRANSPORT_UDP : BENCH_TRANSPORT_SOCKETCAN;
     copy_str(d.interface, sizeof d.interface, c.str("interface", {}, "can0"), c, "interface");
@@ -317,11 +381,54 @@ void parse_cia402(Section &c, bench_cia402_config &d) {
     if (!a || a->size() != 2) c.fail("node_ids", ": needs an array of 2 node ids");
     for (int i = 0; i < 2; ++i) d.node_id[i] = int(c.integer_of(*a->get(i), "node_ids", 1, 127));
     if (d.node_id[0] == d.node_id[1]) c.fail("node_ids", ": the two drives need different node ids");
+    // identity (0x1018), checked before anything is written; device type 0x1000 is always checked
+    d.has_vendor_id = id_pair(c, "vendor_id", d.vendor_id);
+    d.has_product_code = id_pair(c, "product_code", d.product_code);
+    d.has_revision = id_pair(c, "revision", d.revision);
+    // units, per axis
     c.pair("counts_per_rev", "any", 1, 1e12, false, d.counts_per_rev, true);
     d.gear_ratio[0] = d.gear_ratio[1] = 1.0;
     c.pair("gear_ratio", "ratio", 1e-3, 1e4, false, d.gear_ratio, false);
     c.pair("position_offset", "angle", -20, 20, false, d.position_offset, false);
+    d.polarity[0] = d.polarity[1] = 1;
+    if (const toml::node *pn = c.get("polarity", false)) {
+        auto pa = pn->as_array();
+        if (!pa || pa->size() != 2) c.fail("polarity", ": needs an array of 2 values, +1 or -1 (one per axis)");
+        for (int i = 0; i < 2; ++i) {
+            d.polarity[i] = int(c.integer_of(*pa->get(i), "polarity", -1, 1));
+            if (d.polarity[i] == 0) c.fail("polarity", ": 0 is not a polarity (+1 or -1)");
+        }
+    }
+    int vsrc[2] = {0, 0};
+    choice_pair(c, "velocity_source", {"drive", "difference"}, vsrc);
+    for (int i = 0; i < 2; ++i) d.velocity_from_drive[i] = vsrc[i] == 0;
+    int vu[2] = {0, 0};
+    choice_pair(c, "velocity_unit", {"counts/s", "0.1 counts/s", "rpm", "0.1 rpm", "0.01 rpm", "0.001 rpm"}, vu);
+    for (int i = 0; i < 2; ++i) d.velocity_unit[i] = bench_velocity_unit(vu[i]);
+    c.pair("rated_torque", "torque", 0, 1e4, true, d.rated_torque, false);
+    int ru[2] = {0, 0};
+    choice_pair(c, "rated_torque_unit", {"mN.m", "uN.m"}, ru);
+    for (int i = 0; i < 2; ++i) d.rated_torque_unit[i] = bench_rated_unit(ru[i]);
     c.pair("max_torque", "torque", 0, 1e4, true, d.max_torque, true);
+    // bus and PDO layout
+    d.bit_rate = c.num_d("bit_rate", "any", 1e4, 1e6, 1e6);
+    d.pdo_layout = c.str("pdo_layout", {"compact", "full"}, "compact") == "full" ? 1 : 0;
+    d.status_inhibit = c.num_d("status_inhibit", "time", 0, 6.5535, 0.01);
+    d.status_event_timer = c.num_d("status_event_timer", "time", 0, 65.535, 0.1);
+    // fail-safe: the master's heartbeat, consumed by the drives (0x1016), and their reaction
+    d.master_node_id = int(c.integer_d("master_node_id", 1, 127, 127));
+    for (int i = 0; i < 2; ++i)
+        if (d.master_node_id == d.node_id[i]) c.fail("master_node_id", " = " + std::to_string(d.master_node_id) + ": a drive has this node id");
+    d.master_heartbeat_period = c.num_d("master_heartbeat_period", "time", period, 1.0, std::max(period, 0.01));
+    d.drive_heartbeat_timeout = c.num_d("drive_heartbeat_timeout", "time", 0, 65.535, 3 * d.master_heartbeat_period);
+    if (d.drive_heartbeat_timeout > 0 && d.drive_heartbeat_timeout < 2 * d.master_heartbeat_period)
+        c.fail("drive_heartbeat_timeout", ": below 2 x master_heartbeat_period: one late heartbeat would stop the drives");
+    if (d.drive_heartbeat_timeout > 0 && d.drive_heartbeat_timeout < 1e-3)
+        c.fail("drive_heartbeat_timeout", ": 0x1016 counts whole milliseconds (0 = no consumer)");
+    d.abort_connection_option = int(c.integer_d("abort_connection_option", -32768, 3, 3));
+    d.quick_stop_option = int(c.integer_d("quick_stop_option", -32768, 8, 2));
+    d.sync_window = c.num_d("sync_window", "time", 0, period, 0);
+    d.write_interpolation_period = c.boolean("interpolation_period", true) ? 1 : 0;
     d.heartbeat_period = c.num_d("heartbeat_period", "time", 1e-3, 65.535, 0.02);
     d.heartbeat_timeout = c.num_d("heartbeat_timeout", "time", 1e-3, 600, 3 * d.heartbeat_period);
     if (d.heartbeat_timeout <= d.heartbeat_period)
@@ -334,7 +441,16 @@ void parse_cia402(Section &c, bench_cia402_config &d) {
     if (d.tpdo_window >= 1) c.fail("tpdo_window", ": must be below 1 (a share of the period)");
     d.tpdo_max_missed = int(c.integer_d("tpdo_max_missed", 1, 1000, 3));
     d.fault_reset = c.boolean("fault_reset", false) ? 1 : 0;
+    bool check_bus = c.str("bus_check", {"refuse", "warn"}, "refuse") == "refuse";
+    parse_sdo_writes(c, d, where);
     c.finish();
+    bench_bus_budget b;
+    char why[512];
+    if (bench_bus_budget_compute(&d, period, &b, why, sizeof why) != 0) {
+        if (check_bus) c.fail("pdo_layout", std::string(": the bus does not fit the cycle: ") + why +
+                                                " (bus_check = \"warn\" runs it anyway, for tests)");
+        std::fprintf(stderr, "fivebar-bench: warning: %s: bus over budget: %s\n", where.c_str(), why);
+    }
 }
 
 // The stale-measurement check trips when q_i keeps one reading for stale_steps periods while
@@ -376,6 +492,7 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
                                                                                : BENCH_TIMING_REALTIME;
     cfg.period = run.num_d("period", "time", 5e-5, 0.1, 1e-3);
     cfg.rt_priority = int(run.integer_d("rt_priority", 1, 99, 80));
+    cfg.cpu = int(run.integer_d("cpu", -1, 1023, -1));
     cfg.stats_interval = run.num_d("stats_interval", "time", 1e-2, 3600, 1.0);
     cfg.settle = run.num_d("settle", "time", 0, 60, 0.1);
     cfg.ramp_down = run.num_d("ramp_down", "time", 0, 10, 0.02);
@@ -399,7 +516,7 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
     }
     if (root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402) {
         Section c(root["cia402"].as_table(), "cia402", where);
-        parse_cia402(c, cfg.cia402);
+        parse_cia402(c, cfg.cia402, cfg.period, where);
     }
     check_stale(ctrl, cfg);
 }

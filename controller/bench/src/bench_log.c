@@ -8,12 +8,23 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
-const char *const bench_log_header =
-    "t,q1,q2,qd1,qd2,q1_ref,q2_ref,qd1_ref,qd2_ref,x,y,x_ref,y_ref,kappa,kappa_ref,"
-    "tau1_demand,tau2_demand,tau1,tau2,model_weight,saturated,fault_code";
+/* The one table of the log's columns (co_sim/log.py COLUMNS): a new column is one line here
+ * plus its field in bench_record. Real columns first, then the integer ones. */
+#define BENCH_LOG_REAL_COLUMNS(X)                                                                 \
+    X("t", t) X("q1", q[0]) X("q2", q[1]) X("qd1", qd[0]) X("qd2", qd[1]) X("q1_ref", q_ref[0])  \
+    X("q2_ref", q_ref[1]) X("qd1_ref", qd_ref[0]) X("qd2_ref", qd_ref[1]) X("x", x) X("y", y)     \
+    X("x_ref", x_ref) X("y_ref", y_ref) X("kappa", kappa) X("kappa_ref", kappa_ref)               \
+    X("tau1_demand", tau_demand[0]) X("tau2_demand", tau_demand[1]) X("tau1", tau[0])             \
+    X("tau2", tau[1]) X("model_weight", model_weight)
+#define BENCH_LOG_INT_COLUMNS(X) X("saturated", saturated) X("fault_code", fault_code)
+
+#define NAME_COMMA(name, field) name ","
+const char *const bench_log_header = BENCH_LOG_REAL_COLUMNS(NAME_COMMA) "saturated,fault_code";
+#undef NAME_COMMA
 
 #define LOG_IOBUF (1 << 20)
 
@@ -26,26 +37,30 @@ struct bench_logger {
     _Atomic int stop;
     char notes[8][256];        /* text lines for stderr, SPSC like the records */
     _Atomic size_t note_head, note_tail;
-    int io_error;
+    _Atomic int io_error;
     FILE *f;
+    char path[1024], partial[1040]; /* final name; written as NAME.partial, renamed at close */
     char *iobuf; /* stdio buffer of the log file (1 MiB: fewer write(2) calls) */
     pthread_t thread;
 };
 
 int bench_log_format(const bench_record *r, char *buf, size_t len) {
-    const double v[20] = {r->t, r->q[0], r->q[1], r->qd[0], r->qd[1], r->q_ref[0], r->q_ref[1],
-                          r->qd_ref[0], r->qd_ref[1], r->x, r->y, r->x_ref, r->y_ref, r->kappa,
-                          r->kappa_ref, r->tau_demand[0], r->tau_demand[1], r->tau[0], r->tau[1],
-                          r->model_weight};
+#define VALUE(name, field) r->field,
+    const double v[] = {BENCH_LOG_REAL_COLUMNS(VALUE)};
+    const int iv[] = {BENCH_LOG_INT_COLUMNS(VALUE)};
+#undef VALUE
     char *p = buf, *end = buf + len;
-    for (int i = 0; i < 20; ++i) {
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; ++i) {
         p = bench_format_double(p, end, v[i]);
         if (!p || p == end) return -1;
         *p++ = ',';
     }
-    int n = snprintf(p, (size_t)(end - p), "%d,%d\n", r->saturated, r->fault_code);
-    if (n < 0 || n >= end - p) return -1;
-    return (int)(p - buf) + n;
+    for (size_t i = 0; i < sizeof iv / sizeof iv[0]; ++i) {
+        int n = snprintf(p, (size_t)(end - p), "%d%c", iv[i], i + 1 < sizeof iv / sizeof iv[0] ? ',' : '\n');
+        if (n < 0 || n >= end - p) return -1;
+        p += n;
+    }
+    return (int)(p - buf);
 }
 
 /* Write every record available; returns how many. */
@@ -57,7 +72,7 @@ static size_t drain(bench_logger *lg) {
     while (tail != head) {
         int len = bench_log_format(&lg->ring[tail & lg->mask], line, sizeof line);
         if (len < 0 || fwrite(line, 1, (size_t)len, lg->f) != (size_t)len)
-            lg->io_error = errno ? errno : EIO;
+            atomic_store(&lg->io_error, errno ? errno : EIO);
         ++tail;
         /* free the slots as we go: a producer waiting on a full ring resumes at once */
         if ((tail & 255u) == 0) atomic_store_explicit(&lg->tail, tail, memory_order_release);
@@ -91,7 +106,7 @@ static void *writer(void *arg) {
         print_notes(lg);
         if (stop) break;
         if (n == 0) { /* idle: hand the rows to the file now (the buffer is large) */
-            if (fflush(lg->f) != 0) lg->io_error = errno ? errno : EIO;
+            if (fflush(lg->f) != 0) atomic_store(&lg->io_error, errno ? errno : EIO);
             nanosleep(&nap, NULL);
         }
     }
@@ -111,9 +126,22 @@ bench_logger *bench_log_open(const char *path, size_t capacity, char *msg, size_
         return NULL;
     }
     lg->mask = capacity - 1;
-    lg->f = fopen(path, "w");
+    /* a regular file (or a new one) is written as NAME.partial and renamed at the end, so a
+     * killed run leaves NAME.partial and never replaces the previous NAME; a FIFO or a device
+     * (not renamable) is written directly */
+    struct stat st;
+    int direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+    snprintf(lg->path, sizeof lg->path, "%s", path);
+    snprintf(lg->partial, sizeof lg->partial, direct ? "%s" : "%s.partial", path);
+    if (strlen(path) >= sizeof lg->path) {
+        snprintf(msg, msg_len, "log %s: path longer than %zu characters", path, sizeof lg->path - 1);
+        free(lg->ring);
+        free(lg);
+        return NULL;
+    }
+    lg->f = fopen(lg->partial, "w");
     if (!lg->f) {
-        snprintf(msg, msg_len, "log %s: cannot open for writing: %s", path, strerror(errno));
+        snprintf(msg, msg_len, "log %s: cannot open for writing: %s", lg->partial, strerror(errno));
         free(lg->ring);
         free(lg);
         return NULL;
@@ -162,6 +190,10 @@ int bench_log_push(bench_logger *lg, const bench_record *r) {
     return 0;
 }
 
+int bench_log_failed(const bench_logger *lg) {
+    return atomic_load_explicit(&lg->io_error, memory_order_relaxed);
+}
+
 uint64_t bench_log_dropped(const bench_logger *lg) {
     return atomic_load_explicit(&lg->dropped, memory_order_relaxed);
 }
@@ -183,6 +215,7 @@ int bench_log_close(bench_logger *lg, const char *trailer) {
     if (fflush(lg->f) != 0) rc = -1;
     else if (fsync(fileno(lg->f)) != 0 && errno != EINVAL) rc = -1; /* EINVAL: a pipe, nothing to sync */
     if (fclose(lg->f) != 0) rc = -1;
+    if (strcmp(lg->partial, lg->path) != 0 && rename(lg->partial, lg->path) != 0) rc = -1;
     free(lg->iobuf);
     free(lg->ring);
     free(lg);

@@ -58,9 +58,9 @@ void bench_stat_add(bench_stat *s, double v) {
 
 double bench_stat_mean(const bench_stat *s) { return s->n ? s->sum / (double)s->n : 0.0; }
 
-double bench_stat_p99(const bench_stat *s) {
+static double quantile(const bench_stat *s, double q) {
     if (s->n == 0) return 0.0;
-    uint64_t need = (uint64_t)ceil(0.99 * (double)s->n), acc = 0;
+    uint64_t need = (uint64_t)ceil(q * (double)s->n), acc = 0;
     for (size_t b = 0; b < BENCH_HIST_BINS; ++b) {
         acc += s->hist[b];
         if (acc >= need) return fmin((double)(b + 1) * 1e-6, s->max);
@@ -68,10 +68,30 @@ double bench_stat_p99(const bench_stat *s) {
     return s->max;
 }
 
+double bench_stat_p99(const bench_stat *s) { return quantile(s, 0.99); }
+
+double bench_stat_p50(const bench_stat *s) { return quantile(s, 0.50); }
+
+int bench_rt_set_affinity(int cpu, char *msg, size_t msg_len) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (cpu < 0 || cpu >= CPU_SETSIZE) {
+        snprintf(msg, msg_len, "CPU %d out of range", cpu);
+        return -1;
+    }
+    CPU_SET(cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+        snprintf(msg, msg_len, "sched_setaffinity(CPU %d): %s", cpu, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
 void bench_cycle_stats_reset(bench_cycle_stats *c) {
     bench_stat_reset(&c->period);
     bench_stat_reset(&c->latency);
     bench_stat_reset(&c->exec);
+    bench_stat_reset(&c->bus);
     c->cycles = c->overruns = c->skipped = 0;
 }
 
@@ -102,6 +122,9 @@ void bench_cycle_stats_format(const bench_cycle_stats *c, char *buf, size_t len)
     if (n < len) n += (size_t)fmt_stat(buf + n, len - n, " latency", &c->latency);
     if (n < len) n += (size_t)fmt_stat(buf + n, len - n, " exec", &c->exec);
     if (n < len)
-        snprintf(buf + n, len - n, " overruns %llu skipped %llu", (unsigned long long)c->overruns,
-                 (unsigned long long)c->skipped);
+        n += (size_t)snprintf(buf + n, len - n, " overruns %llu skipped %llu",
+                              (unsigned long long)c->overruns, (unsigned long long)c->skipped);
+    if (n < len && c->bus.n > 0)
+        snprintf(buf + n, len - n, " sync_to_tpdo us(p50/p99/max): %.1f/%.1f/%.1f", bench_stat_p50(&c->bus) * 1e6,
+                 bench_stat_p99(&c->bus) * 1e6, c->bus.max * 1e6);
 }

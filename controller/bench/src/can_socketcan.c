@@ -1,11 +1,16 @@
 /* SocketCAN transport: a raw CAN socket (compiled everywhere, runs only where
- * AF_CAN exists; not on the test machine). */
+ * AF_CAN exists; not on the test machine). Error frames are enabled: bus-off and
+ * error-passive are errors naming the state; sends never block (bounded wait of
+ * SEND_WAIT_NS for room in the queue, then an error). */
 #define _GNU_SOURCE
 #include "bench_can.h"
 
 #include <errno.h>
 #include <linux/can.h>
+#include <linux/can/error.h>
 #include <linux/can/raw.h>
+#include <poll.h>
+#include <time.h>
 #include <net/if.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,14 +19,46 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-static int sc_send(bench_can *b, const bench_can_frame *f) {
+#define SEND_WAIT_NS 200000 /* at most 0.2 ms for room in the transmit queue */
+
+static int sc_send_raw(bench_can *b, const bench_can_frame *f) {
     struct can_frame cf;
     memset(&cf, 0, sizeof cf);
     cf.can_id = f->id & CAN_SFF_MASK;
-    cf.len = f->len;
-    memcpy(cf.data, f->data, f->len);
-    if (write(b->fd, &cf, sizeof cf) != (ssize_t)sizeof cf) {
-        snprintf(b->error, sizeof b->error, "socketcan write: %s", strerror(errno));
+    cf.len = f->len <= 8 ? f->len : 8;
+    memcpy(cf.data, f->data, cf.len);
+    return send(b->fd, &cf, sizeof cf, MSG_DONTWAIT) == (ssize_t)sizeof cf ? 0 : -1;
+}
+
+static int sc_send(bench_can *b, const bench_can_frame *f) {
+    if (sc_send_raw(b, f) == 0) return 0;
+    if (errno == EAGAIN || errno == ENOBUFS) { /* queue full: wait once, bounded */
+        struct pollfd p = {.fd = b->fd, .events = POLLOUT};
+        struct timespec ts = {.tv_sec = 0, .tv_nsec = SEND_WAIT_NS};
+        if (ppoll(&p, 1, &ts, NULL) == 1 && sc_send_raw(b, f) == 0) return 0;
+        snprintf(b->error, sizeof b->error, "socketcan send 0x%03X: transmit queue full for %d us (bus "
+                 "saturated or no ACK)", (unsigned)f->id, SEND_WAIT_NS / 1000);
+        return -1;
+    }
+    snprintf(b->error, sizeof b->error, "socketcan send 0x%03X: %s", (unsigned)f->id, strerror(errno));
+    return -1;
+}
+
+/* An error frame: -1 with the controller state named for bus-off and error-passive (faults),
+ * 0 for what the bus survives (warnings, a lost arbitration, a restart). */
+static int sc_error_frame(bench_can *b, const struct can_frame *cf) {
+    if (cf->can_id & CAN_ERR_BUSOFF) {
+        snprintf(b->error, sizeof b->error, "socketcan: controller bus-off (error frame 0x%08X)",
+                 (unsigned)cf->can_id);
+        return -1;
+    }
+    if ((cf->can_id & CAN_ERR_CRTL) && (cf->data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE))) {
+        snprintf(b->error, sizeof b->error, "socketcan: controller error-passive (%s, data[1] 0x%02X)",
+                 (cf->data[1] & CAN_ERR_CRTL_TX_PASSIVE) ? "transmit" : "receive", cf->data[1]);
+        return -1;
+    }
+    if (cf->can_id & CAN_ERR_TX_TIMEOUT) {
+        snprintf(b->error, sizeof b->error, "socketcan: transmit timeout (no node acknowledges)");
         return -1;
     }
     return 0;
@@ -32,7 +69,11 @@ static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
         struct can_frame cf;
         ssize_t n = recv(b->fd, &cf, sizeof cf, MSG_DONTWAIT);
         if (n == (ssize_t)sizeof cf) {
-            if (cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) continue; /* not ours */
+            if (cf.can_id & CAN_ERR_FLAG) {
+                if (sc_error_frame(b, &cf) != 0) return -1;
+                continue;
+            }
+            if (cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue; /* not ours */
             f->id = cf.can_id & CAN_SFF_MASK;
             f->len = cf.len > 8 ? 8 : cf.len;
             memcpy(f->data, cf.data, 8);
@@ -65,6 +106,12 @@ bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_le
         return NULL;
     }
     addr.can_ifindex = ifr.ifr_ifindex;
+    can_err_mask_t err_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED;
+    if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) != 0) {
+        snprintf(msg, msg_len, "socketcan %s: CAN_RAW_ERR_FILTER: %s", ifname, strerror(errno));
+        close(fd);
+        return NULL;
+    }
     if (bind(fd, (struct sockaddr *)&addr, sizeof addr) != 0) {
         snprintf(msg, msg_len, "socketcan %s: bind: %s", ifname, strerror(errno));
         close(fd);
@@ -78,6 +125,7 @@ bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_le
     }
     b->fd = fd;
     b->send = sc_send;
+    b->send_raw = sc_send_raw;
     b->recv = sc_recv;
     b->close = sc_close;
     return b;

@@ -52,11 +52,16 @@ int bench_can_wait_readable(bench_can *b, int64_t *timeout_ns, const char *who) 
     return 1;
 }
 
-static int udp_send(bench_can *b, const bench_can_frame *f) {
+/* sendto on a non-blocking socket: never blocks the cycle (a full buffer is an error, EAGAIN) */
+static int udp_send_raw(bench_can *b, const bench_can_frame *f) {
     udp_bus *u = (udp_bus *)b;
     uint8_t buf[16];
     bench_can_encode(f, buf);
-    if (sendto(b->fd, buf, sizeof buf, 0, (struct sockaddr *)&u->peer, sizeof u->peer) != 16) {
+    return sendto(b->fd, buf, sizeof buf, MSG_DONTWAIT, (struct sockaddr *)&u->peer, sizeof u->peer) == 16 ? 0 : -1;
+}
+
+static int udp_send(bench_can *b, const bench_can_frame *f) {
+    if (udp_send_raw(b, f) != 0) {
         snprintf(b->error, sizeof b->error, "udp send: %s", strerror(errno));
         return -1;
     }
@@ -102,6 +107,7 @@ bench_can *bench_can_udp_open(int port, int peer_port, char *msg, size_t msg_len
     u->peer.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     u->base.fd = fd;
     u->base.send = udp_send;
+    u->base.send_raw = udp_send_raw;
     u->base.recv = udp_recv;
     u->base.close = udp_close;
     return &u->base;

@@ -54,25 +54,64 @@ static double counts_to_rad(const bench_cia402_config *cfg, int i) {
     return 2.0 * M_PI / (cfg->counts_per_rev[i] * cfg->gear_ratio[i]);
 }
 
+uint32_t cia402_velocity_si_code(bench_velocity_unit u) {
+    /* CiA 402 0x60A9: prefix (power of ten) in bits 24..31, unit in 16..23 (0xB4 revolution,
+     * 0xB5 increment), time in 8..15 (0x03 second, 0x47 minute) */
+    switch (u) {
+    case BENCH_VEL_COUNTS_PER_S: return 0x00B50300u;
+    case BENCH_VEL_0_1_COUNTS_PER_S: return 0xFFB50300u;
+    case BENCH_VEL_RPM: return 0x00B44700u;
+    case BENCH_VEL_0_1_RPM: return 0xFFB44700u;
+    case BENCH_VEL_0_01_RPM: return 0xFEB44700u;
+    case BENCH_VEL_0_001_RPM: return 0xFDB44700u;
+    }
+    return 0;
+}
+
+/* motor rad/s per unit of velocity actual */
+static double velocity_unit_rad_s(const bench_cia402_config *cfg, int i) {
+    switch (cfg->velocity_unit[i]) {
+    case BENCH_VEL_COUNTS_PER_S: return 2.0 * M_PI / cfg->counts_per_rev[i];
+    case BENCH_VEL_0_1_COUNTS_PER_S: return 0.1 * 2.0 * M_PI / cfg->counts_per_rev[i];
+    case BENCH_VEL_RPM: return 2.0 * M_PI / 60.0;
+    case BENCH_VEL_0_1_RPM: return 0.1 * 2.0 * M_PI / 60.0;
+    case BENCH_VEL_0_01_RPM: return 0.01 * 2.0 * M_PI / 60.0;
+    case BENCH_VEL_0_001_RPM: return 0.001 * 2.0 * M_PI / 60.0;
+    }
+    return NAN;
+}
+
 double cia402_position_rad(const bench_cia402_config *cfg, int i, int32_t counts) {
-    return cfg->position_offset[i] + (double)counts * counts_to_rad(cfg, i);
+    return cfg->position_offset[i] + cfg->polarity[i] * (double)counts * counts_to_rad(cfg, i);
 }
 
-double cia402_velocity_rad_s(const bench_cia402_config *cfg, int i, int32_t counts_per_s) {
-    return (double)counts_per_s * counts_to_rad(cfg, i);
+double cia402_velocity_rad_s(const bench_cia402_config *cfg, int i, int32_t raw) {
+    return cfg->polarity[i] * (double)raw * velocity_unit_rad_s(cfg, i) / cfg->gear_ratio[i];
 }
 
-double cia402_torque_nm(const bench_cia402_config *cfg, int i, uint32_t rated_mNm, int16_t permille) {
-    return (double)permille * (double)rated_mNm * 1e-6 * cfg->gear_ratio[i];
+double cia402_torque_nm(const bench_cia402_config *cfg, int i, double rated_Nm, int16_t permille) {
+    return cfg->polarity[i] * (double)permille * rated_Nm * 1e-3 * cfg->gear_ratio[i];
 }
 
-int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, uint32_t rated_mNm,
+int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, double rated_Nm,
                                uint16_t max_permille, double tau) {
-    double raw = round(tau / cfg->gear_ratio[i] * 1e6 / (double)rated_mNm);
+    double raw = round(cfg->polarity[i] * tau / cfg->gear_ratio[i] * 1e3 / rated_Nm);
     if (!(raw == raw)) raw = 0; /* never reached: the controller's torque is always finite */
     if (raw > max_permille) raw = max_permille;
     if (raw < -(double)max_permille) raw = -(double)max_permille;
     return (int16_t)raw;
+}
+
+int cia402_interpolation_period(double period, uint8_t *value, int8_t *exponent) {
+    for (int e = -3; e >= -6; --e) {
+        double v = period / pow(10.0, e);
+        if (fabs(v - round(v)) < 1e-6 * v && round(v) <= 255 && round(v) >= 1) {
+            *value = (uint8_t)round(v);
+            *exponent = (int8_t)e;
+            return 0;
+        }
+    }
+    return -1;
 }
 
 static cia402_drive *drive_of(cia402_master *m, unsigned node) {
@@ -86,16 +125,29 @@ static int32_t rd_i32(const uint8_t *p) {
 }
 static uint16_t rd_u16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 
-/* Bookkeeping of one received frame (PDOs, heartbeat, EMCY). */
+/* Bookkeeping of one received frame (PDOs, heartbeat, EMCY). Compact layout: TPDO1 =
+ * position + velocity (on SYNC), TPDO2 = statusword + mode display (on change); full layout:
+ * TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque (both on SYNC). */
 static void handle(cia402_master *m, const bench_can_frame *f) {
     unsigned fn = f->id & 0x780u, node = f->id & 0x7Fu;
     cia402_drive *d = drive_of(m, node);
     if (!d || node == 0) return;
-    if (fn == COB_TPDO1 && f->len >= 6) {
+    const int compact = m->cfg.pdo_layout == 0;
+    if (fn == COB_TPDO1 && compact && f->len >= 8) {
+        d->position = rd_i32(f->data);
+        d->velocity = rd_i32(f->data + 4);
+        d->fresh |= 1u;
+    } else if (fn == COB_TPDO2 && compact && f->len >= 3) {
+        d->statusword = rd_u16(f->data);
+        d->mode_display = (int8_t)f->data[2];
+        d->status_seen = 1;
+    } else if (fn == COB_TPDO1 && !compact && f->len >= 7) {
         d->statusword = rd_u16(f->data);
         d->position = rd_i32(f->data + 2);
+        d->mode_display = (int8_t)f->data[6];
+        d->status_seen = 1;
         d->fresh |= 1u;
-    } else if (fn == COB_TPDO2 && f->len >= 6) {
+    } else if (fn == COB_TPDO2 && !compact && f->len >= 6) {
         d->velocity = rd_i32(f->data);
         d->torque = (int16_t)rd_u16(f->data + 4);
         d->fresh |= 2u;
@@ -104,6 +156,7 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
         d->last_heartbeat_ns = bench_now_ns();
         d->heartbeat_seen = 1;
         if (d->nmt_state == 0) d->booted = 1;
+        return;
     } else if (fn == COB_EMCY && f->len >= 3) {
         uint16_t code = rd_u16(f->data);
         if (code != 0 && !d->emcy) { /* keep the first one: it names the cause */
@@ -111,7 +164,13 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
             d->emcy_code = code;
             d->emcy_register = f->data[2];
         }
+        return;
+    } else {
+        return;
     }
+    if (d->fresh == m->fresh_need && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need &&
+        !m->complete_ns)
+        m->complete_ns = bench_now_ns();
 }
 
 int cia402_nmt(cia402_master *m, uint8_t command, uint8_t node) {
@@ -119,9 +178,12 @@ int cia402_nmt(cia402_master *m, uint8_t command, uint8_t node) {
     return m->bus->send(m->bus, &f);
 }
 
-/* One SDO request/response; other frames are handled on the way. */
+#define SDO_ABORT_NO_OBJECT 0x06020000u
+
+/* One SDO request/response; other frames are handled on the way. *abort: the abort code (0 none). */
 static int sdo_transfer(cia402_master *m, int node, const bench_can_frame *req, bench_can_frame *resp,
-                        const char *what, char *msg, size_t msg_len) {
+                        const char *what, uint32_t *abort, char *msg, size_t msg_len) {
+    *abort = 0;
     uint16_t index = rd_u16(req->data + 1);
     uint8_t sub = req->data[3];
     if (m->bus->send(m->bus, req) != 0) {
@@ -146,8 +208,10 @@ static int sdo_transfer(cia402_master *m, int node, const bench_can_frame *req, 
         if (f.id == COB_SDO_TX + (unsigned)node && f.len == 8 && rd_u16(f.data + 1) == index &&
             f.data[3] == sub) {
             if (f.data[0] == 0x80) {
-                snprintf(msg, msg_len, "node %d: SDO %s 0x%04X:%02X aborted, abort code 0x%08X", node,
-                         what, index, sub, (unsigned)rd_i32(f.data + 4));
+                *abort = (uint32_t)rd_i32(f.data + 4);
+                snprintf(msg, msg_len, "node %d: SDO %s 0x%04X:%02X aborted, abort code 0x%08X%s", node,
+                         what, index, sub, (unsigned)*abort,
+                         *abort == SDO_ABORT_NO_OBJECT ? " (object does not exist)" : "");
                 return -1;
             }
             *resp = f;
@@ -171,7 +235,8 @@ int cia402_sdo_write(cia402_master *m, int node, uint16_t index, uint8_t sub, ui
     req.data[3] = sub;
     for (int i = 0; i < size && i < 4; ++i) req.data[4 + i] = (uint8_t)(value >> (8 * i));
     bench_can_frame resp;
-    if (sdo_transfer(m, node, &req, &resp, "write", msg, msg_len) != 0) return -1;
+    uint32_t abort;
+    if (sdo_transfer(m, node, &req, &resp, "write", &abort, msg, msg_len) != 0) return -1;
     if (resp.data[0] != 0x60) {
         snprintf(msg, msg_len, "node %d: SDO write 0x%04X:%02X: unexpected answer 0x%02X", node, index,
                  sub, resp.data[0]);
@@ -180,15 +245,25 @@ int cia402_sdo_write(cia402_master *m, int node, uint16_t index, uint8_t sub, ui
     return 0;
 }
 
-int cia402_sdo_read(cia402_master *m, int node, uint16_t index, uint8_t sub, uint32_t *value,
-                    char *msg, size_t msg_len) {
+/* Upload; *missing = 1 (and 0 returned) when the object does not exist and missing != NULL. */
+static int sdo_read_opt(cia402_master *m, int node, uint16_t index, uint8_t sub, uint32_t *value,
+                        int *missing, char *msg, size_t msg_len) {
     bench_can_frame req = {.id = COB_SDO_RX + (unsigned)node, .len = 8};
     req.data[0] = 0x40;
     req.data[1] = (uint8_t)index;
     req.data[2] = (uint8_t)(index >> 8);
     req.data[3] = sub;
     bench_can_frame resp;
-    if (sdo_transfer(m, node, &req, &resp, "read", msg, msg_len) != 0) return -1;
+    uint32_t abort;
+    if (missing) *missing = 0;
+    if (sdo_transfer(m, node, &req, &resp, "read", &abort, msg, msg_len) != 0) {
+        if (missing && (abort == SDO_ABORT_NO_OBJECT || abort == 0x06090011u)) {
+            *missing = 1;
+            *value = 0;
+            return 0;
+        }
+        return -1;
+    }
     uint8_t c = resp.data[0];
     if ((c & 0xE2) != 0x42) { /* expedited upload response only (numbers fit in 4 bytes) */
         snprintf(msg, msg_len, "node %d: SDO read 0x%04X:%02X: not an expedited answer (0x%02X)", node,
@@ -202,30 +277,171 @@ int cia402_sdo_read(cia402_master *m, int node, uint16_t index, uint8_t sub, uin
     return 0;
 }
 
+int cia402_sdo_read(cia402_master *m, int node, uint16_t index, uint8_t sub, uint32_t *value,
+                    char *msg, size_t msg_len) {
+    return sdo_read_opt(m, node, index, sub, value, NULL, msg, msg_len);
+}
+
+typedef struct {
+    uint16_t idx;
+    uint8_t sub;
+    uint32_t val;
+    int size;
+} sdo_item;
+
+static int write_all(cia402_master *m, int n, const sdo_item *w, size_t count, char *msg, size_t msg_len) {
+    for (size_t i = 0; i < count; ++i)
+        if (cia402_sdo_write(m, n, w[i].idx, w[i].sub, w[i].val, w[i].size, msg, msg_len) != 0) return -1;
+    return 0;
+}
+
+/* Identity before anything is written: the 402 profile, vendor and product (and revision). */
+static int check_identity(cia402_master *m, cia402_drive *d, int axis, char *msg, size_t msg_len) {
+    const int n = d->node;
+    const bench_cia402_config *c = &m->cfg;
+    if (cia402_sdo_read(m, n, 0x1000, 0, &d->device_type, msg, msg_len) != 0) return -1;
+    if ((d->device_type & 0xFFFFu) != 402) {
+        snprintf(msg, msg_len, "node %d: device type 0x1000 = 0x%08X: profile %u, expected 402 (a CiA 402 "
+                 "drive): refusing to configure it", n, (unsigned)d->device_type,
+                 (unsigned)(d->device_type & 0xFFFFu));
+        return -1;
+    }
+    const struct { int has; unsigned long want; uint32_t *got; uint8_t sub; const char *name, *key; } id[] = {
+        {c->has_vendor_id, c->vendor_id[axis], &d->vendor_id, 1, "vendor id", "vendor_id"},
+        {c->has_product_code, c->product_code[axis], &d->product_code, 2, "product code", "product_code"},
+        {c->has_revision, c->revision[axis], &d->revision, 3, "revision number", "revision"},
+    };
+    for (size_t k = 0; k < 3; ++k) {
+        int missing = 0;
+        if (sdo_read_opt(m, n, 0x1018, id[k].sub, id[k].got, &missing, msg, msg_len) != 0) return -1;
+        if (id[k].has && (missing || *id[k].got != id[k].want)) {
+            snprintf(msg, msg_len, "node %d: identity mismatch: %s 0x1018:%02X = %s0x%08X, the config's "
+                     "[cia402] %s expects 0x%08lX: wrong drive or wrong config, refusing to configure it",
+                     n, id[k].name, id[k].sub, missing ? "absent, " : "", (unsigned)*id[k].got, id[k].key,
+                     id[k].want);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Every PDO the drive ships with is switched off before the mapping: COB-ID bit 31 (not valid),
+ * on TPDOs also bit 30 (no RTR); read back, a PDO still valid is refused. */
+static int disable_default_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
+    for (int k = 0; k < 8; ++k) {
+        const int tpdo = k >= 4;
+        const uint16_t idx = (uint16_t)((tpdo ? 0x1800 : 0x1400) + (k & 3));
+        uint32_t cob = 0;
+        int missing = 0;
+        if (sdo_read_opt(m, n, idx, 1, &cob, &missing, msg, msg_len) != 0) return -1;
+        if (missing) continue; /* fewer than 4 PDOs on this drive */
+        uint32_t off = cob | 0x80000000u | (tpdo ? 0x40000000u : 0);
+        if (cia402_sdo_write(m, n, idx, 1, off, 4, msg, msg_len) != 0) {
+            size_t len = strlen(msg);
+            snprintf(msg + len, msg_len - len, ": the drive's default %cPDO%d cannot be disabled",
+                     tpdo ? 'T' : 'R', (k & 3) + 1);
+            return -1;
+        }
+        uint32_t back = 0;
+        if (cia402_sdo_read(m, n, idx, 1, &back, msg, msg_len) != 0) return -1;
+        if (!(back & 0x80000000u)) {
+            snprintf(msg, msg_len, "node %d: %cPDO%d COB-ID 0x%04X:01 = 0x%08X after writing 0x%08X: the drive's "
+                     "default PDO cannot be disabled", n, tpdo ? 'T' : 'R', (k & 3) + 1, idx, (unsigned)back,
+                     (unsigned)off);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The PDO layout (bench_bus.h): mapping written with the PDO disabled, enabled last. */
+static int map_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
+    const uint32_t off = 0x80000000u, nortr = 0x40000000u;
+    const uint32_t r1 = COB_RPDO1 + (unsigned)n, t1 = COB_TPDO1 + (unsigned)n, t2 = COB_TPDO2 + (unsigned)n;
+    const sdo_item rpdo[] = {
+        {0x1400, 2, 1, 1}, {0x1600, 0, 0, 1}, {0x1600, 1, 0x60400010, 4}, {0x1600, 2, 0x60710010, 4},
+        {0x1600, 0, 2, 1}, {0x1400, 1, r1, 4}};
+    if (write_all(m, n, rpdo, sizeof rpdo / sizeof rpdo[0], msg, msg_len) != 0) return -1;
+    if (m->cfg.pdo_layout == 0) {
+        const uint16_t inhibit = (uint16_t)lround(m->cfg.status_inhibit * 1e4);    /* 100 us units */
+        const uint16_t timer = (uint16_t)lround(m->cfg.status_event_timer * 1e3);  /* ms */
+        const sdo_item t[] = {
+            {0x1800, 2, 1, 1}, {0x1A00, 0, 0, 1}, {0x1A00, 1, 0x60640020, 4}, {0x1A00, 2, 0x606C0020, 4},
+            {0x1A00, 0, 2, 1}, {0x1800, 1, nortr | t1, 4},
+            {0x1801, 2, 255, 1}, {0x1801, 3, inhibit, 2}, {0x1801, 5, timer, 2}, {0x1A01, 0, 0, 1},
+            {0x1A01, 1, 0x60410010, 4}, {0x1A01, 2, 0x60610008, 4}, {0x1A01, 0, 2, 1},
+            {0x1801, 1, nortr | t2, 4}};
+        (void)off;
+        return write_all(m, n, t, sizeof t / sizeof t[0], msg, msg_len);
+    }
+    const sdo_item t[] = {
+        {0x1800, 2, 1, 1}, {0x1A00, 0, 0, 1}, {0x1A00, 1, 0x60410010, 4}, {0x1A00, 2, 0x60640020, 4},
+        {0x1A00, 3, 0x60610008, 4}, {0x1A00, 0, 3, 1}, {0x1800, 1, nortr | t1, 4},
+        {0x1801, 2, 1, 1}, {0x1A01, 0, 0, 1}, {0x1A01, 1, 0x606C0020, 4}, {0x1A01, 2, 0x60770010, 4},
+        {0x1A01, 0, 2, 1}, {0x1801, 1, nortr | t2, 4}};
+    return write_all(m, n, t, sizeof t / sizeof t[0], msg, msg_len);
+}
+
+/* The config's vendor writes for node n, each read back. */
+static int vendor_writes(cia402_master *m, int n, char *msg, size_t msg_len) {
+    for (int k = 0; k < m->cfg.n_sdo; ++k) {
+        const bench_sdo_write *w = &m->cfg.sdo[k];
+        if (w->node != n) continue;
+        const uint32_t mask = w->size == 4 ? 0xFFFFFFFFu : (1u << (8 * w->size)) - 1u;
+        const uint32_t raw = (uint32_t)w->value & mask;
+        if (cia402_sdo_write(m, n, (uint16_t)w->index, (uint8_t)w->sub, raw, w->size, msg, msg_len) != 0) {
+            size_t len = strlen(msg);
+            snprintf(msg + len, msg_len - len, " (the config's [[cia402.sdo]] value %lld)", w->value);
+            return -1;
+        }
+        uint32_t back = 0;
+        if (cia402_sdo_read(m, n, (uint16_t)w->index, (uint8_t)w->sub, &back, msg, msg_len) != 0) return -1;
+        if ((back & mask) != raw) {
+            snprintf(msg, msg_len, "node %d: SDO 0x%04X:%02X reads back 0x%X after writing %lld (0x%X): the "
+                     "drive did not take the config's [[cia402.sdo]] value", n, w->index, w->sub,
+                     (unsigned)(back & mask), w->value, (unsigned)raw);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 /* The SDO configuration of one drive; -1 with msg naming the object on failure. */
 static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, size_t msg_len) {
     const int n = d->node;
-    const uint32_t off = 0x80000000u; /* COB-ID bit 31: PDO not valid (while mapping) */
-    struct { uint16_t idx; uint8_t sub; uint32_t val; int size; } w[] = {
-        /* RPDO1: controlword + target torque, applied on SYNC (transmission type 1) */
-        {0x1400, 1, off | (COB_RPDO1 + (unsigned)n), 4}, {0x1400, 2, 1, 1}, {0x1600, 0, 0, 1},
-        {0x1600, 1, 0x60400010, 4}, {0x1600, 2, 0x60710010, 4}, {0x1600, 0, 2, 1},
-        {0x1400, 1, COB_RPDO1 + (unsigned)n, 4},
-        /* TPDO1: statusword + position actual; TPDO2: velocity actual + torque actual; on SYNC */
-        {0x1800, 1, off | (COB_TPDO1 + (unsigned)n), 4}, {0x1800, 2, 1, 1}, {0x1A00, 0, 0, 1},
-        {0x1A00, 1, 0x60410010, 4}, {0x1A00, 2, 0x60640020, 4}, {0x1A00, 0, 2, 1},
-        {0x1800, 1, COB_TPDO1 + (unsigned)n, 4},
-        {0x1801, 1, off | (COB_TPDO2 + (unsigned)n), 4}, {0x1801, 2, 1, 1}, {0x1A01, 0, 0, 1},
-        {0x1A01, 1, 0x606C0020, 4}, {0x1A01, 2, 0x60770010, 4}, {0x1A01, 0, 2, 1},
-        {0x1801, 1, COB_TPDO2 + (unsigned)n, 4},
-        /* SYNC consumer and its period, heartbeat producer time */
+    const bench_cia402_config *c = &m->cfg;
+    if (check_identity(m, d, axis, msg, msg_len) != 0) return -1;
+    if (disable_default_pdos(m, n, msg, msg_len) != 0) return -1;
+    if (map_pdos(m, n, msg, msg_len) != 0) return -1;
+    const uint32_t consumer = c->drive_heartbeat_timeout > 0
+                                  ? ((uint32_t)c->master_node_id << 16) | (uint32_t)lround(c->drive_heartbeat_timeout * 1e3)
+                                  : 0;
+    const sdo_item w[] = {
+        /* SYNC consumer and its period, heartbeat producer time, the master's heartbeat consumed */
         {0x1005, 0, COB_SYNC, 4}, {0x1006, 0, (uint32_t)lround(m->period * 1e6), 4},
-        {0x1017, 0, (uint32_t)lround(m->cfg.heartbeat_period * 1e3), 2},
+        {0x1017, 0, (uint32_t)lround(c->heartbeat_period * 1e3), 2}, {0x1016, 1, consumer, 4},
+        /* what the drive does when the master is gone, and on a quick stop */
+        {0x6007, 0, (uint16_t)(int16_t)c->abort_connection_option, 2},
+        {0x605A, 0, (uint16_t)(int16_t)c->quick_stop_option, 2},
         /* zero torque, then cyclic synchronous torque mode */
         {0x6071, 0, 0, 2}, {0x6060, 0, 10, 1},
     };
-    for (size_t i = 0; i < sizeof w / sizeof w[0]; ++i)
-        if (cia402_sdo_write(m, n, w[i].idx, w[i].sub, w[i].val, w[i].size, msg, msg_len) != 0) return -1;
+    if (write_all(m, n, w, sizeof w / sizeof w[0], msg, msg_len) != 0) return -1;
+    if (c->sync_window > 0 &&
+        cia402_sdo_write(m, n, 0x1007, 0, (uint32_t)lround(c->sync_window * 1e6), 4, msg, msg_len) != 0)
+        return -1;
+    if (c->write_interpolation_period) {
+        uint8_t v;
+        int8_t e;
+        if (cia402_interpolation_period(m->period, &v, &e) != 0) {
+            snprintf(msg, msg_len, "node %d: 0x60C2: the period %g s is not a value 1..255 times 10^-3..10^-6 s "
+                     "(interpolation_period = false leaves 0x60C2 alone)", n, m->period);
+            return -1;
+        }
+        if (cia402_sdo_write(m, n, 0x60C2, 1, v, 1, msg, msg_len) != 0 ||
+            cia402_sdo_write(m, n, 0x60C2, 2, (uint8_t)e, 1, msg, msg_len) != 0)
+            return -1;
+    }
     uint32_t mode = 0;
     if (cia402_sdo_read(m, n, 0x6061, 0, &mode, msg, msg_len) != 0) return -1;
     if ((int8_t)mode != 10) {
@@ -233,20 +449,68 @@ static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, siz
                                "(cyclic synchronous torque): the drive refused CST", n, (int8_t)mode);
         return -1;
     }
-    if (cia402_sdo_read(m, n, 0x6076, 0, &d->rated_mNm, msg, msg_len) != 0) return -1;
-    if (d->rated_mNm == 0) {
-        snprintf(msg, msg_len, "node %d: rated torque 0x6076 = 0 mN.m: cannot scale torques", n);
+    /* units: the drive's own statement of its velocity unit, where it makes one */
+    int missing = 0;
+    if (sdo_read_opt(m, n, 0x60A9, 0, &d->velocity_si_unit, &missing, msg, msg_len) != 0) return -1;
+    const uint32_t want = cia402_velocity_si_code(c->velocity_unit[axis]);
+    if (!missing && c->velocity_from_drive[axis] && d->velocity_si_unit != want) {
+        snprintf(msg, msg_len, "node %d: unit mismatch: SI unit velocity 0x60A9 = 0x%08X, the config's [cia402] "
+                 "velocity_unit means 0x%08X: velocity actual 0x606C would be misread", n,
+                 (unsigned)d->velocity_si_unit, (unsigned)want);
         return -1;
     }
-    double permille = m->cfg.max_torque[axis] / m->cfg.gear_ratio[axis] * 1e6 / (double)d->rated_mNm;
+    if (sdo_read_opt(m, n, 0x608F, 1, &d->encoder_increments, &missing, msg, msg_len) != 0) return -1;
+    if (!missing && sdo_read_opt(m, n, 0x608F, 2, &d->encoder_revolutions, &missing, msg, msg_len) != 0) return -1;
+    if (c->rated_torque[axis] > 0) {
+        d->rated_Nm = c->rated_torque[axis];
+    } else {
+        uint32_t rated = 0;
+        if (cia402_sdo_read(m, n, 0x6076, 0, &rated, msg, msg_len) != 0) return -1;
+        if (rated == 0) {
+            snprintf(msg, msg_len, "node %d: rated torque 0x6076 = 0: cannot scale torques (write the motor data "
+                     "with [[cia402.sdo]] or give [cia402] rated_torque)", n);
+            return -1;
+        }
+        d->rated_Nm = rated * (c->rated_torque_unit[axis] == BENCH_RATED_UNM ? 1e-6 : 1e-3);
+    }
+    double permille = c->max_torque[axis] / c->gear_ratio[axis] * 1e3 / d->rated_Nm;
     if (permille < 1 || permille > 32767) {
         snprintf(msg, msg_len, "node %d: [cia402] max_torque = %g N.m is %g per-mille of the rated "
-                 "torque 0x6076 = %u mN.m (gear %g): outside 1..32767", n, m->cfg.max_torque[axis],
-                 permille, (unsigned)d->rated_mNm, m->cfg.gear_ratio[axis]);
+                 "torque %g N.m (gear %g): outside 1..32767", n, c->max_torque[axis], permille, d->rated_Nm,
+                 c->gear_ratio[axis]);
         return -1;
     }
     d->max_permille = (uint16_t)floor(permille);
     if (cia402_sdo_write(m, n, 0x6072, 0, d->max_permille, 2, msg, msg_len) != 0) return -1;
+    return vendor_writes(m, n, msg, msg_len);
+}
+
+/* NMT reset communication addressed to one node, until its boot-up message (it may start late). */
+static int boot_node(cia402_master *m, cia402_drive *d, char *msg, size_t msg_len) {
+    int64_t t0 = bench_now_ns(), deadline = t0 + (int64_t)(m->cfg.boot_timeout * 1e9), next_reset = t0;
+    d->booted = 0;
+    while (!d->booted) {
+        int64_t now = bench_now_ns();
+        if (now >= deadline) {
+            snprintf(msg, msg_len, "node %d: no boot-up message within boot_timeout = %g s after NMT reset "
+                     "communication", d->node, m->cfg.boot_timeout);
+            return BENCH_FAULT_HEARTBEAT;
+        }
+        if (now >= next_reset) {
+            if (cia402_nmt(m, 0x82, (uint8_t)d->node) != 0) {
+                snprintf(msg, msg_len, "node %d: NMT reset communication: %s", d->node, m->bus->error);
+                return BENCH_FAULT_BACKEND;
+            }
+            next_reset = now + 200000000LL;
+        }
+        bench_can_frame f;
+        int r = m->bus->recv(m->bus, &f, (next_reset < deadline ? next_reset : deadline) - now);
+        if (r < 0) {
+            snprintf(msg, msg_len, "node %d: waiting for boot-up: %s", d->node, m->bus->error);
+            return BENCH_FAULT_BACKEND;
+        }
+        if (r == 1) handle(m, &f);
+    }
     return 0;
 }
 
@@ -256,50 +520,28 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
     m->bus = bus;
     m->cfg = *cfg;
     m->period = period;
+    m->fresh_need = cfg->pdo_layout == 0 ? 1u : 3u;
     for (int i = 0; i < 2; ++i) {
         m->d[i].node = cfg->node_id[i];
         m->d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
     }
-    /* Reset communication until both drives announce their boot-up (they may start late). */
-    int64_t t0 = bench_now_ns(), boot_deadline = t0 + (int64_t)(cfg->boot_timeout * 1e9);
-    int64_t next_reset = t0;
-    while (!(m->d[0].booted && m->d[1].booted)) {
-        int64_t now = bench_now_ns();
-        if (now >= boot_deadline) {
-            for (int i = 0; i < 2; ++i)
-                if (!m->d[i].booted) {
-                    snprintf(msg, msg_len, "node %d: no boot-up message within boot_timeout = %g s "
-                             "after NMT reset communication", m->d[i].node, cfg->boot_timeout);
-                    break;
-                }
-            return BENCH_FAULT_HEARTBEAT;
-        }
-        if (now >= next_reset) {
-            if (cia402_nmt(m, 0x82, 0) != 0) {
-                snprintf(msg, msg_len, "NMT reset communication: %s", bus->error);
-                return BENCH_FAULT_BACKEND;
-            }
-            next_reset = now + 200000000LL;
-        }
-        bench_can_frame f;
-        int r = bus->recv(bus, &f, next_reset - now);
-        if (r < 0) {
-            snprintf(msg, msg_len, "waiting for boot-up: %s", bus->error);
-            return BENCH_FAULT_BACKEND;
-        }
-        if (r == 1) handle(m, &f);
+    for (int i = 0; i < 2; ++i) {
+        int rc = boot_node(m, &m->d[i], msg, msg_len);
+        if (rc) return rc;
     }
     for (int i = 0; i < 2; ++i)
         if (configure(m, &m->d[i], i, msg, msg_len) != 0) return BENCH_FAULT_BACKEND;
     for (int i = 0; i < 2; ++i) {
         m->d[i].emcy = 0;                      /* EMCYs of the boot are history */
         m->d[i].last_heartbeat_ns = bench_now_ns();
+        m->d[i].nmt_state = 0xFF;              /* unknown until a heartbeat after the start */
+        m->d[i].status_seen = 0;
     }
-    for (int i = 0; i < 2; ++i) m->d[i].nmt_state = 0xFF; /* unknown until a heartbeat after the start */
-    if (cia402_nmt(m, 0x01, 0) != 0) {
-        snprintf(msg, msg_len, "NMT start: %s", bus->error);
-        return BENCH_FAULT_BACKEND;
-    }
+    for (int i = 0; i < 2; ++i)
+        if (cia402_nmt(m, 0x01, (uint8_t)m->d[i].node) != 0) {
+            snprintf(msg, msg_len, "node %d: NMT start: %s", m->d[i].node, bus->error);
+            return BENCH_FAULT_BACKEND;
+        }
     /* both heartbeats must report Operational before any PDO is trusted */
     int64_t hb_deadline = bench_now_ns() + (int64_t)(cfg->heartbeat_timeout * 1e9);
     while (m->d[0].nmt_state != NMT_OPERATIONAL || m->d[1].nmt_state != NMT_OPERATIONAL) {
@@ -322,6 +564,20 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
     return 0;
 }
 
+void cia402_emergency_stop(cia402_master *m) {
+    /* only stack frames and the transport's raw send: safe in a signal handler */
+    for (int i = 0; i < 2; ++i) {
+        bench_can_frame f = {.id = COB_RPDO1 + (unsigned)m->d[i].node, .len = 4, .data = {0, 0, 0, 0}};
+        m->bus->send_raw(m->bus, &f);
+    }
+    bench_can_frame sync = {.id = COB_SYNC, .len = 0};
+    m->bus->send_raw(m->bus, &sync); /* the synchronous RPDOs act on this SYNC */
+    for (int i = 0; i < 2; ++i) {
+        bench_can_frame nmt = {.id = 0, .len = 2, .data = {0x80, (uint8_t)m->d[i].node}};
+        m->bus->send_raw(m->bus, &nmt);
+    }
+}
+
 int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
     /* frames already queued answer earlier SYNCs: heartbeats and EMCYs count, TPDOs are stale */
     bench_can_frame f0;
@@ -332,17 +588,31 @@ int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
         return BENCH_FAULT_BACKEND;
     }
     m->d[0].fresh = m->d[1].fresh = 0;
+    m->complete_ns = 0;
     bench_can_frame f = {.id = COB_SYNC, .len = 0};
+    m->sync_ns = bench_now_ns();
     if (m->bus->send(m->bus, &f) != 0) {
         snprintf(msg, msg_len, "SYNC: %s", m->bus->error);
         return BENCH_FAULT_BACKEND;
+    }
+    m->cycle++;
+    /* the master's heartbeat comes from the control loop: it stops when the loop stops */
+    if (m->sync_ns >= m->next_heartbeat_ns) {
+        bench_can_frame hb = {.id = COB_HEARTBEAT + (unsigned)m->cfg.master_node_id, .len = 1,
+                              .data = {NMT_OPERATIONAL}};
+        if (m->bus->send(m->bus, &hb) != 0) {
+            snprintf(msg, msg_len, "master heartbeat: %s", m->bus->error);
+            return BENCH_FAULT_BACKEND;
+        }
+        const int64_t hp = (int64_t)llround(m->cfg.master_heartbeat_period * 1e9);
+        m->next_heartbeat_ns = m->next_heartbeat_ns + hp > m->sync_ns ? m->next_heartbeat_ns + hp : m->sync_ns + hp;
     }
     return 0;
 }
 
 int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len) {
     for (;;) {
-        if ((m->d[0].fresh & m->d[1].fresh) == 3u) break;
+        if (m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need) break;
         int64_t left = deadline_ns - bench_now_ns();
         bench_can_frame f;
         int r = m->bus->recv(m->bus, &f, left > 0 ? left : 0);
@@ -357,8 +627,9 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
     for (int i = 0; i < 2; ++i) {
         cia402_drive *d = &m->d[i];
         cia402_state s = cia402_decode(d->statusword);
-        if (d->fresh == 3u) {
+        if (d->fresh == m->fresh_need) {
             d->missed = 0;
+            d->cycle = m->cycle;
         } else if (++d->missed >= m->cfg.tpdo_max_missed) {
             snprintf(msg, msg_len, "node %d: TPDO%s missing or late for %d consecutive cycles", d->node,
                      (d->fresh & 1u) ? "2" : "1", d->missed);
@@ -389,7 +660,12 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
                      d->nmt_state);
             return BENCH_FAULT_HEARTBEAT;
         }
-        if (require_enabled && d->fresh == 3u && s != CIA402_OPERATION_ENABLED) {
+        if (require_enabled && d->status_seen && d->mode_display != 10) {
+            snprintf(msg, msg_len, "node %d: modes of operation display 0x6061 = %d, not 10 (cyclic synchronous "
+                     "torque): the drive changed its mode", d->node, d->mode_display);
+            return BENCH_FAULT_DRIVE_STATE;
+        }
+        if (require_enabled && d->fresh == m->fresh_need && s != CIA402_OPERATION_ENABLED) {
             snprintf(msg, msg_len, "node %d: drive left Operation Enabled, now %s (statusword 0x%04X)",
                      d->node, cia402_state_name(s), d->statusword);
             return BENCH_FAULT_DRIVE_STATE;
@@ -401,7 +677,7 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
 int cia402_send_rpdo(cia402_master *m, const double tau[2], char *msg, size_t msg_len) {
     for (int i = 0; i < 2; ++i) {
         cia402_drive *d = &m->d[i];
-        int16_t raw = cia402_torque_permille(&m->cfg, i, d->rated_mNm, d->max_permille, tau[i]);
+        int16_t raw = cia402_torque_permille(&m->cfg, i, d->rated_Nm, d->max_permille, tau[i]);
         bench_can_frame f = {.id = COB_RPDO1 + (unsigned)d->node, .len = 4};
         f.data[0] = (uint8_t)d->controlword;
         f.data[1] = (uint8_t)(d->controlword >> 8);

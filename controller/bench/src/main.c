@@ -1,11 +1,13 @@
 /* fivebar-bench: the bench runtime.
- *   fivebar-bench --config FILE --trajectory FILE.csv --log FILE
- * Loads the controller library's law and supervisor, checks the start pose,
- * enables the drives of the configured backend, runs the trajectory at the
- * control period and stops safely (torque ramp, drives disabled) on the end,
- * a fault or SIGINT/SIGTERM. Exit status: 0 trajectory completed; 1 fault or
- * signal during the run; 2 bad command line, config or trajectory; 3 backend
- * could not start; 4 start pose mismatch (never enabled). */
+ *   fivebar-bench --config FILE --trajectory FILE.csv --log FILE [--allow-no-rt]
+ *   fivebar-bench --check --config FILE     (cia402: dry run, never enables)
+ * Loads the controller library's law and supervisor, opens the backend and checks
+ * the start pose, then creates the log, enables the drives, runs the trajectory at
+ * the control period and stops safely (torque ramp, drives disabled) on the end, a
+ * fault or a stop signal. Exit status: 0 trajectory completed; 1 fault or signal
+ * during the run; 2 bad command line, config or trajectory; 3 backend could not
+ * start; 4 start pose mismatch (never enabled). Nothing fails before the first
+ * cycle with a log written: the previous run's log is never replaced by such a run. */
 #define _GNU_SOURCE
 /* messages are composed from bounded parts; a truncated message is acceptable */
 #pragma GCC diagnostic ignored "-Wformat-truncation"
@@ -19,16 +21,14 @@
 #include "bench_config.h"
 #include "bench_log.h"
 #include "bench_rt.h"
+#include "bench_signals.h"
 #include "fivebar_controller.h"
 
 enum { EXIT_DONE = 0, EXIT_FAULT = 1, EXIT_INPUT = 2, EXIT_BACKEND = 3, EXIT_MISMATCH = 4 };
 
-static volatile sig_atomic_t g_signal = 0;
-
-static void on_signal(int sig) { g_signal = sig; }
-
 static void usage(void) {
-    fprintf(stderr, "usage: fivebar-bench --config FILE.toml --trajectory FILE.csv --log FILE.csv\n");
+    fprintf(stderr, "usage: fivebar-bench --config FILE.toml --trajectory FILE.csv --log FILE.csv "
+                    "[--allow-no-rt]\n       fivebar-bench --check --config FILE.toml\n");
 }
 
 /* Working mode of leg i seen in a measured pose: sign of q_i - angle(C - A_i) (the IGM's w_i). */
@@ -97,9 +97,41 @@ typedef struct {
     bench_cycle_stats total, window;
 } run_stats;
 
+/* Real-time set-up: SCHED_FIFO + mlockall, CPU affinity. The cia402 backend on a real bus
+ * refuses to run without them unless --allow-no-rt; elsewhere a warning. 0, or -1 (printed). */
+static int setup_realtime(const bench_config *cfg, int allow_no_rt) {
+    char warn[256];
+    if (cfg->cpu >= 0) {
+        if (bench_rt_set_affinity(cfg->cpu, warn, sizeof warn) != 0) {
+            fprintf(stderr, "fivebar-bench: error: config: %s: [run] cpu = %d: %s\n", cfg->source, cfg->cpu,
+                    warn);
+            return -1;
+        }
+    }
+    if (bench_rt_setup(cfg->rt_priority, warn, sizeof warn) == 0) return 0;
+    const int required = cfg->backend == BENCH_BACKEND_CIA402 && cfg->cia402.transport == BENCH_TRANSPORT_SOCKETCAN;
+    if (required && !allow_no_rt) {
+        fprintf(stderr, "fivebar-bench: error: real time is required for drives on a CAN bus and could not "
+                "be set up: %s (run with the rights for SCHED_FIFO and mlockall, or pass --allow-no-rt "
+                "to run without guarantees)\n", warn);
+        return -1;
+    }
+    fprintf(stderr, "fivebar-bench: warning: running without real-time guarantees: %s\n", warn);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     const char *config_path = NULL, *traj_path = NULL, *log_path = NULL;
+    int check = 0, allow_no_rt = 0;
     for (int i = 1; i < argc; ++i) {
+        if (strcmp(argv[i], "--check") == 0) {
+            check = 1;
+            continue;
+        }
+        if (strcmp(argv[i], "--allow-no-rt") == 0) {
+            allow_no_rt = 1;
+            continue;
+        }
         const char **slot = strcmp(argv[i], "--config") == 0       ? &config_path
                             : strcmp(argv[i], "--trajectory") == 0 ? &traj_path
                             : strcmp(argv[i], "--log") == 0        ? &log_path
@@ -112,8 +144,9 @@ int main(int argc, char **argv) {
         }
         *slot = argv[++i];
     }
-    if (!config_path || !traj_path || !log_path) {
-        fprintf(stderr, "fivebar-bench: error: --config, --trajectory and --log are all required\n");
+    if (check ? !config_path : (!config_path || !traj_path || !log_path)) {
+        fprintf(stderr, "fivebar-bench: error: %s\n", check ? "--check needs --config"
+                                                            : "--config, --trajectory and --log are all required");
         usage();
         return EXIT_INPUT;
     }
@@ -124,6 +157,20 @@ int main(int argc, char **argv) {
     if (bench_config_load(config_path, &cfg, msg, sizeof msg) != 0) {
         fprintf(stderr, "fivebar-bench: error: config: %s\n", msg);
         return EXIT_INPUT;
+    }
+    if (check) {
+        if (cfg.backend != BENCH_BACKEND_CIA402) {
+            fprintf(stderr, "fivebar-bench: error: --check: %s: [run] backend is not \"cia402\": nothing to "
+                    "check on a bus\n", config_path);
+            return EXIT_INPUT;
+        }
+        bench_signals_install();
+        if (bench_cia402_check(&cfg, stdout, msg, sizeof msg) != 0) {
+            fprintf(stderr, "fivebar-bench: error: --check: %s\n", msg);
+            return EXIT_BACKEND;
+        }
+        fprintf(stderr, "fivebar-bench: check passed; no drive was enabled\n");
+        return EXIT_DONE;
     }
     fbc_trajectory *traj = fbc_trajectory_load(traj_path, &cfg.ctrl.model, cfg.ctrl.traj_tol, msg, sizeof msg);
     if (!traj) {
@@ -164,37 +211,26 @@ int main(int argc, char **argv) {
         fbc_trajectory_free(traj);
         return EXIT_INPUT;
     }
-    bench_logger *lg = bench_log_open(log_path, (size_t)cfg.log_capacity, msg, sizeof msg);
-    if (!lg) {
-        fprintf(stderr, "fivebar-bench: error: %s\n", msg);
+#ifdef BENCH_FAULT_INJECTION
+    /* test build only: a real SIGSEGV at this trajectory time, to test the fatal-signal path */
+    const char *crash_env = getenv("FIVEBAR_BENCH_CRASH_AT");
+    const double crash_at = crash_env ? atof(crash_env) : INFINITY;
+#endif
+
+    bench_signals_install();
+    const int realtime = cfg.timing == BENCH_TIMING_REALTIME;
+    if (realtime && setup_realtime(&cfg, allow_no_rt) != 0) {
         fbc_destroy(ctrl);
         fbc_trajectory_free(traj);
-        return EXIT_INPUT;
+        return EXIT_BACKEND;
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-
-    const int realtime = cfg.timing == BENCH_TIMING_REALTIME;
-    if (realtime) {
-        char warn[256];
-        if (bench_rt_setup(cfg.rt_priority, warn, sizeof warn))
-            fprintf(stderr, "fivebar-bench: warning: running without real-time guarantees: %s\n", warn);
-    }
-
-    /* ---- backend: bring-up, start check, enable ---- */
+    /* ---- backend: bring-up and start check, all before the log exists ---- */
     int fault = 0, exit_code = EXIT_DONE;
     char fault_msg[512] = "";
     bench_backend *be = cfg.backend == BENCH_BACKEND_FMU
                             ? bench_fmu_backend_open(&cfg, q0, am0, fault_msg, sizeof fault_msg)
                             : bench_cia402_backend_open(&cfg, fault_msg, sizeof fault_msg);
-    static run_stats st;
-    bench_cycle_stats_reset(&st.total);
-    bench_cycle_stats_reset(&st.window);
     bench_meas m;
     memset(&m, 0, sizeof m);
     if (!be) {
@@ -205,13 +241,36 @@ int main(int argc, char **argv) {
     } else if (check_start(&cfg, &m, q0, am0, fault_msg, sizeof fault_msg) != 0) {
         fault = BENCH_FAULT_START_MISMATCH;
         exit_code = EXIT_MISMATCH;
-    } else if (g_signal) {
+    } else if (bench_signals_stop_requested()) {
         fault = BENCH_FAULT_SIGNAL;
-        snprintf(fault_msg, sizeof fault_msg, "signal %d before enabling", (int)g_signal);
-        exit_code = EXIT_FAULT;
-    } else if ((fault = be->enable(be, fault_msg, sizeof fault_msg)) != 0) {
+        snprintf(fault_msg, sizeof fault_msg, "%s before enabling",
+                 bench_signal_name(bench_signals_stop_requested()));
         exit_code = EXIT_FAULT;
     }
+    bench_logger *lg = NULL;
+    if (!fault) {
+        lg = bench_log_open(log_path, (size_t)cfg.log_capacity, msg, sizeof msg);
+        if (!lg) {
+            fault = BENCH_FAULT_LOG;
+            snprintf(fault_msg, sizeof fault_msg, "%s", msg);
+            exit_code = EXIT_INPUT;
+        }
+    }
+    if (fault) { /* before the first cycle: no log is written, the previous one stays */
+        if (be) {
+            be->disable(be);
+            be->close(be);
+        }
+        fprintf(stderr, "fivebar-bench: error: %s%s (%s); no cycle ran, no log written\n",
+                exit_code == EXIT_BACKEND ? "backend: " : "", fault_msg, bench_fault_name(fault));
+        fbc_destroy(ctrl);
+        fbc_trajectory_free(traj);
+        return exit_code;
+    }
+    static run_stats st;
+    bench_cycle_stats_reset(&st.total);
+    bench_cycle_stats_reset(&st.window);
+    if ((fault = be->enable(be, fault_msg, sizeof fault_msg)) != 0) exit_code = EXIT_FAULT;
 
     /* ---- the control loop ---- */
     double t_end = t_last + cfg.settle;
@@ -241,17 +300,31 @@ int main(int argc, char **argv) {
             }
             prev_wake = wake;
             if (k == 0) next_print = wake + (int64_t)(cfg.stats_interval * 1e9);
+#ifdef BENCH_FAULT_INJECTION
+            if (t >= crash_at) raise(SIGSEGV);
+#endif
 
             int rc = be->measure(be, realtime ? deadline : 0, &m, msg, sizeof msg);
+            if (m.bus_latency >= 0) {
+                bench_stat_add(&st.total.bus, m.bus_latency);
+                bench_stat_add(&st.window.bus, m.bus_latency);
+            }
+            const int sig = bench_signals_stop_requested();
             if (rc) { /* the drives are not trustworthy: zero torque now, no ramp */
                 fault = rc;
                 snprintf(fault_msg, sizeof fault_msg, "t = %.4f s: %s", t, msg);
                 tau[0] = tau[1] = 0;
                 done = 1;
-            } else if (phase == RUN && g_signal) {
+            } else if (phase == RUN && sig) {
                 fault = BENCH_FAULT_SIGNAL;
                 snprintf(fault_msg, sizeof fault_msg, "t = %.4f s: %s received: ramping to zero torque",
-                         t, g_signal == SIGINT ? "SIGINT" : "SIGTERM");
+                         t, bench_signal_name(sig));
+                phase = RAMP;
+                memcpy(tau_ramp0, tau, sizeof tau);
+            } else if (phase == RUN && bench_log_failed(lg)) {
+                fault = BENCH_FAULT_LOG;
+                snprintf(fault_msg, sizeof fault_msg, "t = %.4f s: writing the log failed: %s: ramping to "
+                         "zero torque", t, strerror(bench_log_failed(lg)));
                 phase = RAMP;
                 memcpy(tau_ramp0, tau, sizeof tau);
             }
@@ -315,7 +388,7 @@ int main(int argc, char **argv) {
                 deadline = nd;
             }
             if (end >= next_print) {
-                char line[256], stats[224];
+                char line[320], stats[288];
                 bench_cycle_stats_format(&st.window, stats, sizeof stats);
                 snprintf(line, sizeof line, "fivebar-bench: t=%.3f s %s", t, stats);
                 bench_log_note(lg, line);
@@ -333,11 +406,9 @@ int main(int argc, char **argv) {
     }
 
     /* ---- safe stop on every path: zero torque, drives disabled ---- */
-    if (be) {
-        be->disable(be);
-        be->close(be);
-    }
-    char trailer[2048], stats[256];
+    be->disable(be);
+    be->close(be);
+    char trailer[2048], stats[320];
     bench_cycle_stats_format(&st.total, stats, sizeof stats);
     uint64_t dropped = bench_log_dropped(lg);
     snprintf(trailer, sizeof trailer,
@@ -353,7 +424,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "fivebar-bench: error: writing the log %s failed\n", log_path);
         if (exit_code == EXIT_DONE) exit_code = EXIT_FAULT;
     }
-    fprintf(stderr, "fivebar-bench: %s\n", stats);
+    if (st.total.cycles > 0) fprintf(stderr, "fivebar-bench: %s\n", stats);
     if (fault)
         fprintf(stderr, "fivebar-bench: fault %d (%s): %s\n", fault, bench_fault_name(fault), fault_msg);
     else

@@ -77,7 +77,10 @@ def base_config(backend: str = "fmu", timing: str = "free") -> dict[str, dict[st
                          # generous waits: the Python drives stall on a loaded machine
                          "heartbeat_period": "20 ms", "heartbeat_timeout": "300 ms",
                          "sdo_timeout": "500 ms", "boot_timeout": "10 s", "enable_timeout": "2 s",
-                         "tpdo_timeout": "200 ms", "tpdo_max_missed": 3}
+                         "tpdo_timeout": "200 ms", "tpdo_max_missed": 3,
+                         # the drives' heartbeat consumer: 3 x 10 ms on a bench; here the
+                         # loaded machine stalls both sides for tens of ms
+                         "drive_heartbeat_timeout": "500 ms"}
     return cfg
 
 

@@ -127,7 +127,7 @@ def test_hil_start_pose_mismatch_never_enables(crossing: Path, tmp_path: Path) -
                        q_offset=(0.0, np.radians(3.0)))
     assert run.returncode == 4, run.stderr
     assert "q2" in run.stderr and "not enabled" in run.stderr
-    assert run.data_lines() == []
+    assert not run.log_path.exists(), "no cycle ran: no log"
     moved = [e for e in events if e["event"] == "state" and e["new"] != "Switch On Disabled"]
     assert moved == [], f"a drive left Switch On Disabled: {moved}"
     _disabled_at_end(events)
@@ -194,8 +194,9 @@ def test_hil_sigterm_mid_trajectory_disables_drives(crossing: Path, tmp_path: Pa
         p = subprocess.Popen([str(BENCH), "--config", str(path), "--trajectory", str(crossing),
                               "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + RUN_TIMEOUT
+        partial = log_path.with_name(log_path.name + ".partial")
         while time.monotonic() < deadline and p.poll() is None:  # ~0.2 s of trajectory
-            if log_path.exists() and log_path.read_text().count("\n") > 50:
+            if partial.exists() and partial.read_text().count("\n") > 50:
                 break
             time.sleep(0.01)
         assert p.poll() is None, "the run ended before the signal"

@@ -64,8 +64,9 @@ def test_signal_mid_trajectory_ramps_to_zero(crossing: Path, tmp_path: Path, sig
                           "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
     # wait (bounded) until ~150 control periods are in the log, then signal
     deadline = time.monotonic() + RUN_TIMEOUT
+    partial = log_path.with_name(log_path.name + ".partial")  # renamed to log_path at the end
     while time.monotonic() < deadline and p.poll() is None:
-        if log_path.exists() and log_path.read_text().count("\n") > 150:
+        if partial.exists() and partial.read_text().count("\n") > 150:
             break
         time.sleep(0.01)
     assert p.poll() is None, "the run ended before the signal"
@@ -103,8 +104,9 @@ def test_start_pose_mismatch_refuses_to_enable(crossing: Path, tmp_path: Path, w
     assert run.returncode == 4, run.stderr
     for w in words:
         assert w in run.stderr, (w, run.stderr)
-    assert run.data_lines() == [], "a control cycle ran although the start check failed"
-    assert any("start pose mismatch" in ln for ln in run.trailer())
+    # a run that fails before its first cycle writes no log and prints the failure, not stats
+    assert not run.log_path.exists() and "no log written" in run.stderr, run.stderr
+    assert "cycles" not in run.stderr, run.stderr
 
 
 GOOD = base_config("fmu", "free")

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "bench_can.h"
+#include "bench_bus.h"
 #include "bench_cia402.h"
 #include "bench_config.h"
 #include "bench_log.h"
@@ -30,7 +31,8 @@ static const char *GOOD =
     "[controller]\nvariant = \"full\"\nwn = \"10 Hz\"\nzeta = 0.7\ntau_max = [\"1 N.m\", \"1200 mN.m\"]\n"
     "[controller.model]\nmp = \"150 g\"\n"
     "[cia402]\ntransport = \"udp\"\nudp_port = 40000\nudp_peer_port = 40001\nnode_ids = [3, 4]\n"
-    "counts_per_rev = 4096\ngear_ratio = [2.0, 3.0]\nmax_torque = \"1.5 N.m\"\n";
+    "counts_per_rev = 4096\ngear_ratio = [2.0, 3.0]\nmax_torque = \"1.5 N.m\"\n"
+    "bus_check = \"warn\"\n"; /* 4 kHz is above what 1 Mbit/s carries: warned, not refused */
 /* 4000 counts per joint revolution at 4 kHz: the default stale check (20 periods at 0.05 rad/s =
  * 0.25 mrad) spans less than one count (1.5 mrad), refused; 200 periods span 2.5 mrad */
 static const char *STALE_GOOD = "stale_steps = 200\nstale_qd_ref_min = \"0.05 rad/s\"\n";
@@ -249,14 +251,57 @@ static void test_cia402(void) {
     cc.counts_per_rev[0] = 4096;
     cc.gear_ratio[0] = 2.0;
     cc.position_offset[0] = 0.5;
+    cc.polarity[0] = 1;
+    cc.velocity_from_drive[0] = 1;
+    cc.velocity_unit[0] = BENCH_VEL_COUNTS_PER_S;
     /* 8192 counts = one motor turn x 2 = one joint turn... at gear 2: half a joint turn */
     CHECK(fabs(cia402_position_rad(&cc, 0, 4096) - (0.5 + M_PI)) < 1e-12, "position scaling");
     CHECK(fabs(cia402_velocity_rad_s(&cc, 0, -8192) + 2 * M_PI) < 1e-12, "velocity scaling");
     /* 0.3 N.m at the joint = 0.15 N.m at the motor = 100 per-mille of 1500 mN.m */
-    CHECK(cia402_torque_permille(&cc, 0, 1500, 1000, 0.3) == 100, "torque per-mille");
-    CHECK(fabs(cia402_torque_nm(&cc, 0, 1500, 100) - 0.3) < 1e-12, "torque back");
-    CHECK(cia402_torque_permille(&cc, 0, 1500, 500, 10.0) == 500 &&
-          cia402_torque_permille(&cc, 0, 1500, 500, -10.0) == -500, "clamped at 0x6072");
+    CHECK(cia402_torque_permille(&cc, 0, 1.5, 1000, 0.3) == 100, "torque per-mille");
+    CHECK(fabs(cia402_torque_nm(&cc, 0, 1.5, 100) - 0.3) < 1e-12, "torque back");
+    CHECK(cia402_torque_permille(&cc, 0, 1.5, 500, 10.0) == 500 &&
+          cia402_torque_permille(&cc, 0, 1.5, 500, -10.0) == -500, "clamped at 0x6072");
+    /* polarity -1: the drive counts the other way, and its torque acts the other way */
+    cc.polarity[0] = -1;
+    CHECK(fabs(cia402_position_rad(&cc, 0, 4096) - (0.5 - M_PI)) < 1e-12, "position polarity");
+    CHECK(cia402_torque_permille(&cc, 0, 1.5, 1000, 0.3) == -100, "torque polarity");
+    CHECK(fabs(cia402_torque_nm(&cc, 0, 1.5, -100) - 0.3) < 1e-12, "torque polarity back");
+    /* velocity in 0.001 rpm of the motor: 60000 = 1 motor rev/s = half a joint rev/s at gear 2 */
+    cc.polarity[0] = 1;
+    cc.velocity_unit[0] = BENCH_VEL_0_001_RPM;
+    CHECK(fabs(cia402_velocity_rad_s(&cc, 0, 60000) - M_PI) < 1e-12, "velocity in 0.001 rpm");
+    cc.velocity_unit[0] = BENCH_VEL_RPM;
+    CHECK(fabs(cia402_velocity_rad_s(&cc, 0, 60) - M_PI) < 1e-12, "velocity in rpm");
+    CHECK(cia402_velocity_si_code(BENCH_VEL_RPM) == 0x00B44700u &&
+          cia402_velocity_si_code(BENCH_VEL_0_001_RPM) == 0xFDB44700u, "0x60A9 codes");
+    uint8_t v;
+    int8_t e;
+    CHECK(cia402_interpolation_period(1e-3, &v, &e) == 0 && v == 1 && e == -3, "0x60C2 of 1 ms");
+    CHECK(cia402_interpolation_period(250e-6, &v, &e) == 0 && v == 25 && e == -5, "0x60C2 of 250 us");
+    CHECK(cia402_interpolation_period(4e-3, &v, &e) == 0 && v == 4 && e == -3, "0x60C2 of 4 ms");
+}
+
+static void test_bus_budget(void) {
+    /* worst-case frame bits (Davis et al. 2007): SYNC 55, 8 bytes 135, 4 bytes 95 */
+    CHECK(bench_can_frame_bits(0) == 55 && bench_can_frame_bits(8) == 135 && bench_can_frame_bits(4) == 95,
+          "frame bits %d %d %d", bench_can_frame_bits(0), bench_can_frame_bits(8), bench_can_frame_bits(4));
+    bench_config c;
+    char msg[512];
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
+    bench_bus_budget b;
+    /* the shipped layout at 1 kHz, 1 Mbit/s: SYNC + 2 x 135 + 2 x 95 bits and the share of the
+     * statusword and heartbeat frames; window = one blocking frame + SYNC + 2 TPDOs = 460 us */
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) == 0, "default layout: %s", msg);
+    CHECK(fabs(b.window_s - 460e-6) < 1e-12, "window %g", b.window_s);
+    CHECK(b.load < 0.6 && b.load > 0.5, "load %g", b.load);
+    c.cia402.bit_rate = 500e3; /* the same layout at 500 kbit/s does not fit 1 kHz */
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "920 us"),
+          "500 kbit/s: %s", msg);
+    c.cia402.bit_rate = 1e6;
+    c.cia402.pdo_layout = 1; /* two TPDOs per drive: 660 us > 500 us */
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "660 us"),
+          "full layout: %s", msg);
 }
 
 int main(void) {
@@ -266,6 +311,7 @@ int main(void) {
     test_log();
     test_can();
     test_cia402();
+    test_bus_budget();
     printf("bench units: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }

@@ -5,12 +5,15 @@ Prints 'ready' once listening; runs until SIGTERM/SIGINT or --max-time seconds.
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 import threading
+from dataclasses import replace
 from pathlib import Path
 
 from .drives import Injection, VirtualDrives
+from .profiles import PROFILES
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -21,8 +24,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--q0", type=float, nargs=2, required=True, help="initial joint angles (rad)")
     ap.add_argument("--assembly-mode", type=int, choices=(-1, 1), required=True)
     ap.add_argument("--node-ids", type=int, nargs=2, default=(1, 2))
-    ap.add_argument("--rated-torque-mNm", type=int, default=1500)
-    ap.add_argument("--counts", type=int, default=131072, help="encoder counts per motor revolution")
+    ap.add_argument("--profile", choices=sorted(PROFILES), default="generic",
+                    help="vendor-unit profile: identity, units (profiles.py)")
+    ap.add_argument("--rated-torque-mNm", type=int, default=1500, help="generic profile: 0x6076")
+    ap.add_argument("--counts", type=int, default=131072,
+                    help="generic profile: encoder counts per motor revolution")
+    ap.add_argument("--polarity", type=int, nargs=2, default=(1, 1), choices=(-1, 1),
+                    help="+1/-1: the drive counts the other way round than the joint")
+    ap.add_argument("--bit-rate", type=float, default=0.0,
+                    help="bus model: frames take their bit time at this rate (0 = instant)")
+    ap.add_argument("--locked-pdo", type=lambda s: int(s, 0), default=0,
+                    help="a PDO communication index (e.g. 0x1802) whose default cannot be disabled")
     ap.add_argument("--gear", type=float, default=1.0, help="motor revolutions per joint revolution")
     ap.add_argument("--offsets", type=float, nargs=2, default=(0.0, 0.0),
                     help="joint angle (rad) at encoder count 0")
@@ -43,9 +55,14 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     events = open(a.events, "w") if a.events else None
+    profile = PROFILES[a.profile]
+    if a.profile == "generic":
+        profile = replace(profile, counts=a.counts, velocity_per_rad_s=a.counts / (2 * math.pi),
+                          rated_Nm=a.rated_torque_mNm * 1e-3, rated_raw=a.rated_torque_mNm)
     vd = VirtualDrives(a.port, a.peer_port, a.fmu, (a.q0[0], a.q0[1]), a.assembly_mode, nodes,
-                       a.rated_torque_mNm, a.counts, a.gear, (a.offsets[0], a.offsets[1]), a.period,
-                       injections, events, a.late_delay)
+                       profile, a.gear, (a.offsets[0], a.offsets[1]),
+                       (a.polarity[0], a.polarity[1]), a.period, injections, events, a.late_delay,
+                       a.bit_rate, a.locked_pdo)
     print("ready", flush=True)
     try:
         stop.wait(a.max_time)

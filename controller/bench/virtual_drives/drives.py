@@ -1,11 +1,18 @@
 """Two virtual CiA 402 drives in cyclic synchronous torque mode moving the plant FMU.
 
 On each SYNC (one plant for both drives): run each drive's 402 state machine
-on the controlword received, send the TPDOs (statusword, position, velocity,
-torque actual) of the plant at this SYNC's time, latch the target torques
-received and advance the plant one communication cycle with them (a synchronous RPDO acts on the SYNC after it arrived, so the torque the
-master computes from the TPDOs of cycle k acts from SYNC k+1 on: one period of
-bus delay). Faults can be injected at a plant time to test the master.
+on the controlword received, send the TPDOs the master mapped (synchronous ones
+every SYNC, event-driven ones on change within their inhibit time) of the plant
+at this SYNC's time, latch the target torques received and advance the plant
+one communication cycle with them (a synchronous RPDO acts on the SYNC after it
+arrived, so the torque the master computes from the TPDOs of cycle k acts from
+SYNC k+1 on: one period of bus delay). Faults can be injected at a plant time.
+
+Like real drives they boot with their default PDOs valid (asynchronous), answer
+with an identity and report in the units of their vendor profile (profiles.py);
+reset communication restores the defaults. A silent master: without a heartbeat
+consumer (0x1016) configured they keep the last torque; with one, after its
+timeout they react as 0x6007 says (default: quick stop, torque zero) and log it.
 """
 from __future__ import annotations
 
@@ -14,15 +21,18 @@ import math
 import shutil
 import struct
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 import canopen
+from canopen.sdo.exceptions import SdoAbortedError
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from .od import drive_dictionary
+from .profiles import Profile
 from .udp_bus import UdpCanBus
 
 # CiA 402 power states and their statuswords (bit 9 "remote" set, as drives do)
@@ -121,27 +131,38 @@ class Plant:
             shutil.rmtree(self.dir, ignore_errors=True)
 
 
+
 class Drive:
     """One CiA 402 drive: a canopen LocalNode plus its power stage and encoder."""
 
-    def __init__(self, network: canopen.Network, node_id: int, rated_mNm: int, counts: int,
-                 gear: float, offset: float, events: "EventLog") -> None:
+    def __init__(self, network: canopen.Network, node_id: int, profile: Profile, gear: float,
+                 offset: float, polarity: int, events: "EventLog", locked_pdo: int = 0) -> None:
         self.id = node_id
-        self.node = canopen.LocalNode(node_id, drive_dictionary(node_id, rated_mNm))
+        self.profile = profile
+        self.network = network
+        self.node = canopen.LocalNode(node_id, drive_dictionary(node_id, profile))
         network.add_node(self.node)
-        self.rated = rated_mNm
-        self.counts_per_rad = counts * gear / (2 * math.pi)
+        self.counts_per_rad = profile.counts * gear / (2 * math.pi)
         self.gear = gear
         self.offset = offset
+        self.polarity = polarity
         self.events = events
+        self.locked_pdo = locked_pdo  # a COB-ID index (0x1800..) whose PDO cannot be disabled
         self.state = NOT_READY
         self.mode = 0
         self.prev_cw = 0
+        self.logged_cw: int | None = None
         self.tau = 0.0
+        self.tpdos: list[dict[str, Any]] = []
+        self.consumer_fired = False          # the heartbeat consumer reacted (once per boot)
+        self.quick_stopped_by_drive = False  # the quick stop was the drive's own (lost master)
         self.node.add_write_callback(self._on_write)
         self.node.add_read_callback(self._on_read)
 
     def _on_write(self, index: int, subindex: int, od: Any, data: bytes) -> None:
+        if index == self.locked_pdo and subindex == 1 and struct.unpack("<I", data)[0] & 0x80000000:
+            self.events.write("refused", node=self.id, object=f"0x{index:04X}:01", why="PDO locked")
+            raise SdoAbortedError(0x08000020)  # cannot be stored: the default PDO stays valid
         if index == 0x6060:
             self.mode = struct.unpack("<b", data)[0]
             self.events.write("sdo", node=self.id, object="0x6060", value=self.mode)
@@ -153,8 +174,14 @@ class Drive:
             return STATUSWORD[self.state]
         return None
 
-    def sdo_value(self, index: int, fmt: str) -> int:
-        return struct.unpack(fmt, self.node.get_data(index, 0))[0]
+    def sdo_value(self, index: int, fmt: str, sub: int = 0) -> int:
+        return struct.unpack(fmt, self.node.get_data(index, sub))[0]
+
+    def reset_communication(self) -> None:
+        """NMT reset communication: 0x1000..0x1FFF back to their defaults (default PDOs valid)."""
+        for index in [i for i in self.node.data_store if 0x1000 <= i <= 0x1FFF]:
+            del self.node.data_store[index]
+        self.tpdos = []
 
     def set_state(self, new: int, t: float, why: str) -> None:
         if new != self.state:
@@ -168,6 +195,11 @@ class Drive:
         if not rpdo.is_received:
             return
         cw = int(rpdo["Controlword"].raw)
+        if cw != self.logged_cw:  # every controlword the master sends, once per change
+            self.events.write("controlword", t=t, node=self.id, value=cw)
+            self.logged_cw = cw
+        if self.state == QUICK_STOP and cw & 0x04 and self.quick_stopped_by_drive:
+            return  # the drive's own quick stop (lost master) holds until disable voltage
         new = next_state(self.state, cw, self.prev_cw)
         if new == ENABLED and self.mode != 10:
             new = self.state  # only cyclic synchronous torque is implemented
@@ -182,30 +214,54 @@ class Drive:
             return
         limit = self.sdo_value(0x6072, "<H")
         permille = max(-limit, min(limit, int(rpdo["Target torque"].raw)))
-        self.tau = permille * self.rated * 1e-6 * self.gear
+        self.tau = self.polarity * permille * self.profile.rated_Nm * 1e-3 * self.gear
 
-    def tpdo_values(self, q: float, qd: float) -> tuple[int, int, int, int]:
-        """statusword, position (counts), velocity (counts/s), torque actual (per-mille)."""
+    def values(self, q: float, qd: float) -> dict[int, int]:
+        """The mappable objects in the profile's units, by index."""
         if math.isfinite(q) and math.isfinite(qd):
-            pos = int(round((q - self.offset) * self.counts_per_rad))
-            vel = int(round(qd * self.counts_per_rad))
+            pos = int(round(self.polarity * (q - self.offset) * self.counts_per_rad))
+            vel = int(round(self.polarity * qd * self.gear * self.profile.velocity_per_rad_s))
         else:
             pos = vel = INVALID
-        torque = int(round(self.tau / self.gear * 1e6 / self.rated))
-        return STATUSWORD[self.state], pos, vel, torque
+        torque = int(round(self.polarity * self.tau / self.gear * 1e3 / self.profile.rated_Nm))
+        return {0x6041: STATUSWORD[self.state], 0x6061: self.mode, 0x6064: pos, 0x606C: vel,
+                0x6077: torque}
 
-    def send_tpdos(self, q: float, qd: float) -> None:
-        sw, pos, vel, torque = self.tpdo_values(q, qd)
-        t1, t2 = self.node.tpdo[1], self.node.tpdo[2]
-        if t1.enabled:
-            t1["Statusword"].raw = sw
-            t1["Position actual value"].raw = pos
-            t1.transmit()
-        if t2.enabled:
-            t2["Velocity actual value"].raw = vel
-            t2["Torque actual value"].raw = torque
-            t2.transmit()
+    def start_pdos(self) -> None:
+        """NMT start: the TPDO configuration as it is in the dictionary now (the master's, or the
+        defaults when the master left them)."""
+        self.node.rpdo.read()
+        self.tpdos = []
+        for k in range(4):
+            cob = self.sdo_value(0x1800 + k, "<I", 1)
+            if cob & 0x80000000:
+                continue
+            n = self.sdo_value(0x1A00 + k, "<B", 0)
+            entries = [self.sdo_value(0x1A00 + k, "<I", i) for i in range(1, n + 1)]
+            self.tpdos.append({"cob": cob & 0x7FF, "type": self.sdo_value(0x1800 + k, "<B", 2),
+                               "inhibit": self.sdo_value(0x1800 + k, "<H", 3) * 1e-4,
+                               "timer": self.sdo_value(0x1800 + k, "<H", 5) * 1e-3,
+                               "map": entries, "last": None, "sent_at": -1e9})
+        self.events.write("pdos", node=self.id, tpdos=[hex(p["cob"]) for p in self.tpdos])
 
+    def send_tpdos(self, q: float, qd: float, now: float, cyclic: bool = True, event: bool = True) -> None:
+        """Synchronous TPDOs (cyclic) and the event-driven ones whose data changed (or whose
+        event timer ran out), each within its inhibit time."""
+        v = self.values(q, qd)
+        for p in self.tpdos:
+            data = b"".join(
+                (v.get(e >> 16, 0) & ((1 << (e & 0xFF)) - 1)).to_bytes((e & 0xFF) // 8, "little")
+                for e in p["map"])
+            sync = 1 <= p["type"] <= 240
+            if sync and not cyclic:
+                continue
+            if not sync:
+                if not event or now - p["sent_at"] < p["inhibit"]:
+                    continue
+                if data == p["last"] and not (p["timer"] > 0 and now - p["sent_at"] >= p["timer"]):
+                    continue
+            p["last"], p["sent_at"] = data, now
+            self.network.send_message(p["cob"], data)
 
 class EventLog:
     """JSON lines of what the drives did (state changes, NMT, faults), for the tests."""
@@ -226,10 +282,13 @@ class VirtualDrives:
     """Two drives on one loopback bus, one plant, driven by the master's SYNC."""
 
     def __init__(self, port: int, peer_port: int, fmu: Path, q0: tuple[float, float],
-                 assembly_mode: int, node_ids: tuple[int, int] = (1, 2), rated_mNm: int = 1500,
-                 counts: int = 131072, gear: float = 1.0, offsets: tuple[float, float] = (0.0, 0.0),
+                 assembly_mode: int, node_ids: tuple[int, int] = (1, 2),
+                 profile: Profile | None = None, gear: float = 1.0,
+                 offsets: tuple[float, float] = (0.0, 0.0), polarity: tuple[int, int] = (1, 1),
                  period: float = 1e-3, injections: list[Injection] | None = None,
-                 events: IO[str] | None = None, late_delay: float = 0.3) -> None:
+                 events: IO[str] | None = None, late_delay: float = 0.3, bit_rate: float = 0.0,
+                 locked_pdo: int = 0) -> None:
+        from .profiles import PROFILES
         self.events = EventLog(events)
         self.plant = Plant(fmu, q0, assembly_mode)
         self.default_period = period
@@ -238,33 +297,96 @@ class VirtualDrives:
         self.active: set[str] = set()
         self.late: list[threading.Timer] = []
         self.syncs = 0
-        self.lock = threading.Lock()
-        self.bus = UdpCanBus(port, peer_port)
+        self.lock = threading.RLock()
+        self.bus = UdpCanBus(port, peer_port, bit_rate=bit_rate)
         self.network = canopen.Network(self.bus)
-        self.drives = [Drive(self.network, n, rated_mNm, counts, gear, off, self.events)
-                       for n, off in zip(node_ids, offsets)]
+        prof = profile or PROFILES["generic"]
+        self.drives = [Drive(self.network, n, prof, gear, off, pol, self.events, locked_pdo)
+                       for n, off, pol in zip(node_ids, offsets, polarity)]
+        self.last_master_frame = 0.0   # time.monotonic() of the master's last frame
+        self.master_heartbeat: dict[int, float] = {}  # producer id -> last heartbeat time
+        self.stopping = threading.Event()
         self.network.subscribe(0x000, self._on_nmt)
         self.network.subscribe(0x080, self._on_sync)
         self.network.connect()
+        self.bus.on_receive = self._on_any_frame
+        self.watchdog = threading.Thread(target=self._watch_master, daemon=True)
+        self.watchdog.start()
+
+    # --- the master's frames and heartbeat, watched as a drive's heartbeat consumer does ---
+    def _on_any_frame(self, can_id: int) -> None:
+        now = time.monotonic()
+        self.last_master_frame = now
+        if 0x701 <= can_id <= 0x77F:
+            self.master_heartbeat[can_id - 0x700] = now
+
+    def _consumer(self, d: Drive) -> tuple[int, float] | None:
+        """0x1016:1 as configured: (producer id, timeout s), None when not configured."""
+        v = d.sdo_value(0x1016, "<I", 1)
+        ms = v & 0xFFFF
+        return ((v >> 16) & 0x7F, ms * 1e-3) if ms and (v >> 16) & 0x7F else None
+
+    def _watch_master(self) -> None:
+        """Each drive's heartbeat consumer: monitoring starts with the first heartbeat received;
+        after the timeout the drive reacts as 0x6007 says (CiA 301 / 402)."""
+        while not self.stopping.wait(0.0005):
+            now = time.monotonic()
+            with self.lock:
+                for d in self.drives:
+                    c = self._consumer(d)
+                    if c is None or d.node.nmt.state != "OPERATIONAL":
+                        continue
+                    last = self.master_heartbeat.get(c[0])
+                    if last is None or now - last <= c[1] or d.consumer_fired:
+                        continue
+                    d.consumer_fired = True
+                    self._abort_connection(d, last, now, c[1])
+
+    def _abort_connection(self, d: Drive, last_hb: float, now: float, timeout: float) -> None:
+        option = d.sdo_value(0x6007, "<h")
+        before = d.tau
+        t = self.plant.t
+        if option == 1:
+            d.set_state(FAULT, t, "heartbeat consumer timeout (0x6007 = 1: fault)")
+            d.node.emcy.send(0x8130, 0x11)  # life guard / heartbeat error
+        elif option == 2:
+            d.set_state(SWITCH_ON_DISABLED, t, "heartbeat consumer timeout (0x6007 = 2: disable voltage)")
+        elif option == 3 and d.state == ENABLED:
+            d.quick_stopped_by_drive = True
+            qs = d.sdo_value(0x605A, "<h")  # 1..4: then Switch On Disabled; 5..8: stay in Quick Stop
+            d.set_state(QUICK_STOP if qs >= 5 else SWITCH_ON_DISABLED, t,
+                        f"heartbeat consumer timeout (0x6007 = 3: quick stop, 0x605A = {qs})")
+        if option in (1, 2, 3):
+            d.tau = 0.0
+        self.events.write("master-lost", node=d.id, t_last_master_heartbeat=last_hb,
+                          t_last_master_frame=self.last_master_frame, t_reaction=now,
+                          timeout=timeout, option=option, torque_before=before, torque_after=d.tau,
+                          state=STATE_NAMES[d.state])
+        q = self.plant.state()
+        i = self.drives.index(d)
+        d.send_tpdos(q[i], q[2 + i], now, cyclic=False)  # the statusword change, as on change
 
     # --- NMT: the stack keeps the state; boot-up and PDO set-up are the application's ---
     def _on_nmt(self, can_id: int, data: bytes, timestamp: float) -> None:
         cmd, target = data[0], data[1]
-        for d in self.drives:
-            if target not in (0, d.id):
-                continue
-            self.events.write("nmt", node=d.id, command=cmd)
-            if cmd in (0x81, 0x82):      # reset: boot-up message, then pre-operational + heartbeat
-                d.node.nmt.send_command(0x82)
-                d.node.nmt.send_command(0x80)
-                d.set_state(SWITCH_ON_DISABLED, self.plant.t, "boot")
-            elif cmd == 0x01:            # start: PDO configuration as the master wrote it
-                d.node.rpdo.read()
-                d.node.tpdo.read()
-            elif cmd in (0x02, 0x80):    # stop / pre-operational: power stage off
-                d.set_state(SWITCH_ON_DISABLED if d.state != FAULT else FAULT, self.plant.t,
-                            f"NMT 0x{cmd:02X}")
-                d.tau = 0.0
+        with self.lock:
+            for d in self.drives:
+                if target not in (0, d.id):
+                    continue
+                self.events.write("nmt", node=d.id, command=cmd, target=target)
+                if cmd in (0x81, 0x82):      # reset: defaults back, boot-up, pre-operational
+                    d.reset_communication()
+                    d.consumer_fired = False
+                    d.quick_stopped_by_drive = False
+                    d.node.nmt.send_command(0x82)
+                    d.node.nmt.send_command(0x80)
+                    d.set_state(SWITCH_ON_DISABLED, self.plant.t, "boot")
+                elif cmd == 0x01:            # start: PDO configuration as it is now
+                    d.start_pdos()
+                elif cmd in (0x02, 0x80):    # stop / pre-operational: power stage off
+                    d.set_state(SWITCH_ON_DISABLED if d.state != FAULT else FAULT, self.plant.t,
+                                f"NMT 0x{cmd:02X}")
+                    d.tau = 0.0
 
     def _period(self) -> float:
         us = self.drives[0].sdo_value(0x1006, "<I")
@@ -293,45 +415,54 @@ class VirtualDrives:
             # the TPDOs leave at once, the plant integration follows them
             self.syncs += 1
             t = self.plant.t
+            now = time.monotonic()
             self._inject(t)
             q1, q2, v1, v2 = self.plant.state()
             for d, q, qd in zip(self.drives, (q1, q2), (v1, v2)):
                 d.on_sync(t)
                 if d.node.nmt.state != "OPERATIONAL":
                     continue
-                if f"tpdo-loss:{d.id}" in self.active:
-                    continue
                 if f"nan:{d.id}" in self.active:
                     q = qd = math.nan
-                if self._late(d, t, q, qd):
+                # a state change (injected fault, controlword) is an event: its TPDO leaves
+                # when it happens, before this SYNC's synchronous TPDOs
+                d.send_tpdos(q, qd, now, cyclic=False)
+                if f"tpdo-loss:{d.id}" in self.active or self._late(d, q, qd):
                     continue
-                d.send_tpdos(q, qd)
+                d.send_tpdos(q, qd, now, event=False)
             for d in self.drives:
                 if d.state != FAULT:
                     d.latch_torque()
             self.plant.step((self.drives[0].tau, self.drives[1].tau), self._period())
 
-    def _late(self, d: Drive, t: float, q: float, qd: float) -> bool:
+    def _late(self, d: Drive, q: float, qd: float) -> bool:
         """tpdo-late: send this cycle's TPDOs late_delay seconds late, for the injected cycles."""
         for inj in self.injections:
             if inj.kind == "tpdo-late" and inj.node == d.id and f"tpdo-late:{d.id}" in self.active:
                 if inj.cycles <= 0:
                     return False
                 inj.cycles -= 1
-                timer = threading.Timer(self.late_delay, d.send_tpdos, args=(q, qd))
+                timer = threading.Timer(self.late_delay, self._send_late, args=(d, q, qd))
                 timer.start()
                 self.late.append(timer)
                 return True
         return False
 
+    def _send_late(self, d: Drive, q: float, qd: float) -> None:
+        with self.lock:
+            d.send_tpdos(q, qd, time.monotonic(), event=False)
+
     def close(self) -> None:
         """Stop, record the final drive states and torques, free the plant."""
+        self.stopping.set()
+        self.watchdog.join(timeout=5)
         for timer in self.late:
             timer.cancel()
         with self.lock:
             self.events.write("exit", syncs=self.syncs, t=self.plant.t,
                               states=[STATE_NAMES[d.state] for d in self.drives],
-                              torque=[d.tau for d in self.drives], frames_sent=self.bus.sent)
+                              torque=[d.tau for d in self.drives], frames_sent=self.bus.sent,
+                              t_last_master_frame=self.last_master_frame, t_exit=time.monotonic())
         for d in self.drives:
             d.node.nmt.stop_heartbeat()
         self.network.disconnect()

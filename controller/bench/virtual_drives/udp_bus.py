@@ -2,13 +2,20 @@
 
 Wire format (the bench's src/can_udp.c): 16 bytes per frame, the CAN id as a
 little-endian uint32, the data length (0..8), three zero bytes, eight data bytes.
+
+With a bit rate, the bus takes time as a real one does: every frame occupies it for its
+worst-case length with bit stuffing (the bench's bench_can_frame_bits), a frame the
+master sent from its arrival on, and the drives' frames queue behind each other and
+behind the master's, so a layout over budget misses its window.
 """
 from __future__ import annotations
 
 import select
 import socket
 import struct
-from typing import Any
+import threading
+import time
+from typing import Any, Callable
 
 import can
 
@@ -33,18 +40,39 @@ def decode(datagram: bytes) -> tuple[int, bytes]:
     return can_id, data[:n]
 
 
+def frame_bits(n: int) -> int:
+    """Worst-case bits of a standard CAN frame with n data bytes (stuffing, intermission)."""
+    return 47 + 8 * n + (34 + 8 * n - 1) // 4
+
+
 class UdpCanBus(can.BusABC):
     """Point-to-point 'bus': receive on 127.0.0.1:port, send to 127.0.0.1:peer_port."""
 
-    def __init__(self, port: int, peer_port: int, **kwargs: Any) -> None:
+    def __init__(self, port: int, peer_port: int, bit_rate: float = 0.0, **kwargs: Any) -> None:
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._sock.bind((LOOPBACK, port))
         self._peer = (LOOPBACK, peer_port)
         self.channel_info = f"udp {LOOPBACK}:{port} -> {peer_port}"
         self.sent = 0
+        self.bit_rate = bit_rate
+        self._free_at = 0.0  # time.monotonic() when the bus is idle again
+        self._bus_lock = threading.Lock()
+        self.on_receive: Callable[[int], None] | None = None
         super().__init__(channel=port, **kwargs)
 
+    def _occupy(self, n: int, start: float) -> float:
+        """Reserve the bus for one frame from start (or when it is free); its end time."""
+        with self._bus_lock:
+            begin = max(start, self._free_at)
+            self._free_at = begin + frame_bits(n) / self.bit_rate
+            return self._free_at
+
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if self.bit_rate > 0:  # the frame is on the wire until its last bit: then it arrives
+            end = self._occupy(len(msg.data), time.monotonic())
+            while (left := end - time.monotonic()) > 0:
+                if left > 3e-4:
+                    time.sleep(left - 2e-4)
         try:
             self._sock.sendto(encode(msg.arbitration_id, bytes(msg.data)), self._peer)
         except ConnectionRefusedError:
@@ -66,6 +94,10 @@ class UdpCanBus(can.BusABC):
             can_id, data = decode(datagram)
         except ValueError:
             return None, False
+        if self.bit_rate > 0:
+            self._occupy(len(data), time.monotonic())
+        if self.on_receive is not None:
+            self.on_receive(can_id)
         return can.Message(arbitration_id=can_id, data=data, is_extended_id=False,
                            dlc=len(data)), False
 
