@@ -40,18 +40,26 @@ def toml_value(v: Any) -> str:
 
 
 def write_toml(path: Path, sections: dict[str, dict[str, Any]]) -> Path:
-    """A TOML file from {section: {key: value}}; dict values become sub-tables."""
+    """A TOML file from {section: {key: value}}; dict values become sub-tables, lists of dicts
+    arrays of tables."""
     lines: list[str] = []
 
-    def emit(name: str, table: dict[str, Any]) -> None:
-        lines.append(f"[{name}]")
+    def is_tables(v: Any) -> bool:
+        return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+
+    def emit(name: str, table: dict[str, Any], header: str = "[{}]") -> None:
+        lines.append(header.format(name))
         subs = {k: v for k, v in table.items() if isinstance(v, dict)}
+        arrays = {k: v for k, v in table.items() if is_tables(v)}
         for k, v in table.items():
-            if not isinstance(v, dict):
+            if not isinstance(v, dict) and not is_tables(v):
                 key = k if k.replace("_", "").isalnum() else json.dumps(k)
                 lines.append(f"{key} = {toml_value(v)}")
         for k, v in subs.items():
             emit(f"{name}.{k}", v)
+        for k, v in arrays.items():  # [[name.k]] array of tables
+            for item in v:
+                emit(f"{name}.{k}", item, "[[{}]]")
 
     for name, table in sections.items():
         emit(name, table)

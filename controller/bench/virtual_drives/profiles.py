@@ -40,6 +40,6 @@ PROFILES: dict[str, Profile] = {
                    0.8, 800),
     # counts/s, but 0x6076 is not what the per-mille refer to (Nanotec: the rated current
     # 203Bh:01 is): 0x6076 reads 0, the config gives rated_torque explicitly
-    "explicit-rated": Profile("explicit-rated", 0x0000026C, 0x00000B01, 3, 4096, 0x00B50300,
-                              4096 / (2 * math.pi), 0.25, 0),
+    "explicit-rated": Profile("explicit-rated", 0x0000026C, 0x00000B01, 3, 16384, 0x00B50300,
+                              16384 / (2 * math.pi), 0.25, 0),
 }

@@ -1,0 +1,187 @@
+"""Fail-safe behaviour of fivebar-bench with the cia402 backend against the virtual drives:
+the drives' own reaction when the master dies (kill -9, with and without their heartbeat
+consumer), every stop signal, SIGPIPE from a log FIFO whose reader left, a SIGSEGV in the
+test build, and the log rules (NAME.partial until the end; a run that fails before its first
+cycle never replaces the previous log)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .harness import (BENCH, REPO, RUN_TIMEOUT, Run, base_config, check_log_complete, drives_for,
+                      run_bench, write_toml)
+
+CRASHTEST = REPO / "build" / "bin" / "fivebar-bench-crashtest"
+
+
+def _realtime_cfg() -> dict:
+    """Real-time cycle at 250 Hz (the Python drives are too slow for 1 kHz on this machine)."""
+    cfg = base_config("cia402", "realtime")
+    cfg["run"]["period"] = "4 ms"
+    cfg["cia402"].update(tpdo_window=0.9, tpdo_max_missed=10)
+    return cfg
+
+
+def _start(binary: Path, config: Path, traj: Path, log: Path, env: dict | None = None
+           ) -> subprocess.Popen:
+    return subprocess.Popen([str(binary), "--config", str(config), "--trajectory", str(traj),
+                             "--log", str(log)], stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, **(env or {})})
+
+
+def _wait_rows(p: subprocess.Popen, partial: Path, rows: int) -> None:
+    deadline = time.monotonic() + RUN_TIMEOUT
+    while time.monotonic() < deadline and p.poll() is None:
+        if partial.exists() and partial.read_text().count("\n") > rows:
+            return
+        time.sleep(0.005)
+    raise AssertionError(f"the run ended or stalled before {rows} rows: {p.poll()}")
+
+
+def _enabled_torque(events: list[dict]) -> list[float]:
+    return events[-1]["torque"]
+
+
+@pytest.mark.parametrize("consumer", [True, False], ids=["heartbeat-consumer", "no-consumer"])
+def test_kill_9_mid_crossing(crossing: Path, tmp_path: Path, consumer: bool) -> None:
+    """SIGKILL cannot be handled: with 0x1016 configured the drives quick-stop on their own
+    within the consumer timeout; left out, they keep the last torque (a real drive does)."""
+    cfg = _realtime_cfg()
+    timeout = 0.1
+    cfg["cia402"].update(master_heartbeat_period="20 ms",
+                         drive_heartbeat_timeout=f"{timeout * 1e3:.0f} ms" if consumer else "0 ms")
+    log = tmp_path / "k.csv"
+    with drives_for(tmp_path, cfg, crossing) as d:
+        p = _start(BENCH, write_toml(tmp_path / "k.toml", cfg), crossing, log)
+        _wait_rows(p, log.with_name("k.csv.partial"), 60)  # ~0.24 s: mid-crossing, torque on
+        t_kill = time.monotonic()
+        p.kill()
+        p.wait(timeout=10)
+        time.sleep(timeout + 0.4)
+        events = d.stop()
+    assert p.returncode == -signal.SIGKILL
+    assert not log.exists() and log.with_name("k.csv.partial").exists(), "killed: only the .partial"
+    assert "# result" not in log.with_name("k.csv.partial").read_text()
+    lost = [e for e in events if e["event"] == "master-lost"]
+    end = events[-1]
+    if consumer:
+        assert sorted(e["node"] for e in lost) == [1, 2], lost
+        for e in lost:
+            after_hb = e["t_reaction"] - e["t_last_master_heartbeat"]
+            after_kill = e["t_reaction"] - t_kill
+            # never early; late by at most the watchdog's scheduling on this loaded machine
+            assert timeout <= after_hb <= timeout + 0.1, (after_hb, e)
+            assert after_kill <= timeout + 0.1, (after_kill, e)
+            assert e["torque_before"] != 0.0 and e["torque_after"] == 0.0, e
+            print(f"node {e['node']}: quick stop {after_kill * 1e3:.1f} ms after kill -9, "
+                  f"{after_hb * 1e3:.1f} ms after the last master heartbeat (timeout {timeout * 1e3:.0f} ms)")
+        assert all(s != "Operation Enabled" for s in end["states"]), end
+        assert end["torque"] == [0.0, 0.0], end
+    else:
+        assert lost == [], lost
+        assert end["states"] == ["Operation Enabled"] * 2, end
+        assert all(tq != 0.0 for tq in end["torque"]), f"the last torque is kept: {end}"
+
+
+def _disabled(events: list[dict]) -> None:
+    end = events[-1]
+    assert end["event"] == "exit" and end["torque"] == [0.0, 0.0], end
+    assert all(s != "Operation Enabled" for s in end["states"]), end
+
+
+@pytest.mark.parametrize("sig", [signal.SIGHUP, signal.SIGQUIT], ids=["SIGHUP", "SIGQUIT"])
+def test_stop_signals_disable_the_drives(crossing: Path, tmp_path: Path, sig: int) -> None:
+    cfg = _realtime_cfg()
+    log = tmp_path / "s.csv"
+    with drives_for(tmp_path, cfg, crossing) as d:
+        p = _start(BENCH, write_toml(tmp_path / "s.toml", cfg), crossing, log)
+        _wait_rows(p, log.with_name("s.csv.partial"), 50)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        events = d.stop()
+    run = Run(p.returncode, err, log)
+    name = signal.Signals(sig).name
+    assert run.returncode == 1 and name in err, err
+    data = check_log_complete(run, 4e-3, allow_skips=True)
+    assert data["fault_code"][-1] == 107 and data["tau1"][-1] == 0.0 and data["tau2"][-1] == 0.0
+    _disabled(events)
+
+
+def test_sigpipe_from_a_log_fifo_whose_reader_left(crossing: Path, tmp_path: Path) -> None:
+    """SIGPIPE is ignored: the write fails with EPIPE, the run stops (fault 109) with the drives
+    disabled; the rows the reader took are every cycle from the start."""
+    cfg = _realtime_cfg()
+    fifo = tmp_path / "log.fifo"
+    os.mkfifo(fifo)
+    got: list[str] = []
+
+    def reader() -> None:
+        with open(fifo) as f:
+            for line in f:
+                got.append(line)
+                if len(got) > 40:
+                    return  # the reader goes away
+
+    with drives_for(tmp_path, cfg, crossing) as d:
+        th = threading.Thread(target=reader, daemon=True)
+        th.start()
+        p = _start(BENCH, write_toml(tmp_path / "p.toml", cfg), crossing, fifo)
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        th.join(timeout=10)
+        events = d.stop()
+    assert p.returncode == 1, (p.returncode, err)
+    assert "fault 109" in err and "Broken pipe" in err, err
+    rows = [ln for ln in got[1:] if not ln.startswith("#")]
+    t = np.array([float(ln.split(",")[0]) for ln in rows])
+    assert len(t) >= 30 and t[0] == 0.0
+    steps = np.diff(t) / 4e-3
+    assert np.all(np.round(steps) >= 1) and np.allclose(steps, np.round(steps), atol=1e-6)
+    _disabled(events)
+
+
+def test_sigsegv_sends_the_disable_frames(crossing: Path, tmp_path: Path) -> None:
+    """The test build raises SIGSEGV at t = 0.2 s: the handler sends disable voltage at zero
+    torque, a SYNC and NMT pre-operational before the process dies by the signal."""
+    cfg = _realtime_cfg()
+    cfg["cia402"]["drive_heartbeat_timeout"] = "0 ms"  # so only the handler can stop the drives
+    log = tmp_path / "c.csv"
+    with drives_for(tmp_path, cfg, crossing) as d:
+        p = _start(CRASHTEST, write_toml(tmp_path / "c.toml", cfg), crossing, log,
+                   {"FIVEBAR_BENCH_CRASH_AT": "0.2"})
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        time.sleep(0.2)
+        events = d.stop()
+    assert p.returncode == -signal.SIGSEGV, (p.returncode, err)
+    assert "fatal signal" in err, err
+    _disabled(events)
+    after = [e for e in events if e["event"] == "nmt" and e["command"] == 0x80]
+    assert sorted(e["target"] for e in after) == [1, 2], "NMT pre-operational to each drive"
+    partial = log.with_name("c.csv.partial")
+    assert not log.exists() and partial.exists()
+    t = [float(ln.split(",")[0]) for ln in partial.read_text().splitlines()[1:] if ln and ln[0] != "#"]
+    # the writer flushes whenever the ring is empty: the file holds the rows up to the crash
+    assert t and 0.15 <= t[-1] < 0.2 + 1e-9, t[-3:]
+
+
+@pytest.mark.parametrize("what", ["fmu path", "fmu parameter"])
+def test_failure_before_the_first_cycle_keeps_the_previous_log(crossing: Path, tmp_path: Path,
+                                                               what: str) -> None:
+    log = tmp_path / "run.csv"
+    log.write_text("the previous run's log\n")
+    cfg = base_config("fmu", "free")
+    if what == "fmu path":
+        cfg["fmu"]["path"] = str(tmp_path / "missing.fmu")
+    else:
+        cfg["fmu"]["parameters"]["no.such.parameter"] = 1.0
+    run = run_bench(write_toml(tmp_path / "f.toml", cfg), crossing, log)
+    assert run.returncode == 3, run.stderr
+    assert "no cycle ran, no log written" in run.stderr and "cycles" not in run.stderr, run.stderr
+    assert log.read_text() == "the previous run's log\n"
+    assert not log.with_name("run.csv.partial").exists()

@@ -1,0 +1,126 @@
+"""Start-up the way a real drive needs it, against the virtual drives (which ship default PDOs,
+an identity and a vendor-unit profile): every refusal happens before any enable and names the
+node, the object and the value; the dry run never sends an enabling controlword; each unit
+profile, configured as its manual says, gives the fmu backend's joint trajectory."""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .harness import (BENCH, base_config, check_log_complete, crossed, drives_for, run_bench,
+                      write_toml)
+
+
+def _never_enabled(events: list[dict]) -> None:
+    cws = {e["value"] for e in events if e["event"] == "controlword"}
+    assert cws <= {0x0000}, f"controlwords sent: {sorted(hex(c) for c in cws)}"
+    moved = [e for e in events if e["event"] == "state" and e["new"] not in ("Switch On Disabled",)]
+    assert moved == [], moved
+
+
+def _refused(tmp: Path, traj: Path, cfg: dict, extra: list[str], words: list[str]) -> None:
+    with drives_for(tmp, cfg, traj, extra) as d:
+        run = run_bench(write_toml(tmp / "r.toml", cfg), traj, tmp / "r.csv")
+        events = d.stop()
+    assert run.returncode == 3, run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    assert not run.log_path.exists()
+    _never_enabled(events)
+
+
+REFUSALS = {
+    "identity mismatch": ({"vendor_id": [0x9A, 0x9A]}, [],
+                          ["node 1: identity mismatch: vendor id 0x1018:01 = 0x00000000",
+                           "expects 0x0000009A"]),
+    "product code mismatch": ({"product_code": [0x402, 0x403]}, [],
+                              ["node 2: identity mismatch: product code 0x1018:02 = 0x00000402",
+                               "expects 0x00000403"]),
+    "default PDO cannot be disabled": ({}, ["--locked-pdo", "0x1802"],
+                                       ["node 1: SDO write 0x1802:01 aborted", "TPDO3 cannot be disabled"]),
+    "SDO abort on a vendor write": ({"sdo": [{"node": 2, "index": 0x3000, "sub": 0, "type": "u32",
+                                              "value": 5}]}, [],
+                                    ["node 2: SDO write 0x3000:00 aborted", "0x06020000",
+                                     "[[cia402.sdo]] value 5"]),
+    "unit profile mismatch": ({"counts_per_rev": 1 << 20}, ["--profile", "rpm"],
+                              ["node 1: unit mismatch: SI unit velocity 0x60A9 = 0xFDB44700",
+                               "means 0x00B50300"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFUSALS))
+def test_refused_before_any_enable(crossing: Path, tmp_path: Path, name: str) -> None:
+    keys, extra, words = REFUSALS[name]
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(keys)
+    _refused(tmp_path, crossing, cfg, extra, words)
+
+
+def test_over_budget_layout_refused_before_the_bus(crossing: Path, tmp_path: Path) -> None:
+    """Two TPDOs per drive at 1 kHz on 1 Mbit/s: SYNC to the last TPDO is 660 us, more than
+    half the period; the same compact layout at 500 kbit/s carries 109 % load."""
+    for keys, words in (({"pdo_layout": "full"}, ["660 us", "more than tpdo_window x period = 500 us"]),
+                        ({"bit_rate": 500000}, ["920 us"])):
+        cfg = base_config("cia402", "free")
+        cfg["cia402"].update(keys, udp_port=40000, udp_peer_port=40001)
+        run = run_bench(write_toml(tmp_path / "b.toml", cfg), crossing, tmp_path / "b.csv")
+        assert run.returncode == 2, run.stderr
+        assert "[cia402] pdo_layout: the bus does not fit the cycle" in run.stderr, run.stderr
+        for w in words:
+            assert w in run.stderr, (w, run.stderr)
+
+
+def test_dry_run_never_enables(crossing: Path, tmp_path: Path) -> None:
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing, ["--profile", "rpm"]) as d:
+        cfg["cia402"].update(counts_per_rev=1 << 20, velocity_unit="0.001 rpm",
+                             vendor_id=[0x22D2, 0x22D2], product_code=[0x4C01, 0x4C01])
+        path = write_toml(tmp_path / "dry.toml", cfg)
+        p = subprocess.run([str(BENCH), "--check", "--config", str(path)], capture_output=True,
+                           text=True, timeout=60)
+        events = d.stop()
+    assert p.returncode == 0, p.stderr
+    out = p.stdout
+    for w in ("vendor id 0x1018:1", "0x000022D2", "SI unit velocity 0x60A9", "0xFDB44700",
+              "encoder 0x608F inc/rev", "1048576/1", "rated torque (N.m, motor)", "0.8",
+              "joint angle (rad)", "load", "SYNC to last TPDO"):
+        assert w in out, (w, out)
+    assert "no drive was enabled" in p.stderr
+    _never_enabled(events)
+    assert any(e["event"] == "controlword" for e in events), "the dry run sent no RPDO at all"
+
+
+# profile -> (the config a lab writes from the manual, the virtual drives' options, counts/joint rev)
+PROFILE_CONFIGS = {
+    "rpm": ({"counts_per_rev": 1 << 20, "velocity_unit": "0.001 rpm", "vendor_id": [0x22D2, 0x22D2],
+             "max_torque": "1.5 N.m"}, ["--profile", "rpm"], 1 << 20),
+    "explicit-rated": ({"counts_per_rev": 16384, "velocity_unit": "counts/s", "rated_torque": "0.25 N.m",
+                        "polarity": [1, -1], "position_offset": ["0 rad", "0 rad"]},
+                       ["--profile", "explicit-rated", "--polarity", "1", "-1"], 16384),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PROFILE_CONFIGS))
+def test_unit_profile_gives_the_fmu_trajectory(crossing: Path, tmp_path: Path, name: str) -> None:
+    keys, extra, counts = PROFILE_CONFIGS[name]
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(keys)
+    with drives_for(tmp_path, cfg, crossing, extra) as d:
+        run = run_bench(write_toml(tmp_path / "p.toml", cfg), crossing, tmp_path / "p.csv")
+        d.stop()
+    assert run.returncode == 0, run.stderr
+    hil = check_log_complete(run)
+    assert crossed(hil)
+    sil_cfg = base_config("fmu", "free")
+    sil_cfg["fmu"].update(velocity="plant", encoder_counts=counts)
+    sil = run_bench(write_toml(tmp_path / "s.toml", sil_cfg), crossing, tmp_path / "s.csv")
+    assert sil.returncode == 0, sil.stderr
+    s = sil.log()
+    assert len(s["t"]) == len(hil["t"])
+    count = 2 * np.pi / counts
+    for c in ("q1", "q2"):  # to the encoder resolution (velocity/torque quantization on the bus)
+        err = np.max(np.abs(s[c] - hil[c]))
+        assert err <= 2.5 * count, (c, err / count)
