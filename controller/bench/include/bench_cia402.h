@@ -101,9 +101,9 @@ int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, double rat
                                uint16_t max_permille, double tau);
 
 /** Per node: NMT reset communication and its boot-up, identity check (0x1000, 0x1018), every
- *  default PDO disabled, the PDO layout, SYNC, 0x1006/0x1007/0x60C2, heartbeats (0x1017, 0x1016
- *  consuming the master's), 0x6007/0x605A, mode 10 confirmed on 0x6061, units (0x60A9) and
- *  torque scaling, the config's vendor SDO writes read back, NMT start. Drives stay disabled.
+ *  default PDO disabled, the config's vendor SDO writes read back, the PDO layout, SYNC,
+ *  0x1006/0x1007/0x60C2, heartbeats (0x1017, 0x1016 consuming the master's), 0x6007/0x605A,
+ *  mode 10 confirmed on 0x6061, units (0x60A9) and torque scaling, NMT start. Drives stay disabled.
  *  0, or a BENCH_FAULT_* and msg naming node, object, expected and found. */
 int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cfg, double period,
                  char *msg, size_t msg_len);

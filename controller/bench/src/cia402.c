@@ -412,6 +412,8 @@ static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, siz
     const bench_cia402_config *c = &m->cfg;
     if (check_identity(m, d, axis, msg, msg_len) != 0) return -1;
     if (disable_default_pdos(m, n, msg, msg_len) != 0) return -1;
+    /* vendor objects (motor data, units, limits) before what depends on them is read */
+    if (vendor_writes(m, n, msg, msg_len) != 0) return -1;
     if (map_pdos(m, n, msg, msg_len) != 0) return -1;
     const uint32_t consumer = c->drive_heartbeat_timeout > 0
                                   ? ((uint32_t)c->master_node_id << 16) | (uint32_t)lround(c->drive_heartbeat_timeout * 1e3)
@@ -481,8 +483,7 @@ static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, siz
         return -1;
     }
     d->max_permille = (uint16_t)floor(permille);
-    if (cia402_sdo_write(m, n, 0x6072, 0, d->max_permille, 2, msg, msg_len) != 0) return -1;
-    return vendor_writes(m, n, msg, msg_len);
+    return cia402_sdo_write(m, n, 0x6072, 0, d->max_permille, 2, msg, msg_len);
 }
 
 /* NMT reset communication addressed to one node, until its boot-up message (it may start late). */

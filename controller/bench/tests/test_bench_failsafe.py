@@ -185,3 +185,39 @@ def test_failure_before_the_first_cycle_keeps_the_previous_log(crossing: Path, t
     assert "no cycle ran, no log written" in run.stderr and "cycles" not in run.stderr, run.stderr
     assert log.read_text() == "the previous run's log\n"
     assert not log.with_name("run.csv.partial").exists()
+
+
+def _bus_run(tmp: Path, traj: Path, cfg: dict, bit_rate: float) -> tuple[Run, list[dict]]:
+    with drives_for(tmp, cfg, traj, ["--bit-rate", str(bit_rate)]) as d:
+        run = run_bench(write_toml(tmp / "bus.toml", cfg), traj, tmp / "bus.csv")
+        events = d.stop()
+    return run, events
+
+
+def test_bus_model_default_layout_fits(crossing: Path, tmp_path: Path) -> None:
+    """250 Hz on a 250 kbit/s bus model: the bits per period of 1 kHz on 1 Mbit/s. The default
+    layout crosses; the measured SYNC-to-last-TPDO time includes the frames' bit time."""
+    cfg = _realtime_cfg()
+    cfg["cia402"]["bit_rate"] = 250000
+    run, events = _bus_run(tmp_path, crossing, cfg, 250000)
+    assert run.returncode == 0, run.stderr
+    check_log_complete(run, 4e-3, allow_skips=True)
+    stats = next(ln for ln in run.trailer() if ln.startswith("stats "))
+    p50 = float(stats.split("sync_to_tpdo us(p50/p99/max): ")[1].split("/")[0])
+    # SYNC (55 bits) and two 8-byte TPDOs (135 bits each) take 1.3 ms at 250 kbit/s
+    assert p50 >= 1300.0, stats
+    _disabled(events)
+
+
+def test_bus_model_over_budget_layout_stops_on_the_first_miss(crossing: Path, tmp_path: Path) -> None:
+    """Two TPDOs per drive on a 125 kbit/s bus at 250 Hz: SYNC to the last TPDO takes 4.3 ms, more
+    than the 3.6 ms window. Run anyway (bus_check = "warn"): the first cycle misses, safe stop."""
+    cfg = _realtime_cfg()
+    cfg["cia402"].update(bit_rate=125000, pdo_layout="full", bus_check="warn", tpdo_max_missed=1)
+    run, events = _bus_run(tmp_path, crossing, cfg, 125000)
+    assert "bus over budget" in run.stderr, run.stderr
+    assert run.returncode == 1 and "missing or late for 1" in run.stderr, run.stderr
+    log = check_log_complete(run, 4e-3, allow_skips=True)
+    assert log["fault_code"][0] == 103 and len(log["t"]) == 1, log["fault_code"][:5]
+    assert log["tau1"][0] == 0.0 and log["tau2"][0] == 0.0
+    _disabled(events)

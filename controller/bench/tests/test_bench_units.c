@@ -79,6 +79,22 @@ static void test_config(void) {
         {"zeta = 0.7", "zeta\xC2\xA0= 0.7", "good.toml:7: column 5: byte 0xC2"},
         {"zeta = 0.7", "zeta = \x01.7", "good.toml:7: column 8: byte 0x01: a control character"},
         {"zeta = 0.7", "zeta = 0.7\x7F", "good.toml:7: column 11: byte 0x7F"},
+        /* the cia402 units, identity, fail-safe and vendor writes */
+        {"bus_check", "polarity = [1, 0]\nbus_check", "[cia402] polarity: 0 is not a polarity"},
+        {"bus_check", "velocity_unit = \"rad/s\"\nbus_check", "[cia402] velocity_unit = \"rad/s\": must be one of"},
+        {"bus_check", "vendor_id = 7\nbus_check", "[cia402] vendor_id: needs an array of 2 integers"},
+        {"bus_check", "master_node_id = 4\nbus_check", "[cia402] master_node_id = 4: a drive has this node id"},
+        {"bus_check", "drive_heartbeat_timeout = \"15 ms\"\nbus_check",
+         "[cia402] drive_heartbeat_timeout: below 2 x master_heartbeat_period"},
+        {"bus_check", "abort_connection_option = 4\nbus_check", "[cia402] abort_connection_option = 4: out of range"},
+        {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 5\nindex = 0x2000\nsub = 0\n"
+         "type = \"u8\"\nvalue = 1\n", "[cia402.sdo[0]] node = 5: not one of node_ids"},
+        {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 3\nindex = 0x2000\nsub = 0\n"
+         "type = \"u8\"\nvalue = 256\n", "[cia402.sdo[0]] value = 256: out of range [0, 255]"},
+        {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 3\nindex = 0x1A00\nsub = 0\n"
+         "type = \"u8\"\nvalue = 1\n", "[cia402.sdo[0]] index: PDO parameters are the master's"},
+        {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 3\nindex = 0x2000\nsub = 0\n"
+         "type = \"f32\"\nvalue = 1\n", "[cia402.sdo[0]] type = \"f32\": must be one of"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
         char text[2048];
@@ -100,6 +116,14 @@ static void test_shipped_configs(void) {
           "sil.toml: backend %d, path %s", c.backend, c.fmu.path);
     CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
     CHECK(c.backend == BENCH_BACKEND_CIA402 && c.cia402.udp_port == 47000, "cia402.toml values");
+    /* the example configs of real drive families load, with the units their manuals give */
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402_elmo.toml", &c, msg, sizeof msg) == 0, "elmo: %s", msg);
+    CHECK(c.cia402.transport == BENCH_TRANSPORT_SOCKETCAN && c.cia402.vendor_id[0] == 0x9A &&
+          c.cia402.n_sdo == 2 && c.cia402.sdo[0].index == 0x6076 && c.cia402.sdo[0].value == 1270,
+          "elmo values");
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402_nanotec.toml", &c, msg, sizeof msg) == 0, "nanotec: %s", msg);
+    CHECK(c.cia402.velocity_unit[1] == BENCH_VEL_0_001_RPM && c.cia402.rated_torque[0] == 0.5 &&
+          c.cia402.sdo[1].value == 0xFDB44700LL && c.cia402.sdo[1].size == 4, "nanotec values");
     CHECK(bench_config_load("/nonexistent.toml", &c, msg, sizeof msg) != 0 && strstr(msg, "/nonexistent.toml"),
           "missing file: %s", msg);
     /* a file with a NUL byte (which a C string would hide) and one with UTF-8 */
