@@ -40,6 +40,7 @@ typedef struct {
     double tau_actual[2]; /* torque the drive reports (N.m), NAN when unknown */
     int has_pose;         /* 1: the backend measures the passive side too (FMU) */
     double bus_latency;   /* SYNC sent -> last TPDO of this cycle received (s); -1 when no bus */
+    unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window) */
     double x, y, kappa, phi[2];
 } bench_meas;
 

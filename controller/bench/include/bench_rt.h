@@ -27,6 +27,7 @@ typedef struct {
     uint64_t cycles;     /* cycles run */
     uint64_t overruns;   /* cycles that ended after the next deadline */
     uint64_t skipped;    /* whole periods skipped because of overruns */
+    uint64_t stale;      /* cycles without fresh data of every axis: the law held the last torque */
 } bench_cycle_stats;
 
 /** Pin the calling thread (and the threads it creates later) to one CPU; 0, or -1 with msg. */

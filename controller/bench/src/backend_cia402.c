@@ -27,6 +27,8 @@ typedef struct {
 static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     memset(me, 0, sizeof *me);
     me->bus_latency = c->m.complete_ns ? (double)(c->m.complete_ns - c->m.sync_ns) * 1e-9 : -1.0;
+    for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle they answer */
+        if (c->m.d[i].cycle != c->m.cycle) me->stale |= 1u << i;
     for (int i = 0; i < 2; ++i) {
         const cia402_drive *d = &c->m.d[i];
         if (d->position == INT32_MIN || d->velocity == INT32_MIN) {

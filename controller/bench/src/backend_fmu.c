@@ -252,6 +252,8 @@ static int fmu_get(fmu_backend *f, bench_meas *m, char *msg, size_t msg_len) {
     m->y = v[V_Y];
     m->kappa = v[V_KAPPA];
     m->has_pose = 1;
+    m->bus_latency = -1.0; /* no bus */
+    m->stale = 0;
     m->tau_actual[0] = f->fifo[f->fifo_pos][0]; /* the torque acting now */
     m->tau_actual[1] = f->fifo[f->fifo_pos][1];
     return 0;

@@ -92,7 +92,7 @@ void bench_cycle_stats_reset(bench_cycle_stats *c) {
     bench_stat_reset(&c->latency);
     bench_stat_reset(&c->exec);
     bench_stat_reset(&c->bus);
-    c->cycles = c->overruns = c->skipped = 0;
+    c->cycles = c->overruns = c->skipped = c->stale = 0;
 }
 
 int64_t bench_next_deadline(bench_cycle_stats *c, int64_t deadline, int64_t period_ns, int64_t now,
@@ -125,6 +125,7 @@ void bench_cycle_stats_format(const bench_cycle_stats *c, char *buf, size_t len)
         n += (size_t)snprintf(buf + n, len - n, " overruns %llu skipped %llu",
                               (unsigned long long)c->overruns, (unsigned long long)c->skipped);
     if (n < len && c->bus.n > 0)
-        snprintf(buf + n, len - n, " sync_to_tpdo us(p50/p99/max): %.1f/%.1f/%.1f", bench_stat_p50(&c->bus) * 1e6,
+        snprintf(buf + n, len - n, " stale %llu sync_to_tpdo us(p50/p99/max): %.1f/%.1f/%.1f", (unsigned long long)c->stale,
+                 bench_stat_p50(&c->bus) * 1e6,
                  bench_stat_p99(&c->bus) * 1e6, c->bus.max * 1e6);
 }
