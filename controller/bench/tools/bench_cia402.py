@@ -21,6 +21,7 @@ from controller.bench.tests.harness import (BENCH, BENCH_DIR, base_config, drive
 
 SYNC = re.compile(r"sync_to_tpdo us\(p50/p99/max\): (\S+)")
 LAT = re.compile(r"latency (\S+)")
+STALE = re.compile(r"cycles (\d+) .* stale (\d+)")
 
 
 def budget(out: Path) -> list[str]:
@@ -48,9 +49,11 @@ def latency(out: Path, traj: Path, period: str, rate: int) -> str:
     stats = next((ln for ln in run.log_path.read_text().splitlines() if ln.startswith("# stats")), "")
     sync = SYNC.search(stats)
     lat = LAT.search(stats)
+    stale = STALE.search(stats)
     result = "completed" if run.returncode == 0 else run.stderr.strip().splitlines()[-1]
     return (f"| {period} | {rate // 1000} kbit/s | {lat.group(1) if lat else '-'} | "
-            f"{sync.group(1) if sync else '-'} | {result} |")
+            f"{sync.group(1) if sync else '-'} | "
+            f"{f'{stale.group(2)} of {stale.group(1)}' if stale else '-'} | {result} |")
 
 
 def kill9(out: Path, traj: Path) -> str:
@@ -59,6 +62,8 @@ def kill9(out: Path, traj: Path) -> str:
     cfg["cia402"].update(tpdo_window=0.9, tpdo_max_missed=10, master_heartbeat_period="10 ms",
                          drive_heartbeat_timeout="30 ms")
     log = out / "kill.csv"
+    for old in (log, log.with_name("kill.csv.partial")):  # a previous run's rows must not count
+        old.unlink(missing_ok=True)
     with drives_for(out, cfg, traj) as d:
         p = subprocess.Popen([str(BENCH), "--config", str(write_toml(out / "kill.toml", cfg)),
                               "--trajectory", str(traj), "--log", str(log)], stderr=subprocess.DEVNULL)
@@ -87,7 +92,8 @@ def main() -> None:
              "| bit rate | budget |", "|---|---|", *budget(a.out), "",
              "Real-time runs through the virtual drives and the bus model (us, p50/p99/max for SYNC to "
              "the last TPDO; min/mean/max/p99 for the wake-up latency):", "",
-             "| period | bus | wake-up latency | SYNC to last TPDO | result |", "|---|---|---|---|---|",
+             "| period | bus | wake-up latency | SYNC to last TPDO | stale cycles | result |",
+             "|---|---|---|---|---|---|",
              latency(a.out, traj, "1 ms", 1000000), latency(a.out, traj, "4 ms", 250000), "",
              "kill -9 of the master mid-crossing, heartbeat consumer 30 ms (master heartbeat 10 ms): "
              + kill9(a.out, traj)]
