@@ -124,3 +124,32 @@ def test_unit_profile_gives_the_fmu_trajectory(crossing: Path, tmp_path: Path, n
     for c in ("q1", "q2"):  # to the encoder resolution (velocity/torque quantization on the bus)
         err = np.max(np.abs(s[c] - hil[c]))
         assert err <= 2.5 * count, (c, err / count)
+
+
+# no CAP_SYS_NICE / CAP_IPC_LOCK for the bench: what a normal user has (setpriv, util-linux)
+NO_RT = ["setpriv", "--bounding-set", "-sys_nice,-ipc_lock", "--inh-caps=-sys_nice,-ipc_lock"]
+
+
+def _rt_denied() -> bool:
+    import shutil
+    if not shutil.which("setpriv"):
+        return False
+    probe = "import os; os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(1))"
+    return subprocess.run(NO_RT + ["python3", "-c", probe], capture_output=True, timeout=30).returncode != 0
+
+
+@pytest.mark.skipif(not _rt_denied(), reason="cannot take SCHED_FIFO away here (no setpriv)")
+def test_real_time_required_on_a_real_bus(crossing: Path, tmp_path: Path) -> None:
+    """cia402 on SocketCAN without the rights for SCHED_FIFO/mlockall: refused (exit 3) unless
+    --allow-no-rt, which goes on to open the bus (no AF_CAN here: that fails next, naming it)."""
+    from .harness import BENCH_DIR
+    cfg = tmp_path / "elmo.toml"  # the example without its CPU pinning (this machine may have 1 CPU)
+    cfg.write_text((BENCH_DIR / "cia402_elmo.toml").read_text().replace("cpu = 1 ", "# cpu = 1 "))
+    base = NO_RT + [str(BENCH), "--config", str(cfg), "--trajectory", str(crossing), "--log",
+                    str(tmp_path / "rt.csv")]
+    p = subprocess.run(base, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 3 and "real time is required" in p.stderr and "--allow-no-rt" in p.stderr, p.stderr
+    p = subprocess.run(base + ["--allow-no-rt"], capture_output=True, text=True, timeout=60)
+    assert "real time is required" not in p.stderr and "warning: running without real-time" in p.stderr, p.stderr
+    assert p.returncode == 3 and "socketcan can0" in p.stderr, p.stderr
+    assert not (tmp_path / "rt.csv").exists()

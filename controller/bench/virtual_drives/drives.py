@@ -163,6 +163,10 @@ class Drive:
         if index == self.locked_pdo and subindex == 1 and struct.unpack("<I", data)[0] & 0x80000000:
             self.events.write("refused", node=self.id, object=f"0x{index:04X}:01", why="PDO locked")
             raise SdoAbortedError(0x08000020)  # cannot be stored: the default PDO stays valid
+        if 0x1800 <= index <= 0x1803 and subindex == 1 and not struct.unpack("<I", data)[0] & 0x40000000:
+            # as some drives insist: a TPDO without bit 30 (no RTR) is refused
+            self.events.write("refused", node=self.id, object=f"0x{index:04X}:01", why="RTR not disabled")
+            raise SdoAbortedError(0x06090030)  # value range of parameter exceeded
         if index == 0x6060:
             self.mode = struct.unpack("<b", data)[0]
             self.events.write("sdo", node=self.id, object="0x6060", value=self.mode)
