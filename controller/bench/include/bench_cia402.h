@@ -108,6 +108,12 @@ int16_t cia402_torque_permille(const bench_cia402_config *cfg, int i, double rat
 int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cfg, double period,
                  char *msg, size_t msg_len);
 
+/** The homing run (mode 6, 0x6098 = homing_method, 0x607C from home_position): 0x6060 = 6
+ *  confirmed on 0x6061, the drives enabled at zero torque, homing started (controlword bit 4),
+ *  homing attained (statusword bits 12 and 10, not 13) awaited within homing_timeout, the
+ *  drives disabled, 0x6060 = 10 confirmed again. 0, or a BENCH_FAULT_* and msg. */
+int cia402_home(cia402_master *m, int free_running, char *msg, size_t msg_len);
+
 /** Send SYNC (and the master's heartbeat when due) and clear the fresh flags. 0, or BENCH_FAULT_BACKEND. */
 int cia402_sync(cia402_master *m, char *msg, size_t msg_len);
 

@@ -101,6 +101,10 @@ typedef struct {
     double tpdo_window;          /* real-time: share of the period to wait for TPDOs, (0, 1) */
     int tpdo_max_missed;         /* consecutive cycles without fresh TPDOs before a fault */
     int fault_reset;             /* 1: a drive found in Fault at start-up is reset (0x80) once */
+    int homing;                  /* 1: a CiA 402 homing run (mode 6) before the start check */
+    int homing_method[2];        /* 0x6098 */
+    double home_position[2];     /* joint angle (rad) at the home position, written as 0x607C */
+    double homing_timeout;       /* s */
 } bench_cia402_config;
 
 /** The whole runtime configuration. */

@@ -71,6 +71,10 @@ static int cycle(cia_backend *c, int64_t deadline_ns, int require_enabled, char 
 static int cia_read_initial(bench_backend *b, bench_meas *me, char *msg, size_t msg_len) {
     cia_backend *c = (cia_backend *)b;
     const double zero[2] = {0, 0};
+    if (c->m.cfg.homing) { /* the position is defined by the homing run, then checked */
+        int rc = cia402_home(&c->m, c->free_running, msg, msg_len);
+        if (rc) return rc;
+    }
     /* a few cycles at zero torque, disabled: until both drives answered */
     for (int k = 0; k < 10 * c->m.cfg.tpdo_max_missed; ++k) {
         int64_t t = bench_now_ns();

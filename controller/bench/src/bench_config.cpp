@@ -441,6 +441,16 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::
     if (d.tpdo_window >= 1) c.fail("tpdo_window", ": must be below 1 (a share of the period)");
     d.tpdo_max_missed = int(c.integer_d("tpdo_max_missed", 1, 1000, 3));
     d.fault_reset = c.boolean("fault_reset", false) ? 1 : 0;
+    if (const toml::node *hm = c.get("homing_method", false)) {
+        auto ha = hm->as_array();
+        if (!ha || ha->size() != 2) c.fail("homing_method", ": needs an array of 2 methods (0x6098, one per drive)");
+        for (int i = 0; i < 2; ++i) d.homing_method[i] = int(c.integer_of(*ha->get(i), "homing_method", -128, 127));
+        d.homing = 1;
+        c.pair("home_position", "angle", -20, 20, false, d.home_position, true, false);
+        d.homing_timeout = c.num_d("homing_timeout", "time", 1e-3, 600, 30.0);
+    } else if (c.has("home_position") || c.has("homing_timeout")) {
+        c.fail(c.has("home_position") ? "home_position" : "homing_timeout", ": only with homing_method");
+    }
     bool check_bus = c.str("bus_check", {"refuse", "warn"}, "refuse") == "refuse";
     parse_sdo_writes(c, d, where);
     c.finish();

@@ -691,3 +691,80 @@ int cia402_send_rpdo(cia402_master *m, const double tau[2], char *msg, size_t ms
     }
     return 0;
 }
+
+static int set_mode(cia402_master *m, int n, int8_t mode, char *msg, size_t msg_len) {
+    if (cia402_sdo_write(m, n, 0x6060, 0, (uint8_t)mode, 1, msg, msg_len) != 0) return -1;
+    uint32_t got = 0;
+    if (cia402_sdo_read(m, n, 0x6061, 0, &got, msg, msg_len) != 0) return -1;
+    if ((int8_t)got != mode) {
+        snprintf(msg, msg_len, "node %d: modes of operation display 0x6061 = %d after writing 0x6060 = %d",
+                 n, (int8_t)got, mode);
+        return -1;
+    }
+    return 0;
+}
+
+int cia402_home(cia402_master *m, int free_running, char *msg, size_t msg_len) {
+    const bench_cia402_config *c = &m->cfg;
+    for (int i = 0; i < 2; ++i) {
+        const int n = m->d[i].node;
+        /* the position the drive shall read at home, in its own counts */
+        const double counts = c->polarity[i] * (c->home_position[i] - c->position_offset[i]) *
+                              c->counts_per_rev[i] * c->gear_ratio[i] / (2.0 * M_PI);
+        if (set_mode(m, n, 6, msg, msg_len) != 0 ||
+            cia402_sdo_write(m, n, 0x6098, 0, (uint8_t)(int8_t)c->homing_method[i], 1, msg, msg_len) != 0 ||
+            cia402_sdo_write(m, n, 0x607C, 0, (uint32_t)(int32_t)lround(counts), 4, msg, msg_len) != 0)
+            return BENCH_FAULT_BACKEND;
+    }
+    const double zero[2] = {0, 0};
+    const int64_t period_ns = (int64_t)llround(m->period * 1e9);
+    const int64_t deadline = bench_now_ns() + (int64_t)(c->homing_timeout * 1e9);
+    int done = 0, rc = 0, started[2] = {0, 0}; /* cycles since bit 4 was sent */
+    while (!done) {
+        int64_t t = bench_now_ns();
+        if (t > deadline) {
+            snprintf(msg, msg_len, "homing not attained within homing_timeout = %g s (statuswords 0x%04X, 0x%04X)",
+                     c->homing_timeout, m->d[0].statusword, m->d[1].statusword);
+            rc = BENCH_FAULT_ENABLE;
+            break;
+        }
+        if ((rc = cia402_sync(m, msg, msg_len)) != 0) break;
+        if ((rc = cia402_collect(m, t + (int64_t)(c->tpdo_timeout * 1e9), 0, msg, msg_len)) != 0) break;
+        done = 1;
+        for (int i = 0; i < 2; ++i) {
+            cia402_drive *d = &m->d[i];
+            cia402_state s = cia402_decode(d->statusword);
+            if (s == CIA402_FAULT || (d->statusword & 0x2000)) {
+                snprintf(msg, msg_len, "node %d: homing method %d failed (statusword 0x%04X%s)", d->node,
+                         c->homing_method[i], d->statusword, (d->statusword & 0x2000) ? ": homing error" : "");
+                rc = BENCH_FAULT_DRIVE_FAULT;
+                break;
+            }
+            if (s == CIA402_OPERATION_ENABLED) {
+                d->controlword = CIA402_CW_ENABLE_OPERATION | 0x10; /* bit 4: start homing */
+                /* bits 12 + 10 count only once the drive has seen bit 4 (a statusword of an
+                 * earlier homing or of another mode may still carry them) */
+                done &= started[i]++ >= 2 && (d->statusword & 0x1400) == 0x1400;
+            } else {
+                d->controlword = cia402_controlword_towards_enabled(s, 0);
+                done = 0;
+            }
+        }
+        if (rc) break;
+        if ((rc = cia402_send_rpdo(m, zero, msg, msg_len)) != 0) break;
+        if (!free_running) bench_sleep_until(t + period_ns);
+    }
+    /* disabled again, back to cyclic synchronous torque */
+    for (int i = 0; i < 2; ++i) m->d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
+    for (int k = 0; k < 3; ++k) {
+        char tmp[256];
+        int64_t t = bench_now_ns();
+        cia402_send_rpdo(m, zero, tmp, sizeof tmp);
+        cia402_sync(m, tmp, sizeof tmp);
+        cia402_collect(m, t + (int64_t)(c->tpdo_timeout * 1e9), 0, tmp, sizeof tmp);
+    }
+    if (rc) return rc;
+    for (int i = 0; i < 2; ++i)
+        if (set_mode(m, m->d[i].node, 10, msg, msg_len) != 0) return BENCH_FAULT_BACKEND;
+    return 0;
+}

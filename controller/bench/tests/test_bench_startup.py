@@ -153,3 +153,43 @@ def test_real_time_required_on_a_real_bus(crossing: Path, tmp_path: Path) -> Non
     assert "real time is required" not in p.stderr and "warning: running without real-time" in p.stderr, p.stderr
     assert p.returncode == 3 and "socketcan can0" in p.stderr, p.stderr
     assert not (tmp_path / "rt.csv").exists()
+
+
+def test_homing_run_defines_the_position(crossing: Path, tmp_path: Path) -> None:
+    """Drives whose encoder zero the config does not know (0.3 / -0.2 rad off): without homing
+    the start check refuses; a homing run (mode 6, method 37: home = here, 0x607C from
+    home_position = the trajectory's start) before the start check lets the crossing run."""
+    from .harness import start_row
+    r = start_row(crossing)
+    extra = ["--offsets", "0.3", "-0.2"]
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing, extra) as d:
+        run = run_bench(write_toml(tmp_path / "n.toml", cfg), crossing, tmp_path / "n.csv")
+        d.stop()
+    assert run.returncode == 4 and "start pose mismatch" in run.stderr, run.stderr
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(homing_method=[37, 37], home_position=[float(r[7]), float(r[8])])
+    with drives_for(tmp_path, cfg, crossing, extra) as d:
+        run = run_bench(write_toml(tmp_path / "h.toml", cfg), crossing, tmp_path / "h.csv")
+        events = d.stop()
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    homing = [e for e in events if e["event"] == "homing"]
+    assert sorted(e["node"] for e in homing) == [1, 2] and all(e["ok"] for e in homing), homing
+    modes = [e["value"] for e in events if e["event"] == "sdo" and e["object"] == "0x6060"]
+    assert modes[-1] == 10 and 6 in modes, modes
+
+
+def test_homing_error_refuses(crossing: Path, tmp_path: Path) -> None:
+    """A homing method the drive reports as failed (statusword bit 13): exit 3, named."""
+    from .harness import start_row
+    r = start_row(crossing)
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(homing_method=[37, 1], home_position=[float(r[7]), float(r[8])])
+    with drives_for(tmp_path, cfg, crossing) as d:
+        run = run_bench(write_toml(tmp_path / "e.toml", cfg), crossing, tmp_path / "e.csv")
+        d.stop()
+    assert run.returncode == 3, run.stderr
+    assert "node 2: homing method 1 failed" in run.stderr and "homing error" in run.stderr, run.stderr
+    assert not run.log_path.exists()

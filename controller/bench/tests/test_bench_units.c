@@ -79,7 +79,9 @@ static void test_config(void) {
         {"zeta = 0.7", "zeta\xC2\xA0= 0.7", "good.toml:7: column 5: byte 0xC2"},
         {"zeta = 0.7", "zeta = \x01.7", "good.toml:7: column 8: byte 0x01: a control character"},
         {"zeta = 0.7", "zeta = 0.7\x7F", "good.toml:7: column 11: byte 0x7F"},
-        /* the cia402 units, identity, fail-safe and vendor writes */
+        /* the cia402 units, identity, fail-safe, homing and vendor writes */
+        {"bus_check", "home_position = [0.1, 0.2]\nbus_check", "[cia402] home_position: only with homing_method"},
+        {"bus_check", "homing_method = [37, 37]\nbus_check", "[cia402] home_position: missing (required)"},
         {"bus_check", "polarity = [1, 0]\nbus_check", "[cia402] polarity: 0 is not a polarity"},
         {"bus_check", "velocity_unit = \"rad/s\"\nbus_check", "[cia402] velocity_unit = \"rad/s\": must be one of"},
         {"bus_check", "vendor_id = 7\nbus_check", "[cia402] vendor_id: needs an array of 2 integers"},

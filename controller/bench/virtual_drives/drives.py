@@ -154,6 +154,7 @@ class Drive:
         self.logged_cw: int | None = None
         self.tau = 0.0
         self.tpdos: list[dict[str, Any]] = []
+        self.homing_bits = 0                 # statusword bits 10/12/13 of the homing run (mode 6)
         self.consumer_fired = False          # the heartbeat consumer reacted (once per boot)
         self.quick_stopped_by_drive = False  # the quick stop was the drive's own (lost master)
         self.node.add_write_callback(self._on_write)
@@ -175,8 +176,11 @@ class Drive:
         if index == 0x6061:
             return self.mode
         if index == 0x6041:
-            return STATUSWORD[self.state]
+            return self.statusword()
         return None
+
+    def statusword(self) -> int:
+        return STATUSWORD[self.state] | (self.homing_bits if self.mode == 6 else 0)
 
     def sdo_value(self, index: int, fmt: str, sub: int = 0) -> int:
         return struct.unpack(fmt, self.node.get_data(index, sub))[0]
@@ -193,7 +197,20 @@ class Drive:
                               new=STATE_NAMES[new], why=why)
             self.state = new
 
-    def on_sync(self, t: float) -> None:
+    def home(self, q: float) -> None:
+        """Homing methods 35/37 (CiA 402): the current position is the home position, reading
+        the home offset 0x607C from now on. Other methods would move the axis: not modelled,
+        reported as a homing error (statusword bit 13)."""
+        method = self.sdo_value(0x6098, "<b")
+        if method in (35, 37):
+            home = self.sdo_value(0x607C, "<i")
+            self.offset = q - self.polarity * home / self.counts_per_rad
+            self.homing_bits = 0x1400  # homing attained, target reached
+        else:
+            self.homing_bits = 0x2000
+        self.events.write("homing", node=self.id, method=method, ok=self.homing_bits == 0x1400)
+
+    def on_sync(self, t: float, q: float = math.nan) -> None:
         """Apply the controlword that arrived since the last SYNC (synchronous RPDO)."""
         rpdo = self.node.rpdo[1]
         if not rpdo.is_received:
@@ -205,15 +222,17 @@ class Drive:
         if self.state == QUICK_STOP and cw & 0x04 and self.quick_stopped_by_drive:
             return  # the drive's own quick stop (lost master) holds until disable voltage
         new = next_state(self.state, cw, self.prev_cw)
-        if new == ENABLED and self.mode != 10:
-            new = self.state  # only cyclic synchronous torque is implemented
+        if new == ENABLED and self.mode not in (6, 10):
+            new = self.state  # cyclic synchronous torque and homing only
+        if new == ENABLED and self.mode == 6 and cw & 0x10 and not self.prev_cw & 0x10:
+            self.home(q)
         self.set_state(new, t, f"controlword 0x{cw:04X}")
         self.prev_cw = cw
 
     def latch_torque(self) -> None:
         """Target torque of the last RPDO, applied until the next SYNC (0 unless enabled)."""
         rpdo = self.node.rpdo[1]
-        if self.state != ENABLED or not rpdo.is_received:
+        if self.state != ENABLED or self.mode != 10 or not rpdo.is_received:
             self.tau = 0.0
             return
         limit = self.sdo_value(0x6072, "<H")
@@ -228,7 +247,7 @@ class Drive:
         else:
             pos = vel = INVALID
         torque = int(round(self.polarity * self.tau / self.gear * 1e3 / self.profile.rated_Nm))
-        return {0x6041: STATUSWORD[self.state], 0x6061: self.mode, 0x6064: pos, 0x606C: vel,
+        return {0x6041: self.statusword(), 0x6061: self.mode, 0x6064: pos, 0x606C: vel,
                 0x6077: torque}
 
     def start_pdos(self) -> None:
@@ -423,7 +442,7 @@ class VirtualDrives:
             self._inject(t)
             q1, q2, v1, v2 = self.plant.state()
             for d, q, qd in zip(self.drives, (q1, q2), (v1, v2)):
-                d.on_sync(t)
+                d.on_sync(t, q)
                 if d.node.nmt.state != "OPERATIONAL":
                     continue
                 if f"nan:{d.id}" in self.active:

@@ -84,6 +84,8 @@ def drive_dictionary(node_id: int, profile: Profile) -> od.ObjectDictionary:
     d.add_object(_var(0x6076, 0, "Motor rated torque", U32, "ro", profile.rated_raw))
     d.add_object(_var(0x6077, 0, "Torque actual value", I16, "ro", 0))
     d.add_object(_var(0x607A, 0, "Target position", I32, "rw", 0))
+    d.add_object(_var(0x607C, 0, "Home offset", I32, "rw", 0))
+    d.add_object(_var(0x6098, 0, "Homing method", I8, "rw", 0))
     d.add_object(_var(0x60FF, 0, "Target velocity", I32, "rw", 0))
     if profile.encoder_res:
         d.add_object(_record(0x608F, "Position encoder resolution", [
