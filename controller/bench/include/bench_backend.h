@@ -40,7 +40,8 @@ typedef struct {
     double tau_actual[2]; /* torque the drive reports (N.m), NAN when unknown */
     int has_pose;         /* 1: the backend measures the passive side too (FMU) */
     double bus_latency;   /* SYNC sent -> last TPDO of this cycle received (s); -1 when no bus */
-    unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window) */
+    unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window):
+                             q, qd are then those of the last cycle complete on both axes */
     double x, y, kappa, phi[2];
 } bench_meas;
 

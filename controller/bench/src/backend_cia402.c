@@ -18,9 +18,14 @@ typedef struct {
     int free_running;
     int64_t period_ns;
     int enabled;
-    double prev_q[2];       /* velocity_source = "difference": the last position and its cycle */
+    double prev_q[2], prev_qd[2]; /* velocity_source = "difference": the last sample, its cycle */
     uint32_t prev_cycle[2];
     int have_prev[2];
+    /* the last cycle whose TPDOs came in time from both drives: what the law sees when an axis
+     * misses the window, so it never mixes values of different cycles */
+    int32_t snap_pos[2], snap_vel[2];
+    uint32_t snap_cycle;
+    int have_snap;
 } cia_backend;
 
 /* Convert the last TPDOs; a drive's invalid marker (INT32_MIN) is a bad measurement. */
@@ -29,23 +34,34 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     me->bus_latency = c->m.complete_ns ? (double)(c->m.complete_ns - c->m.sync_ns) * 1e-9 : -1.0;
     for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle they answer */
         if (c->m.d[i].cycle != c->m.cycle) me->stale |= 1u << i;
+    if (!me->stale || !c->have_snap) {
+        for (int i = 0; i < 2; ++i) {
+            c->snap_pos[i] = c->m.d[i].position;
+            c->snap_vel[i] = c->m.d[i].velocity;
+        }
+        c->snap_cycle = c->m.cycle;
+        c->have_snap = 1;
+    }
     for (int i = 0; i < 2; ++i) {
         const cia402_drive *d = &c->m.d[i];
-        if (d->position == INT32_MIN || d->velocity == INT32_MIN) {
+        const int32_t position = c->snap_pos[i], velocity = c->snap_vel[i];
+        if (position == INT32_MIN || velocity == INT32_MIN) {
             snprintf(msg, msg_len, "node %d: %s = %d is the drive's invalid-value marker (sensor NaN)",
-                     d->node, d->position == INT32_MIN ? "position actual 0x6064" : "velocity actual 0x606C",
+                     d->node, position == INT32_MIN ? "position actual 0x6064" : "velocity actual 0x606C",
                      (int)INT32_MIN);
             return BENCH_FAULT_BAD_MEASUREMENT;
         }
-        me->q[i] = cia402_position_rad(&c->m.cfg, i, d->position);
+        me->q[i] = cia402_position_rad(&c->m.cfg, i, position);
         if (c->m.cfg.velocity_from_drive[i]) {
-            me->qd[i] = cia402_velocity_rad_s(&c->m.cfg, i, d->velocity);
+            me->qd[i] = cia402_velocity_rad_s(&c->m.cfg, i, velocity);
         } else { /* backward difference over the cycles between the two samples */
-            const uint32_t dk = d->cycle - c->prev_cycle[i];
-            me->qd[i] = c->have_prev[i] && dk > 0 ? (me->q[i] - c->prev_q[i]) / (dk * c->m.period) : 0.0;
+            const uint32_t dk = c->snap_cycle - c->prev_cycle[i];
+            me->qd[i] = c->have_prev[i] && dk > 0 ? (me->q[i] - c->prev_q[i]) / (dk * c->m.period)
+                                                  : c->have_prev[i] ? c->prev_qd[i] : 0.0;
             if (!c->have_prev[i] || dk > 0) {
                 c->prev_q[i] = me->q[i];
-                c->prev_cycle[i] = d->cycle;
+                c->prev_qd[i] = me->qd[i];
+                c->prev_cycle[i] = c->snap_cycle;
                 c->have_prev[i] = 1;
             }
         }
@@ -209,7 +225,11 @@ bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, siz
     return &c->base;
 }
 
-int bench_cia402_check(const bench_config *cfg, FILE *out, char *msg, size_t msg_len) {
+int bench_cia402_check(const bench_config *cfg_in, FILE *out, char *msg, size_t msg_len) {
+    static bench_config dry;
+    dry = *cfg_in;
+    dry.cia402.homing = 0; /* a homing run enables the drives: never in the dry run */
+    const bench_config *cfg = &dry;
     const bench_cia402_config *cc = &cfg->cia402;
     bench_bus_budget bb;
     char line[512], why[512];
@@ -258,6 +278,9 @@ int bench_cia402_check(const bench_config *cfg, FILE *out, char *msg, size_t msg
                 cc->abort_connection_option, cc->quick_stop_option);
         if (cc->drive_heartbeat_timeout > 0) fprintf(out, "drive heartbeat consumer timeout %g ms\n",
                                                      cc->drive_heartbeat_timeout * 1e3);
+        if (cfg_in->cia402.homing)
+            fprintf(out, "homing (methods %d, %d) is configured: not run by --check (it enables the drives)\n",
+                    cfg_in->cia402.homing_method[0], cfg_in->cia402.homing_method[1]);
     }
     b->disable(b);
     b->close(b);

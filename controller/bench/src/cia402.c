@@ -567,6 +567,7 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
 
 void cia402_emergency_stop(cia402_master *m) {
     /* only stack frames and the transport's raw send: safe in a signal handler */
+    if (!m->bus || !m->bus->send_raw || m->d[0].node == 0 || m->d[1].node == 0) return; /* not started */
     for (int i = 0; i < 2; ++i) {
         bench_can_frame f = {.id = COB_RPDO1 + (unsigned)m->d[i].node, .len = 4, .data = {0, 0, 0, 0}};
         m->bus->send_raw(m->bus, &f);

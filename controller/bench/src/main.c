@@ -328,12 +328,11 @@ int main(int argc, char **argv) {
                 phase = RAMP;
                 memcpy(tau_ramp0, tau, sizeof tau);
             }
-            if (!done && phase == RUN && m.stale) {
-                /* an axis missed this cycle's window: the law never mixes values of different
-                 * cycles, so it holds the last torque (tpdo_max_missed misses in a row: fault) */
+            if (m.stale) { /* the backend gave the last cycle complete on every axis */
                 st.total.stale++;
                 st.window.stale++;
-            } else if (!done && phase == RUN) {
+            }
+            if (!done && phase == RUN) {
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);
                 memcpy(tau, out.tau, sizeof tau); /* zero on a controller fault */
                 if (fc) {
