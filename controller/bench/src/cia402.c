@@ -616,14 +616,14 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
     for (;;) {
         if (m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need) break;
         int64_t left = deadline_ns - bench_now_ns();
+        if (left <= 0) break; /* the window is closed: what comes now is late (drained at the next SYNC) */
         bench_can_frame f;
-        int r = m->bus->recv(m->bus, &f, left > 0 ? left : 0);
+        int r = m->bus->recv(m->bus, &f, left);
         if (r < 0) {
             snprintf(msg, msg_len, "bus: %s", m->bus->error);
             return BENCH_FAULT_BACKEND;
         }
         if (r == 1) handle(m, &f);
-        else if (left <= 0) break;
     }
     int64_t now = bench_now_ns();
     for (int i = 0; i < 2; ++i) {
