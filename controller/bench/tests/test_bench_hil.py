@@ -97,6 +97,8 @@ FAULTS = {
                    ["node 2", "missing or late for 3"]),
     "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),
     "heartbeat loss": (["--fault", "heartbeat-loss@0.005:2"], 104, ["node 2", "heartbeat lost"]),
+    # 0x6061 is watched during the run (in the statusword TPDO): a drive leaving mode 10
+    "mode change": (["--fault", "mode-change@0.25:2"], 110, ["node 2", "0x6061 = 9, not 10"]),
 }
 
 

@@ -42,7 +42,7 @@ STATE_NAMES = ("Not Ready to Switch On", "Switch On Disabled", "Ready to Switch 
 STATUSWORD = {NOT_READY: 0x0000, SWITCH_ON_DISABLED: 0x0240, READY: 0x0221, SWITCHED_ON: 0x0223,
               ENABLED: 0x0237, QUICK_STOP: 0x0217, FAULT: 0x0208}
 INVALID = -(2**31)  # reported for a non-finite sensor value (the master treats it as invalid)
-FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "heartbeat-loss", "nan")
+FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "heartbeat-loss", "nan", "mode-change")
 
 
 @dataclass
@@ -431,6 +431,9 @@ class VirtualDrives:
                 d.node.emcy.send(0x4210, 0x08)  # excess temperature, device
             elif inj.kind == "heartbeat-loss":
                 d.node.nmt.stop_heartbeat()
+            elif inj.kind == "mode-change":  # the drive leaves CST on its own (e.g. a local HMI)
+                d.mode = 9
+                d.events.write("sdo", node=d.id, object="0x6060", value=d.mode)
 
     def _on_sync(self, can_id: int, data: bytes, timestamp: float) -> None:
         with self.lock:
