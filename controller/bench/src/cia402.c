@@ -356,7 +356,7 @@ static int disable_default_pdos(cia402_master *m, int n, char *msg, size_t msg_l
 
 /* The PDO layout (bench_bus.h): mapping written with the PDO disabled, enabled last. */
 static int map_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
-    const uint32_t off = 0x80000000u, nortr = 0x40000000u;
+    const uint32_t nortr = 0x40000000u; /* COB-ID bit 30: no RTR (bit 31 clear: valid) */
     const uint32_t r1 = COB_RPDO1 + (unsigned)n, t1 = COB_TPDO1 + (unsigned)n, t2 = COB_TPDO2 + (unsigned)n;
     const sdo_item rpdo[] = {
         {0x1400, 2, 1, 1}, {0x1600, 0, 0, 1}, {0x1600, 1, 0x60400010, 4}, {0x1600, 2, 0x60710010, 4},
@@ -371,7 +371,6 @@ static int map_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
             {0x1801, 2, 255, 1}, {0x1801, 3, inhibit, 2}, {0x1801, 5, timer, 2}, {0x1A01, 0, 0, 1},
             {0x1A01, 1, 0x60410010, 4}, {0x1A01, 2, 0x60610008, 4}, {0x1A01, 0, 2, 1},
             {0x1801, 1, nortr | t2, 4}};
-        (void)off;
         return write_all(m, n, t, sizeof t / sizeof t[0], msg, msg_len);
     }
     const sdo_item t[] = {
