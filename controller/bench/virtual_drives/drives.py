@@ -484,12 +484,12 @@ class VirtualDrives:
         self.watchdog.join(timeout=5)
         for timer in self.late:
             timer.cancel()
+        for d in self.drives:
+            d.node.nmt.stop_heartbeat()
+        self.network.disconnect()  # no frame is handled after this: 'exit' is the last event
         with self.lock:
             self.events.write("exit", syncs=self.syncs, t=self.plant.t,
                               states=[STATE_NAMES[d.state] for d in self.drives],
                               torque=[d.tau for d in self.drives], frames_sent=self.bus.sent,
                               t_last_master_frame=self.last_master_frame, t_exit=time.monotonic())
-        for d in self.drives:
-            d.node.nmt.stop_heartbeat()
-        self.network.disconnect()
         self.plant.close()
