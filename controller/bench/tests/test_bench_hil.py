@@ -97,6 +97,8 @@ FAULTS = {
                    ["node 2", "missing or late for 3"]),
     "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),
     "heartbeat loss": (["--fault", "heartbeat-loss@0.005:2"], 104, ["node 2", "heartbeat lost"]),
+    # 0x6061 is watched during the run (in the statusword TPDO): a drive leaving mode 10
+    "mode change": (["--fault", "mode-change@0.25:2"], 110, ["node 2", "0x6061 = 9, not 10"]),
 }
 
 
@@ -104,6 +106,10 @@ FAULTS = {
 def test_hil_fault_stops_safely(crossing: Path, tmp_path: Path, name: str) -> None:
     extra, code, words = FAULTS[name]
     cfg = base_config("cia402", "free")
+    if name == "drive fault":
+        # the statusword TPDO is event-driven with an inhibit time (wall clock): within it, the
+        # EMCY is the first sign of the fault (fault 106, also a safe stop); without, Fault is
+        cfg["cia402"]["status_inhibit"] = "0 ms"
     if name == "late TPDOs":
         cfg["cia402"]["tpdo_timeout"] = "50 ms"  # the TPDO window when running free
     if name == "heartbeat loss":  # wall-clock supervision: short, the run takes > 0.15 s
@@ -127,7 +133,7 @@ def test_hil_start_pose_mismatch_never_enables(crossing: Path, tmp_path: Path) -
                        q_offset=(0.0, np.radians(3.0)))
     assert run.returncode == 4, run.stderr
     assert "q2" in run.stderr and "not enabled" in run.stderr
-    assert run.data_lines() == []
+    assert not run.log_path.exists(), "no cycle ran: no log"
     moved = [e for e in events if e["event"] == "state" and e["new"] != "Switch On Disabled"]
     assert moved == [], f"a drive left Switch On Disabled: {moved}"
     _disabled_at_end(events)
@@ -194,8 +200,9 @@ def test_hil_sigterm_mid_trajectory_disables_drives(crossing: Path, tmp_path: Pa
         p = subprocess.Popen([str(BENCH), "--config", str(path), "--trajectory", str(crossing),
                               "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + RUN_TIMEOUT
+        partial = log_path.with_name(log_path.name + ".partial")
         while time.monotonic() < deadline and p.poll() is None:  # ~0.2 s of trajectory
-            if log_path.exists() and log_path.read_text().count("\n") > 50:
+            if partial.exists() and partial.read_text().count("\n") > 50:
                 break
             time.sleep(0.01)
         assert p.poll() is None, "the run ended before the signal"
