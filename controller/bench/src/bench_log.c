@@ -25,10 +25,8 @@
 #define BENCH_LOG_TAIL_COLUMNS(X) X("mode_conf", mode_conf)
 
 #define NAME_COMMA(name, field) name ","
-#define COMMA_NAME(name, field) "," name
-/* the tail's first name comes after the ints' trailing comma: "mode_conf" is the one tail column */
+/* one tail column (mode_conf): its name closes the header */
 const char *const bench_log_header = BENCH_LOG_REAL_COLUMNS(NAME_COMMA) BENCH_LOG_INT_COLUMNS(NAME_COMMA) "mode_conf";
-#undef COMMA_NAME
 #undef NAME_COMMA
 
 #define LOG_IOBUF (1 << 20)
