@@ -1,4 +1,4 @@
-# Plant FMU: one model (model/fivebar_model.c) on SUNDIALS IDA and ARKODE, two FMUs
+# Plant FMU: one model (model/, fivebar_plant.h lists its parts) on SUNDIALS IDA and ARKODE, two FMUs
 # (build/fmu/FiveBar.fmu FMI 2.0 CS, build/fmu/FiveBar-fmi3.fmu FMI 3.0 CS).
 add_subdirectory(fmi)
 include(fmi/FmuHelpers.cmake)
@@ -13,16 +13,28 @@ set(FB_GEN ${CMAKE_BINARY_DIR}/generated/plant_fmu)
 fmu_generate_variables(TABLE ${CMAKE_CURRENT_SOURCE_DIR}/model/variables.toml NAME FiveBar
   HEADER fivebar_variables.h OUTDIR ${FB_GEN} VAR FB)
 
-add_library(fivebar_plant_model STATIC model/fivebar_model.c model/small_dense_ls.c)
+# the model's C sources (equations, integrators, variables/state): the one list to extend
+set(FB_MODEL_C model/fivebar_equations.c model/fivebar_ida.c model/fivebar_erk.c
+  model/fivebar_model.c model/small_dense_ls.c)
+set(FB_MODEL_H model/fivebar_equations.h model/fivebar_plant.h model/fivebar_model.h
+  model/small_dense_ls.h)
+add_library(fivebar_plant_model STATIC ${FB_MODEL_C})
+# sin and cos of one angle in one libm call (sincos): the compiler merges them only when they
+# need not set errno (the arguments are finite angles); speed only, the results are the same
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(model/fivebar_equations.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+endif()
 add_dependencies(fivebar_plant_model FiveBar_variables)
 target_include_directories(fivebar_plant_model PUBLIC model ${FB_GEN} PRIVATE ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(fivebar_plant_model PUBLIC fmu_model_api fivebar_mechanics ${SUNDIALS_IDA_STATIC} ${SUNDIALS_ARKODE_STATIC} m)
 set_target_properties(fivebar_plant_model PROPERTIES C_VISIBILITY_PRESET hidden)
 
+list(TRANSFORM FB_MODEL_C PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE FB_MODEL_SOURCES)
+list(TRANSFORM FB_MODEL_H PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE FB_MODEL_HEADERS)
+list(APPEND FB_MODEL_SOURCES ${FB_MODEL_HEADERS})
 # what goes into sources/ of both FMUs (builds with SUNDIALS 6 IDA + ARKODE installed)
 set(FB_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.c ${CMAKE_CURRENT_SOURCE_DIR}/model/fivebar_model.h
-  ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.c ${CMAKE_CURRENT_SOURCE_DIR}/model/small_dense_ls.h
+  ${FB_MODEL_SOURCES}
   ${FB_HEADER}
   ${CMAKE_SOURCE_DIR}/mechanics/src/fivebar_mechanics.c
   ${CMAKE_SOURCE_DIR}/mechanics/include/fivebar_mechanics.h

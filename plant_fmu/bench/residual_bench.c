@@ -1,5 +1,5 @@
 /* Cost of one DAE residual evaluation (fb_plant_residual) and one consistent-derivative
- * (KKT) solve and one iteration matrix, in ns, on the reference parameters at the default pose.
+ * (closed-form accelerations) and one iteration matrix, in ns, on the reference parameters at the default pose.
  * usage: residual_bench [N=2000000] */
 #include <math.h>
 #include <stdio.h>
@@ -19,10 +19,11 @@ int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : 2000000;
     fb_params par = fb_params_default();
-    double q0[2] = {1.8472594687358428, 1.2943331848539505}, qd0[2] = {1.0, -1.0}, ta[2] = {0.01, -0.02};
+    double q0[2] = {1.8472594687358428, 1.2943331848539505}, qd0[2] = {1.0, -1.0};
+    const fb_loads ta = {{0.01, -0.02}, {0.0, 0.0}};
     double y[12], yp[12], r[12];
     char msg[256];
-    if (fb_plant_consistent_state(&par, q0, qd0, 1, ta, y, yp, msg, sizeof msg) != 0) {
+    if (fb_plant_consistent_state(&par, q0, qd0, 1, &ta, y, yp, msg, sizeof msg) != 0) {
         fprintf(stderr, "%s\n", msg);
         return 1;
     }
@@ -32,21 +33,21 @@ int main(int argc, char **argv)
         double t0 = now();
         for (long i = 0; i < n / 5; i++) {
             y[0] += 1e-12; /* defeat hoisting */
-            fb_plant_residual(&par, ta, y, yp, r);
+            fb_plant_residual(&par, &ta, y, yp, r);
             sink += r[5];
         }
         t_res = fmin(t_res, (now() - t0) / (n / 5));
         t0 = now();
         for (long i = 0; i < n / 20; i++) {
             y[4] += 1e-12;
-            fb_plant_consistent_derivatives(&par, ta, y, yp);
+            fb_plant_consistent_derivatives(&par, &ta, y, yp);
             sink += yp[5];
         }
         t_kkt = fmin(t_kkt, (now() - t0) / (n / 20));
         t0 = now();
         for (long i = 0; i < n / 20; i++) {
             y[4] += 1e-12;
-            fb_plant_jacobian(&par, y, yp, 1e3, J);
+            fb_plant_jacobian(&par, &ta, y, yp, 1e3, J);
             sink += J[5][5];
         }
         t_jac = fmin(t_jac, (now() - t0) / (n / 20));
