@@ -253,8 +253,21 @@ double fb_plant_project(const fb_params *par, double y[12], fb_trig *t_out)
     Phi[0] = -par->d + par->l1 * (t.c[0] - t.c[1]) + par->l2 * (t.c[2] - t.c[3]);
     Phi[1] = par->l1 * (t.s[0] - t.s[1]) + par->l2 * (t.s[2] - t.s[3]);
     jacobian(par, &t, J);
+    double p0[4];
+    memcpy(p0, y, sizeof p0);
     min_norm_correct(J, Phi, y); /* one Newton step: the residual is already ~1e-9 */
-    fb_eq_trig(y, &t);
+    /* trig of the corrected angles by Taylor's formula: for |d| <= 1e-5 its remainder
+     * |d|^3 / 6 < 2e-16 is below rounding; larger corrections (rare) recompute them */
+    for (int j = 0; j < 4; j++) {
+        const double d = y[j] - p0[j], sj = t.s[j], cj = t.c[j];
+        if (fabs(d) <= 1e-5) {
+            t.s[j] = sj + d * cj - 0.5 * d * d * sj;
+            t.c[j] = cj - d * sj - 0.5 * d * d * cj;
+        } else {
+            t.s[j] = sin(y[j]);
+            t.c[j] = cos(y[j]);
+        }
+    }
     jacobian(par, &t, J);
     for (int k = 0; k < 2; k++) r[k] = J[k][0] * y[4] + J[k][1] * y[5] + J[k][2] * y[6] + J[k][3] * y[7];
     min_norm_correct(J, r, y + 4);

@@ -1,8 +1,15 @@
-/* solver.method = 2 (default): SUNDIALS ARKODE ERKStep, Dormand-Prince 5(4), a one-step method,
- * on the index-1 ODE x = (p, v), x' = (v, a(p, v, loads)) with a in closed form
- * (fb_eq_accel). Stop time at every communication point, where the state is projected onto
- * Phi = 0, Phi_p v = 0 and ERKStep reset from it with its last step size. No history, so a
- * torque change at a communication point costs nothing (the 1 kHz controller case). */
+/* SUNDIALS ARKODE ERKStep, one-step explicit Runge-Kutta on the index-1 ODE x = (p, v),
+ * x' = (v, a(p, v, loads)) with a in closed form (fb_eq_accel). At every communication point
+ * the state is projected onto Phi = 0, Phi_p v = 0 and ERKStep reset from it: no history, so a
+ * torque change at a communication point costs nothing (the 1 kHz controller case).
+ *  - solver.method = 3 (default): classic RK4 (Butcher table given to ERKStep) at a fixed step,
+ *    the communication step cut into equal steps <= RK4_H_REF (rtol / 1e-8)^(1/4) (and
+ *    <= solver.maxStep). RK4's global error goes as h^4: the step that meets the default
+ *    tolerance's accuracy at 1 ms (measured against a fine reference, tested in
+ *    test_input_changes.py) shrinks by the fourth root of a tighter rtol. No error estimate,
+ *    no rejected steps: 4 right-hand sides per 1 ms communication step.
+ *  - solver.method = 2: Dormand-Prince 5(4), adaptive (stop time at every communication point),
+ *    7 right-hand sides per communication step, error controlled by rtol, atol. */
 #include <math.h>
 #include <string.h>
 
@@ -12,6 +19,8 @@
 
 #define RK_MAX_STEPS 100000 /* per communication step, as IDA's */
 #define NX 8                 /* x = (p, v) */
+#define RK4_H_REF 1e-3       /* RK4 step at the reference tolerance RK4_RTOL_REF, s */
+#define RK4_RTOL_REF 1e-8
 
 /* ---- vector kernels for x = (p, v), 8 entries --------------------------------------------
  * ERKStep's own work per step is stage sums, a weighted norm and copies on N_Vectors; the
@@ -88,15 +97,32 @@ static int erk_ewt(N_Vector xv, N_Vector ewt, void *user)
     return 0;
 }
 
-/* ERKStep memory of this instance, created on first use. Options: the Dormand-Prince table; the
+/* Classic fourth-order Runge-Kutta (Kutta 1901) as an ERKStep table without an embedding. */
+static int set_rk4_table(fb_model *m)
+{
+    sunrealtype c[4] = {0.0, 0.5, 0.5, 1.0}, b[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+    sunrealtype A[16] = {0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+    ARKodeButcherTable B = ARKodeButcherTable_Create(4, 4, 0, c, A, b, NULL);
+    if (!B) return fb_sun_ok(m, -1, "ARKodeButcherTable_Create (RK4)");
+    const int ok = fb_sun_ok(m, ERKStepSetTable(m->erk, B), "ERKStepSetTable (RK4)");
+    ARKodeButcherTable_Free(B);
+    return ok;
+}
+
+/* ERKStep memory of this instance, created on first use (again when solver.method changed,
+ * e.g. by a restored FMU state). Options (method 2): the Dormand-Prince table; the
  * I controller (no error history: all ERKStep carries from one communication step to the next
  * is the step size, which is in the FMU state, so a replay is bit-identical); fused vector
  * operations (one loop per stage sum); the Lagrange interpolant: ERKStep returns y(tstop) by
  * interpolation from a step that ends 4 ulp short of it, and Hermite would cost one more
- * right-hand side per step (measured: 8 instead of 7). */
+ * right-hand side per step (measured: 8 instead of 7). RK4 (method 3) never interpolates (each
+ * call is one step to its end): its interpolant has the lowest degree, the cheapest to keep. */
 static int erk_create(fb_model *m, double t)
 {
-    if (m->erk) return 1;
+    if (m->erk && m->erk_method == m->d.method) return 1;
+    if (m->erk) ERKStepFree(&m->erk);
+    if (m->xv) N_VDestroy(m->xv);
+    m->erk = NULL;
     m->xv = N_VNew_Serial(NX, m->ctx);
     if (m->xv) {
         N_VEnableFusedOps_Serial(m->xv, SUNTRUE); /* one loop per stage sum, not one per term */
@@ -107,10 +133,13 @@ static int erk_create(fb_model *m, double t)
     const int ok =
         m->erk && fb_sun_ok(m, ERKStepSetErrHandlerFn(m->erk, fb_sun_err, m), "ERKStepSetErrHandlerFn") &&
         fb_sun_ok(m, ERKStepSetUserData(m->erk, m), "ERKStepSetUserData") &&
-        fb_sun_ok(m, ERKStepSetTableNum(m->erk, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum") &&
+        (m->d.method == FB_METHOD_RK4
+             ? set_rk4_table(m)
+             : fb_sun_ok(m, ERKStepSetTableNum(m->erk, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum")) &&
         fb_sun_ok(m, ERKStepSetAdaptivityMethod(m->erk, ARK_ADAPT_I, 1, 0, NULL), "ERKStepSetAdaptivityMethod") &&
         fb_sun_ok(m, ERKStepWFtolerances(m->erk, erk_ewt), "ERKStepWFtolerances") &&
         fb_sun_ok(m, ERKStepSetInterpolantType(m->erk, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType") &&
+        (m->d.method != FB_METHOD_RK4 || fb_sun_ok(m, ERKStepSetInterpolantDegree(m->erk, 1), "ERKStepSetInterpolantDegree")) &&
         fb_sun_ok(m, ERKStepSetMaxNumSteps(m->erk, RK_MAX_STEPS), "ERKStepSetMaxNumSteps");
     if (!ok) { /* not half set up: the next step tries again */
         if (!m->erk) fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "ERKStepCreate failed (out of memory?)");
@@ -119,25 +148,59 @@ static int erk_create(fb_model *m, double t)
         m->erk = NULL;
         m->xv = NULL;
     }
+    m->erk_method = m->d.method;
     return ok;
 }
 
-int fb_erk_advance(fb_model *m, double t, double tout)
+/* Method 3: the communication step in n equal RK4 steps, each one ERKStep step from a reset
+ * (ARK_ONE_STEP, no stop time: no step shortened by ulps, no interpolation). The reset also
+ * makes ERKStep evaluate f at the start of every step: measured, ERKStep 6.4 reuses the last
+ * stage of this table as the next step's first (FSAL) when steps follow each other, which
+ * RK4 is not. */
+static int rk4_advance(fb_model *m, double t, double tout, long *nsteps)
 {
-    if (!erk_create(m, t)) return -1;
-    m->erk_loads = fb_applied_loads(&m->d);
-    memcpy(N_VGetArrayPointer(m->xv), m->d.y, 8 * sizeof(double));
+    double hmax = RK4_H_REF * pow(m->d.rtol / RK4_RTOL_REF, 0.25);
+    if (m->d.max_step > 0.0 && m->d.max_step < hmax) hmax = m->d.max_step;
+    const double n = ceil((tout - t) / hmax * (1.0 - 1e-12)); /* 1 ms at rtol 1e-8: one step */
+    if (!(n >= 1.0 && n <= RK_MAX_STEPS)) {
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                 "RK4: a communication step of %g s needs %g steps of <= %g s (more than %d)", tout - t,
+                 n, hmax, RK_MAX_STEPS);
+        return -1;
+    }
+    const double h = (tout - t) / n;
+    double tret = t;
+    for (long k = 0; k < (long)n; k++) {
+        const double tk = k == 0 ? t : t + k * h;
+        if ((k > 0 && !fb_sun_ok(m, ERKStepReset(m->erk, tk, m->xv), "ERKStepReset")) ||
+            !fb_sun_ok(m, ERKStepSetFixedStep(m->erk, k + 1 == (long)n ? tout - tk : h), "ERKStepSetFixedStep"))
+            return -1;
+        const int flag = ERKStepEvolve(m->erk, tout, m->xv, &tret, ARK_ONE_STEP);
+        if (flag < 0) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                     "ERKStepEvolve (RK4) failed (flag %d) at t = %.9g stepping from %.9g to %.9g; kappa = %g",
+                     flag, tret, t, tout, fb_kappa(N_VGetArrayPointer(m->xv) + 2));
+            return -1;
+        }
+    }
+    *nsteps = (long)n;
+    return 0;
+}
+
+/* Method 2: Dormand-Prince from the step size it proposed at the end of the last
+ * communication step, stop time tout. */
+static int dopri5_advance(fb_model *m, double t, double tout, long *nsteps)
+{
     long n0 = 0, n1 = 0;
     double tret = t;
-    if (!fb_sun_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset") ||
-        !fb_sun_ok(m, ERKStepSetInitStep(m->erk, m->d.rk_h), "ERKStepSetInitStep") ||
+    if (!fb_sun_ok(m, ERKStepSetInitStep(m->erk, m->d.rk_h), "ERKStepSetInitStep") ||
         !fb_sun_ok(m, ERKStepSetMaxStep(m->erk, m->d.max_step), "ERKStepSetMaxStep") ||
         !fb_sun_ok(m, ERKStepSetStopTime(m->erk, tout), "ERKStepSetStopTime"))
         return -1;
     ERKStepGetNumSteps(m->erk, &n0);
     int flag = ERKStepEvolve(m->erk, tout, m->xv, &tret, ARK_NORMAL);
     ERKStepGetNumSteps(m->erk, &n1);
-    m->d.rk_steps += n1 - n0;
+    *nsteps = n1 - n0;
     if (flag < 0) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
                  "ERKStepEvolve (Dormand-Prince) failed (flag %d) at t = %.9g stepping from %.9g to %.9g; "
@@ -145,6 +208,19 @@ int fb_erk_advance(fb_model *m, double t, double tout)
         return -1;
     }
     ERKStepGetCurrentStep(m->erk, &m->d.rk_h);
-    memcpy(m->d.y, N_VGetArrayPointer(m->xv), 8 * sizeof(double));
+    return 0;
+}
+
+int fb_erk_advance(fb_model *m, double t, double tout)
+{
+    if (!erk_create(m, t)) return -1;
+    m->erk_loads = fb_applied_loads(&m->d);
+    memcpy(N_VGetArrayPointer(m->xv), m->d.y, NX * sizeof(double));
+    if (!fb_sun_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset")) return -1;
+    long n = 0;
+    const int rc = m->d.method == FB_METHOD_RK4 ? rk4_advance(m, t, tout, &n) : dopri5_advance(m, t, tout, &n);
+    m->d.rk_steps += n;
+    if (rc != 0) return -1;
+    memcpy(m->d.y, N_VGetArrayPointer(m->xv), NX * sizeof(double));
     return 0;
 }

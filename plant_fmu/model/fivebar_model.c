@@ -200,7 +200,9 @@ static fmu_status fb_exit_init(void *mv)
     fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS,
              "initialized at t = %g: q = (%g, %g) rad, phi = (%g, %g) rad, kappa = %g, rtol = %g, atol = %g, %s",
              m->d.t, m->d.y[0], m->d.y[1], m->d.y[2], m->d.y[3], fb_kappa(m->d.y + 2), m->d.rtol, m->d.atol,
-             m->d.method == FB_METHOD_IDA ? "IDA (solver.method = 1)" : "Dormand-Prince 5(4) (solver.method = 2)");
+             m->d.method == FB_METHOD_IDA      ? "IDA (solver.method = 1)"
+             : m->d.method == FB_METHOD_DOPRI5 ? "Dormand-Prince 5(4) (solver.method = 2)"
+                                               : "RK4, fixed step (solver.method = 3)");
     return FMU_OK;
 }
 
@@ -235,7 +237,7 @@ static fmu_status fb_do_step(void *mv, double t, double h)
      * IDA restarts when the loads changed. IDA's interpolant at tout closes the loop only to
      * the local error (~1e-9 m at rtol 1e-8): the reported state (and a restart from it) is
      * projected back onto the constraints, IDA's own state is not touched. */
-    const int rc = m->d.method == FB_METHOD_DOPRI5 ? fb_erk_advance(m, t, tout) : fb_ida_advance(m, t, tout);
+    const int rc = m->d.method == FB_METHOD_IDA ? fb_ida_advance(m, t, tout) : fb_erk_advance(m, t, tout);
     if (rc != 0 || finish_step(m, tout) != 0) return FMU_ERROR;
     return FMU_OK;
 }
@@ -287,9 +289,10 @@ static fmu_status fb_set_integer(void *mv, uint32_t vr, int32_t value)
         }
         m->d.amode0 = value;
     } else if (vr == FB_VR_SOLVER_METHOD) {
-        if (value != FB_METHOD_IDA && value != FB_METHOD_DOPRI5) {
+        if (value != FB_METHOD_IDA && value != FB_METHOD_DOPRI5 && value != FB_METHOD_RK4) {
             fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
-                     "Set: solver.method = %d rejected (must be 1 = IDA or 2 = Dormand-Prince); previous "
+                     "Set: solver.method = %d rejected (must be 1 = IDA, 2 = Dormand-Prince or 3 = RK4); "
+                     "previous "
                      "value %d kept", (int)value, (int)m->d.method);
             return FMU_ERROR;
         }

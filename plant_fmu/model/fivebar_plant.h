@@ -1,7 +1,8 @@
 /* FiveBar plant internals shared by its parts (not a public interface):
  *   fivebar_equations.c  the equations, plain functions over arrays
  *   fivebar_ida.c        SUNDIALS IDA on the index-2 DAE (solver.method = 1)
- *   fivebar_erk.c        SUNDIALS ARKODE ERKStep on the index-1 ODE (solver.method = 2, default)
+ *   fivebar_erk.c        SUNDIALS ARKODE ERKStep on the index-1 ODE (solver.method = 3 RK4,
+ *                        default; 2 Dormand-Prince)
  *   fivebar_model.c      variables, parameters, life cycle, FMU state (FMU_MODEL) */
 #ifndef FIVEBAR_PLANT_H
 #define FIVEBAR_PLANT_H
@@ -19,6 +20,7 @@
 #define NY 12
 #define FB_METHOD_IDA 1
 #define FB_METHOD_DOPRI5 2
+#define FB_METHOD_RK4 3
 
 /* Everything that a saved FMU state must hold (plain data, copied as bytes). */
 typedef struct {
@@ -36,10 +38,10 @@ typedef struct {
     int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */
     fb_loads loads_hist;  /* applied loads of IDA's current history */
     double res_solver;    /* |Phi| of the integrator's solution at t before the projection, m */
-    int32_t method;       /* FB_METHOD_DOPRI5 or FB_METHOD_IDA */
+    int32_t method;       /* FB_METHOD_RK4, FB_METHOD_DOPRI5 or FB_METHOD_IDA */
     double rk_h;          /* DOPRI5: ERKStep's next step size at the last communication point, s
                            * (0 = none yet: ERKStep estimates it) */
-    int64_t rk_steps, rk_evals; /* DOPRI5: accepted steps, right-hand side evaluations */
+    int64_t rk_steps, rk_evals; /* ERKStep: accepted steps, right-hand side evaluations */
 } fb_data;
 
 typedef struct {
@@ -50,7 +52,8 @@ typedef struct {
     N_Vector yv, ypv, idv;
     SUNMatrix A;
     SUNLinearSolver LS;
-    void *erk;   /* ARKODE ERKStep (solver.method 2), created on first use */
+    void *erk;   /* ARKODE ERKStep (solver.method 2, 3), created on first use */
+    int32_t erk_method; /* the method erk was set up for */
     N_Vector xv; /* its state (p, v) */
     fb_loads erk_loads; /* the loads held over ERKStep's current communication step */
 } fb_model;
@@ -77,7 +80,8 @@ int fb_ida_advance(fb_model *m, double t, double tout);
 /** IDA's counters of the current run: steps, residual evaluations, Jacobian evaluations. */
 void fb_ida_counts(const fb_model *m, int64_t c[3]);
 
-/** ERKStep: advance d.y's (p, v) from t to tout with the loads held. 0 or -1 (logged). */
+/** ERKStep (RK4 or Dormand-Prince, d.method): advance d.y's (p, v) from t to tout with the
+ *  loads held. 0 or -1 (logged). */
 int fb_erk_advance(fb_model *m, double t, double tout);
 
 /** Frees both integrators' memory (they are recreated on next use). */

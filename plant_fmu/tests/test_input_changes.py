@@ -1,8 +1,9 @@
 """Torques that change at every 1 ms communication step (a 1 kHz controller): both
-integrators (solver.method 1 = IDA, 2 = Dormand-Prince, the default) stay within the accuracy
-documented in plant_fmu/README.md against a reference run at rtol 1e-11 with the same
-piecewise-constant inputs, open loop (a sampled sinusoid, through Type 2 crossings) and closed
-loop (a PD law on the plant's own output)."""
+integrators (solver.method 1 = IDA, 2 = Dormand-Prince, 3 = fixed-step RK4, the default) stay
+within the accuracy documented in plant_fmu/README.md against a reference run at rtol 1e-11 with
+the same piecewise-constant inputs, open loop (a sampled sinusoid, through Type 2 crossings) and
+closed loop (a PD law on the plant's own output); the default also against an independent fine
+reference (Dormand-Prince at rtol 1e-13, steps <= 0.1 ms)."""
 from __future__ import annotations
 
 import math
@@ -16,8 +17,10 @@ from .conftest import FREE_CROSSING, Plant
 STOP, H = 2.0, 1e-3
 OUT = ["qTrue[1]", "qTrue[2]", "qd[1]", "qd[2]", "kappa", "constraint.residual"]
 REFERENCE = {"solver.method": 1, "solver.rtol": 1e-11, "solver.atol": 1e-13}
+FINE = {"solver.method": 2, "solver.rtol": 1e-13, "solver.atol": 1e-15, "solver.maxStep": 1e-4}
+DEFAULT_METHOD = 3
 # documented bounds (README "Solver"): max |q - q_ref| over the 2 s at default tolerances
-BOUND = {1: 5e-5, 2: 1e-7}
+BOUND = {1: 5e-5, 2: 1e-7, 3: 1e-7}
 
 Law = Callable[[float, np.ndarray], tuple[float, float]]
 
@@ -61,12 +64,12 @@ def references(fmu_dirs) -> dict[str, np.ndarray]:  # noqa: ANN001
 
 
 @pytest.mark.parametrize("law", ["sine", "pd"])
-@pytest.mark.parametrize("method", [1, 2], ids=["ida", "dopri5"])
+@pytest.mark.parametrize("method", [1, 2, 3], ids=["ida", "dopri5", "rk4"])
 def test_changing_torque_within_documented_accuracy(plant_factory, references, law, method):
     p = plant_factory(2)
     params = dict(FREE_CROSSING)
-    if method != 2:
-        params["solver.method"] = method  # 2 must be the default: not set
+    if method != DEFAULT_METHOD:
+        params["solver.method"] = method  # the default must be the default: not set
     out = drive(p, params, law)
     assert p.get("solver.method") == method
     ref = references[law]
@@ -74,23 +77,68 @@ def test_changing_torque_within_documented_accuracy(plant_factory, references, l
     err = np.max(np.abs(out[:, :2] - ref[:, :2]))
     assert err < BOUND[method], f"{law}, method {method}: joint error {err:.3g} rad"
     assert np.max(out[:, 5]) < 1e-12, "projected onto the loop closure"
-    if method == 2:  # one step per communication step: the torque change costs nothing
+    if method != 1:  # one step per communication step: the torque change costs nothing
         assert p.get("solver.nSteps") <= 1.1 * STOP / H
+
+
+@pytest.fixture(scope="module")
+def fine_references(fmu_dirs) -> dict[str, np.ndarray]:  # noqa: ANN001
+    from .conftest import make_plant
+    refs = {}
+    for law in ("sine", "pd"):
+        p = make_plant(fmu_dirs[2], 2)
+        refs[law] = drive(p, {**FREE_CROSSING, **FINE}, law)
+        p.free()
+    return refs
+
+
+@pytest.mark.parametrize("law", ["sine", "pd"])
+def test_default_against_fine_reference(plant_factory, references, fine_references, law):
+    """The default integrator against a second, independent reference (adaptive
+    Dormand-Prince at rtol 1e-13 with steps <= 0.1 ms): joint error <= 1e-7 rad, and the two
+    references agree far better than that (else the comparison would measure the reference)."""
+    fine = fine_references[law]
+    p = plant_factory(2)
+    out = drive(p, dict(FREE_CROSSING), law)
+    assert p.get("solver.method") == DEFAULT_METHOD
+    assert np.max(np.abs(references[law][:, :2] - fine[:, :2])) < 0.3 * BOUND[DEFAULT_METHOD]
+    err = np.max(np.abs(out[:, :2] - fine[:, :2]))
+    assert err < BOUND[DEFAULT_METHOD], f"{law}: joint error {err:.3g} rad against the fine reference"
+    print(f"{law}: default vs fine {err:.3g} rad, IDA reference vs fine "
+          f"{np.max(np.abs(references[law][:, :2] - fine[:, :2])):.3g} rad")
+    assert np.max(out[:, 5]) < 1e-12, "projected onto the loop closure"
+
+
+def test_rk4_step_follows_the_tolerance(plant_factory, fine_references):
+    """RK4 has no error estimate: its step is 1 ms x (rtol / 1e-8)^(1/4), so a 100x tighter
+    rtol takes ~3.2x smaller steps (4 per 1 ms step) and is more accurate; maxStep caps it."""
+    errs, steps = {}, {}
+    for rtol in (1e-8, 1e-10):
+        p = plant_factory(2)
+        out = drive(p, {**FREE_CROSSING, "solver.rtol": rtol, "solver.atol": rtol * 1e-2}, "sine")
+        errs[rtol] = np.max(np.abs(out[:, :2] - fine_references["sine"][:, :2]))
+        steps[rtol] = p.get("solver.nSteps")
+    assert steps[1e-8] == STOP / H and steps[1e-10] == 4 * STOP / H
+    assert errs[1e-10] < 0.5 * errs[1e-8], errs
+    p = plant_factory(2)
+    drive(p, {**FREE_CROSSING, "solver.maxStep": 2e-4}, "sine", stop=0.1)
+    assert p.get("solver.nSteps") == 5 * round(0.1 / H)
 
 
 def test_accuracy_check_detects_a_wrong_model(plant_factory, references):
     """The comparison can fail: 0.5 % more payload leaves the documented bound."""
     p = plant_factory(2)
     out = drive(p, {**FREE_CROSSING, "payload.mp": 0.201}, "pd")
-    assert np.max(np.abs(out[:, :2] - references["pd"][:, :2])) > BOUND[2]
+    assert np.max(np.abs(out[:, :2] - references["pd"][:, :2])) > BOUND[DEFAULT_METHOD]
 
 
 @pytest.mark.parametrize("version", [2, 3])
-def test_dopri5_replay_is_bit_identical(plant_factory, version):
+@pytest.mark.parametrize("method", [2, 3], ids=["dopri5", "rk4"])
+def test_erk_replay_is_bit_identical(plant_factory, version, method):
     """Dormand-Prince keeps no history besides its next step size, which is in the FMU
-    state: a replay from a restored state equals the uninterrupted run bit for bit."""
+    state, RK4 none: a replay from a restored state equals the uninterrupted run bit for bit."""
     p = plant_factory(version)
-    p.init(FREE_CROSSING)
+    p.init({**FREE_CROSSING, "solver.method": method})
     for k in range(200):
         p.set({"tau[1]": 0.01 * math.sin(20 * k * H)})
         p.step(k * H, H)
@@ -116,8 +164,8 @@ def test_invalid_method_rejected(plant_factory, version):
     p = plant_factory(version)
     n = len(p.log)
     with pytest.raises(Exception):
-        p.set({"solver.method": 3})
-    assert "solver.method = 3" in "\n".join(m for _, _, m in p.log[n:])
-    assert p.get("solver.method") == 2, "previous value kept"
+        p.set({"solver.method": 4})
+    assert "solver.method = 4" in "\n".join(m for _, _, m in p.log[n:])
+    assert p.get("solver.method") == DEFAULT_METHOD, "previous value kept"
     p.init()
     p.step(0.0, H)
