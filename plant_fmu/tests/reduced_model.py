@@ -67,7 +67,9 @@ def potential_gradient(par: Params, q: np.ndarray, mode: int) -> np.ndarray:
                  + par.mp * J["C"][1])
 
 
-def acceleration(par: Params, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, mode: int) -> np.ndarray:
+def acceleration(par: Params, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, mode: int,
+                 fext: np.ndarray | None = None) -> np.ndarray:
+    """qdd; fext (N, base frame) acts at C: generalized force J_C(q)^T fext."""
     M = mass_matrix(par, q, mode)
     eps = 1e-6
     dM = []
@@ -78,13 +80,16 @@ def acceleration(par: Params, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, mo
     Mdot = dM[0] * qd[0] + dM[1] * qd[1]
     dT = 0.5 * np.array([qd @ dM[j] @ qd for j in range(2)])
     Q = tau - par.fv * qd - par.fc * np.tanh(qd / par.v_smooth)
+    if fext is not None:
+        Q = Q + jacobians(par, q, mode)["C"].T @ fext
     return np.linalg.solve(M, Q - Mdot @ qd + dT - potential_gradient(par, q, mode))
 
 
 def simulate(par: Params, q0: np.ndarray, qd0: np.ndarray, mode: int, stop: float, h: float,
-             tau, tau_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
-    """Zero-order-hold torques tau(t_k) on each [t_k, t_k + h] (as a co-simulation master);
-    returns times and states (q1, q2, qd1, qd2) at the communication points."""
+             tau, tau_max: float | None = None, fext=None) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """Zero-order-hold torques tau(t_k) (and external force fext(t_k) at C, N, if given) on each
+    [t_k, t_k + h] (as a co-simulation master); returns times and states (q1, q2, qd1, qd2) at
+    the communication points."""
     n = int(round(stop / h))
     ts = np.arange(n + 1) * h
     x = np.concatenate([q0, qd0]).astype(float)
@@ -93,7 +98,8 @@ def simulate(par: Params, q0: np.ndarray, qd0: np.ndarray, mode: int, stop: floa
         u = np.asarray(tau(ts[k]), float)
         if tau_max is not None:
             u = np.clip(u, -tau_max, tau_max)
-        sol = solve_ivp(lambda t, z: np.concatenate([z[2:], acceleration(par, z[:2], z[2:], u, mode)]),
+        f = None if fext is None else np.asarray(fext(ts[k]), float)
+        sol = solve_ivp(lambda t, z: np.concatenate([z[2:], acceleration(par, z[:2], z[2:], u, mode, f)]),
                         (ts[k], ts[k + 1]), x, method="DOP853", rtol=1e-12, atol=1e-13)
         x = sol.y[:, -1]
         xs.append(x)

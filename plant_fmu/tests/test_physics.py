@@ -99,6 +99,45 @@ def test_reduced_model_detects_a_wrong_parameter(plant_factory):
         assert np.max(np.abs(out - _reference(0.0)[:, :2])) > 1e-4, change
 
 
+def _force(t: float) -> tuple[float, float]:
+    """External force on C (N, base frame): changes at every communication point."""
+    return 0.03 * np.cos(2 * np.pi * 1.5 * t), -0.02 + 0.01 * np.sin(2 * np.pi * 2.5 * t)
+
+
+@functools.lru_cache(maxsize=None)
+def _reference_with_force() -> np.ndarray:
+    par = fivebar_params.load()
+    return reduced_model.simulate(par, Q0, QD0, +1, 0.5, H_REF, _profile, fext=_force)[1]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("method", [1, 2, 3], ids=["ida", "dopri5", "rk4"])
+def test_external_force_matches_independent_reduced_model(plant_factory, version, method):
+    """fext.x, fext.y (force at C in the base frame) through the FMU interface against the
+    independent reduced model's J_C(q)^T fext (complex-step Jacobian of C from its DGM), under
+    torques and a force that change at every step; the force must move the robot measurably."""
+    p = plant_factory(version)
+    p.init({"q0[1]": Q0[0], "q0[2]": Q0[1], "qd0[1]": QD0[0], "qd0[2]": QD0[1], "solver.method": method})
+    assert p.get("fext.x") == 0.0 and p.get("fext.y") == 0.0, "start 0"
+    n = int(round(0.5 / H_REF))
+    out = [p.get_many(["qTrue[1]", "qTrue[2]", "qd[1]", "qd[2]", "kappa"])]
+    for k in range(n):
+        t = k * H_REF
+        tau, f = _profile(t), _force(t)
+        p.set({"tau[1]": tau[0], "tau[2]": tau[1], "fext.x": f[0], "fext.y": f[1]})
+        p.step(t, H_REF)
+        out.append(p.get_many(["qTrue[1]", "qTrue[2]", "qd[1]", "qd[2]", "kappa"]))
+    out = np.array(out)
+    assert np.abs(out[:, 4]).min() > 0.2, "this check must stay away from Type 2 singularities"
+    ref = _reference_with_force()
+    assert np.max(np.abs(ref[:, :2] - _reference(0.0)[:, :2])) > 1e-3, "the force must matter"
+    err_q = np.max(np.abs(out[:, :2] - ref[:, :2]))
+    err_qd = np.max(np.abs(out[:, 2:4] - ref[:, 2:]))
+    bound = 1e-5 if method == 1 else 1e-6  # IDA restarts at every load change (README "Solver")
+    assert err_q < bound, f"joint angle error {err_q:.3e} rad"
+    assert err_qd < 10 * bound, f"joint velocity error {err_qd:.3e} rad/s"
+
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_torque_driven_crossing(plant_factory, version):
     """Constant torques from rest push the robot through kappa = 0: the solver does not
