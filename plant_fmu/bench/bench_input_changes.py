@@ -30,7 +30,7 @@ from plant_fmu.tests.conftest import FREE_CROSSING, make_plant  # noqa: E402
 
 STOP, H = 2.0, 1e-3
 OUT = ["qTrue[1]", "qTrue[2]", "qd[1]", "qd[2]", "kappa", "constraint.residual"]
-METHODS = {"ida": 1, "dopri5": 2}
+METHODS = {"ida": 1, "dopri5": 2, "rk4": 3}
 
 
 def sine_law(t: float, _y: np.ndarray) -> tuple[float, float]:
@@ -109,6 +109,7 @@ def main() -> int:
             res[f"{law}_{name}"].update(wall_s=best[name], realtime_factor=STOP / best[name])
         res[f"{law}_kappa_range_reference"] = [float(ref[:, 4].min()), float(ref[:, 4].max())]
         res[f"{law}_speedup_dopri5_vs_ida"] = best["ida"] / best["dopri5"]
+        res[f"{law}_speedup_rk4_vs_dopri5"] = best["dopri5"] / best["rk4"]
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(res, indent=2))
     print(json.dumps(res, indent=2))

@@ -3,12 +3,17 @@
 Scenario: the free (coasting) crossing of a Type 2 singularity, 2 s at a 1 ms
 communication step, no friction, zero torque (FMU and MuJoCo alike), plus co-simulation-like
 runs whose torque changes at every step (a sampled sinusoid, a PD law on the plant's output),
-each with both integrators (solver.method 1 = IDA, 2 = Dormand-Prince) side by side; the
-accuracy under changing torques is in bench_input_changes.py (run from here too).
+each with the three integrators (solver.method 1 = IDA, 2 = Dormand-Prince, 3 = RK4, the
+default) side by side; the accuracy under changing torques is in bench_input_changes.py (run
+from here too). Printed last: the headline (default solver, torque changing at every step, from
+C) beside MuJoCo's Euler C loop of the same invocation, as a ratio. Every wall-clock figure has
+its instruction count per communication step beside it (callgrind: the marginal cost of 500
+more steps, so start-up is not in it; repeatable on a loaded machine, wall clock is not).
 
     .venv/bin/python plant_fmu/bench/bench_plant.py [--build build] [--out results/plant/bench.json]
     .venv/bin/python plant_fmu/bench/bench_plant.py --baseline OTHER/FiveBar.so --out FILE
-        (only: solver.method 2 of this build against another binary, side by side)
+        (only: this build against another binary, side by side: the FMU's default solver and
+        solver.method 2)
 """
 from __future__ import annotations
 
@@ -29,6 +34,7 @@ import fivebar_params  # noqa: E402
 from plant_fmu.tests.conftest import FREE_CROSSING, make_plant, run  # noqa: E402
 
 STOP, H = 2.0, 1e-3
+METHODS = (("ida", "1"), ("dopri5", "2"), ("rk4", "3"))
 
 
 def c_driver(build: Path, *args: str, so: Path | None = None) -> dict[str, str]:
@@ -38,46 +44,53 @@ def c_driver(build: Path, *args: str, so: Path | None = None) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=(\S+)", out))
 
 
-def instructions(build: Path, *args: str, so: Path | None = None) -> int | None:
-    """Instructions executed by the C driver under callgrind: a load-independent cost figure."""
+def instructions(build: Path, *args: str, so: Path | None = None) -> float | None:
+    """Instructions per communication step of the C driver under callgrind: the difference
+    between 1000 and 500 steps, over 500 (start-up and instantiation cancel out). A
+    load-independent cost figure."""
     import shutil
     import tempfile
     if not shutil.which("valgrind"):
         return None
-    with tempfile.TemporaryDirectory() as d:
-        out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={d}/cg.out",
-                              str(build / "plant_fmu" / "fivebar_fmu_driver"),
-                              str(so or build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), "repeat=1", *args],
-                             capture_output=True, text=True, check=True).stderr
-    m = re.search(r"I\s+refs:\s+([\d,]+)", out)
-    return int(m.group(1).replace(",", "")) if m else None
+    counts = []
+    for stop in ("0.5", "1.0"):
+        with tempfile.TemporaryDirectory() as d:
+            out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={d}/cg.out",
+                                  str(build / "plant_fmu" / "fivebar_fmu_driver"),
+                                  str(so or build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"), "repeat=1",
+                                  *args, f"stop={stop}"],
+                                 capture_output=True, text=True, check=True).stderr
+        m = re.search(r"I\s+refs:\s+([\d,]+)", out)
+        if not m:
+            return None
+        counts.append(int(m.group(1).replace(",", "")))
+    return (counts[1] - counts[0]) / 500
 
 
 def compare_with(build: Path, baseline: Path, rounds: int = 10) -> dict:
-    """solver.method 2 of this build against another FMI 2 FiveBar.so (e.g. a copy of the
-    previous build) in the C driver: rounds interleaved (the machine is shared), best
-    us/step of each, and instructions per step (callgrind)."""
+    """This build against another FMI 2 FiveBar.so (e.g. a copy of the previous build) in the
+    C driver, the FMU's default solver (method=0) and solver.method 2: rounds interleaved (the
+    machine is shared), best us/step of each, and instructions per step (callgrind)."""
     current = build / "fmu" / "FiveBar_fmi2" / "FiveBar.so"
     cases = {"free": [], "torque_changing_every_step": ["vary=0.01"],
              "pd_closed_loop": ["pd=0.5", "qd1=0", "qd2=0"]}
     res: dict = {"baseline": str(baseline)}
-    for case, args in cases.items():
-        best = {"baseline": np.inf, "current": np.inf}
-        for _ in range(rounds):
+    for method in ("0", "2"):
+        for case, args in cases.items():
+            best = {"baseline": np.inf, "current": np.inf}
+            for _ in range(rounds):
+                for tag, so in (("baseline", baseline), ("current", current)):
+                    r = c_driver(build, f"method={method}", "rtol=1e-8", *args, "repeat=3", so=so)
+                    best[tag] = min(best[tag], float(r["us_per_comm_step"]))
+            row = {f"{tag}_us_per_step": v for tag, v in best.items()}
+            row["wall_ratio_current_over_baseline"] = best["current"] / best["baseline"]
             for tag, so in (("baseline", baseline), ("current", current)):
-                r = c_driver(build, "method=2", "rtol=1e-8", *args, "repeat=3", so=so)
-                best[tag] = min(best[tag], float(r["us_per_comm_step"]))
-        row = {f"{tag}_us_per_step": v for tag, v in best.items()}
-        row["wall_ratio_current_over_baseline"] = best["current"] / best["baseline"]
-        stop = [] if case == "free" else ["stop=0.5"]
-        n_steps = 2000 if case == "free" else 500
-        for tag, so in (("baseline", baseline), ("current", current)):
-            n = instructions(build, "method=2", "rtol=1e-8", *args, *stop, so=so)
-            row[f"{tag}_instructions_per_step"] = n / n_steps if n else None
-        if row["baseline_instructions_per_step"] and row["current_instructions_per_step"]:
-            row["instruction_ratio_current_over_baseline"] = (row["current_instructions_per_step"]
-                                                              / row["baseline_instructions_per_step"])
-        res[case] = row
+                row[f"{tag}_instructions_per_step"] = instructions(build, f"method={method}", "rtol=1e-8",
+                                                                   *args, so=so)
+            if row["baseline_instructions_per_step"] and row["current_instructions_per_step"]:
+                row["instruction_ratio_current_over_baseline"] = (row["current_instructions_per_step"]
+                                                                  / row["baseline_instructions_per_step"])
+            res[f"{'default' if method == '0' else 'dopri5'}_{case}"] = row
     return res
 
 
@@ -184,7 +197,7 @@ def main() -> int:
 
     # best of 10 runs each (the machine is shared: the best run is the least disturbed one);
     # both integrators in the same invocation, one after the other
-    for name, m in (("ida", "1"), ("dopri5", "2")):
+    for name, m in METHODS:
         meth = f"method={m}"
         res[f"c_driver_{name}_rtol1e-8"] = c_driver(a.build, meth, "rtol=1e-8", "repeat=10")
         res[f"c_driver_{name}_rtol1e-6"] = c_driver(a.build, meth, "rtol=1e-6", "repeat=10")
@@ -194,19 +207,15 @@ def main() -> int:
             a.build, meth, "rtol=1e-8", "pd=0.5", "qd1=0", "qd2=0", "repeat=10")
     res["residual_cost"] = residual_cost(a.build)
     counts = {}
-    for name, m in (("ida", "1"), ("dopri5", "2")):
-        n_free = instructions(a.build, f"method={m}", "rtol=1e-8")
-        n_vary = instructions(a.build, f"method={m}", "rtol=1e-8", "vary=0.01", "stop=0.5")
-        if n_free and n_vary:
-            counts[f"free_{name}_rtol1e-8"] = n_free / 2000
-            counts[f"torque_changing_{name}_rtol1e-8"] = n_vary / 500
-    if counts:
-        res["instructions_per_comm_step"] = counts
-    for name, m in (("ida", 1), ("dopri5", 2)):
-        wall, q = fmpy_loop(fmu_dir, 1e-8, m, repeat=5)
+    for name, m in METHODS:
+        counts[f"free_{name}_rtol1e-8"] = instructions(a.build, f"method={m}", "rtol=1e-8")
+        counts[f"torque_changing_{name}_rtol1e-8"] = instructions(a.build, f"method={m}", "rtol=1e-8",
+                                                                  "vary=0.01")
+    res["instructions_per_comm_step"] = counts
+    fmu_q = {}
+    for name, m in METHODS:
+        wall, fmu_q[name] = fmpy_loop(fmu_dir, 1e-8, int(m), repeat=5)
         res[f"fmpy_low_level_loop_{name}_rtol1e-8"] = {"wall_s": wall, "realtime_factor": STOP / wall}
-        if m == 2:
-            fmu_q = q
     # reference for joint errors: the FMU at rtol 1e-11
     p = make_plant(fmu_dir, 2)
     p.init({**FREE_CROSSING, "solver.rtol": 1e-11, "solver.atol": 1e-13, "solver.method": 1})
@@ -214,7 +223,8 @@ def main() -> int:
     v0 = p.get_many(["qd[1]", "qd[2]", "phid[1]", "phid[2]"])
     _, ref = run(p, STOP, H, ["qTrue[1]", "qTrue[2]", "kappa"])
     p.free()
-    res["fmu_dopri5_rtol1e-8_max_joint_error_rad"] = float(np.max(np.abs(fmu_q[:, :2] - ref[:, :2])))
+    for name, q in fmu_q.items():
+        res[f"fmu_{name}_rtol1e-8_max_joint_error_rad"] = float(np.max(np.abs(q[:, :2] - ref[:, :2])))
     res["kappa_range_reference"] = [float(ref[:, 2].min()), float(ref[:, 2].max())]
     try:
         import mujoco
@@ -232,10 +242,31 @@ def main() -> int:
     sys.argv = [sys.argv[0], "--build", str(a.build), "--out", str(changing)]
     bic.main()
     res["torque_changing_every_step"] = json.loads(changing.read_text())
+    res["headline"] = headline(res)
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(res, indent=2))
     print(json.dumps(res, indent=2))
+    print("\n".join(f"{k}: {v}" for k, v in res["headline"].items()))
     return 0
+
+
+def headline(res: dict) -> dict:
+    """The default solver (RK4) with the torque changing at every 1 ms step, from C, against
+    MuJoCo's Euler C loop measured in this invocation; accuracy from bench_input_changes."""
+    ours = res["c_driver_rk4_rtol1e-8_torque_changing_every_step"]
+    rtf = float(ours["realtime_factor"])
+    h = {"default_solver_torque_changing_rtf": rtf,
+         "default_solver_torque_changing_instructions_per_step":
+             res["instructions_per_comm_step"]["torque_changing_rk4_rtol1e-8"],
+         "default_solver_max_loop_residual_m": float(ours["max_residual"])}
+    ch = res["torque_changing_every_step"]
+    h["default_solver_joint_error_vs_fine_rad"] = max(ch[f"{law}_rk4"]["max_joint_error_vs_fine_rad"]
+                                                      for law in ("sine", "pd"))
+    if "mujoco_Euler_1ms" in res:
+        mj = res["mujoco_Euler_1ms"]["rtf_c_loop"]
+        h["mujoco_euler_c_loop_rtf"] = mj
+        h["ratio_default_solver_over_mujoco_euler_c_loop"] = rtf / mj
+    return h
 
 
 if __name__ == "__main__":

@@ -3,12 +3,12 @@
  * real-time factor, solver steps, max constraint residual and energy drift.
  *
  * usage: fmu_driver SO_PATH [stop=2] [h=1e-3] [rtol=1e-8] [tau1=0] [tau2=0] [vary=0] [pd=0]
- *                   [qd1=1] [qd2=-1] [method=2] [repeat=5] [csv=FILE]
+ *                   [qd1=1] [qd2=-1] [method=0] [repeat=5] [csv=FILE]
  * vary=A adds A sin(20 t), -A cos(30 t) to the torques: a command that changes at every
  * communication step, as a controller's does (IDA, method=1, restarts at each change).
  * pd=KP adds a PD law on the plant's own output, KP (q_start + 0.3 (sin(6 t + i) - sin i) - q)
- * - 0.05 KP qd (closed loop, changes at every step). method = solver.method (1 IDA, 2 DOPRI5;
- * 0: leave the FMU's default, e.g. for an older FiveBar.so as a baseline).
+ * - 0.05 KP qd (closed loop, changes at every step). method = solver.method (1 IDA, 2 DOPRI5, 3 RK4;
+ * 0, the default: leave the FMU's default, e.g. for an older FiveBar.so as a baseline).
  * Friction is switched off so that energy must be conserved when tau = 0. */
 #include <dlfcn.h>
 #include <math.h>
@@ -48,7 +48,7 @@ int main(int argc, char **argv)
 {
     if (argc < 2) {
         fprintf(stderr, "usage: %s FiveBar.so [stop=2] [h=1e-3] [rtol=1e-8] [tau1=0] [tau2=0] "
-                        "[vary=0] [pd=0] [qd1=1] [qd2=-1] [method=2] [repeat=5] [csv=FILE]\n", argv[0]);
+                        "[vary=0] [pd=0] [qd1=1] [qd2=-1] [method=0] [repeat=5] [csv=FILE]\n", argv[0]);
         return 2;
     }
     void *so = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -84,7 +84,7 @@ int main(int argc, char **argv)
         FILE *f = (csv && rep == 0) ? fopen(csv, "w") : NULL;
         if (f) fprintf(f, "t,q1,q2,kappa,residual,energy\n");
         fmi2ValueReference mv[] = {FB_VR_SOLVER_METHOD};
-        fmi2Integer method[] = {(fmi2Integer)arg(argc, argv, "method", 2)};
+        fmi2Integer method[] = {(fmi2Integer)arg(argc, argv, "method", 0)};
         if (fmi2SetReal(c, pv, 6, pval) || (method[0] != 0 && fmi2SetInteger(c, mv, 1, method)) ||
             fmi2SetupExperiment(c, fmi2False, 0, 0, fmi2False, 0) ||
             fmi2EnterInitializationMode(c) || fmi2ExitInitializationMode(c))
@@ -119,7 +119,7 @@ int main(int argc, char **argv)
     }
     printf("method=%d vary=%g pd=%g stop=%g h=%g rtol=%g wall=%.6f s realtime_factor=%.1f solver_steps=%d us_per_comm_step=%.3f "
            "residual_evals=%d jacobian_evals=%d max_residual=%.3e energy_rel_drift=%.3e kappa=[%.3f, %.3f]\n",
-           (int)arg(argc, argv, "method", 2), vary, pd, stop, h, rtol, best, stop / best, nsteps, 1e6 * best / n, stats[1], stats[2], max_res,
+           (int)arg(argc, argv, "method", 0), vary, pd, stop, h, rtol, best, stop / best, nsteps, 1e6 * best / n, stats[1], stats[2], max_res,
            E0 != 0 ? Emax_dev / fabs(E0) : Emax_dev, kmin, kmax);
     dlclose(so);
     return 0;

@@ -18,6 +18,24 @@ void fb_eq_trig(const double p[4], fb_trig *t)
     }
 }
 
+void fb_eq_trig_near(const double p[4], const double p0[4], const fb_trig *t0, fb_trig *t)
+{
+    for (int j = 0; j < 4; j++) {
+        const double x = p[j], d = x - p0[j], d2 = d * d;
+        if (!(fabs(d) <= 0.05)) {
+            t->s[j] = sin(x);
+            t->c[j] = cos(x);
+            continue;
+        }
+        /* Horner forms of sin d to d^9 and cos d to d^10 (next terms < 2e-22 at 0.05) */
+        const double sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+        const double cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+        const double s0 = t0->s[j], c0 = t0->c[j];
+        t->s[j] = s0 * cd + c0 * sd;
+        t->c[j] = c0 * cd - s0 * sd;
+    }
+}
+
 /* Phi_p from the trig (2x4, columns q1, q2, phi1, phi2), as fb_constraint_jacobian. */
 static void jacobian(const fb_params *par, const fb_trig *t, double J[2][4])
 {
@@ -50,7 +68,7 @@ static leg_coef coefficients(const fb_params *par)
 static void forces(const fb_params *par, const leg_coef *L, const fb_loads *ld, const fb_trig *t,
                    const double v[4], double F[4], double cq[2])
 {
-    const double gy = par->g * sin(par->tilt); /* in-plane gravity, along -y */
+    const double gy = par->tilt == 0.0 ? 0.0 : par->g * sin(par->tilt); /* in-plane, along -y */
     for (int i = 0; i < 2; i++) {
         const double sc = t->s[i] * t->c[2 + i] - t->c[i] * t->s[2 + i]; /* sin(q_i - phi_i) */
         cq[i] = t->c[i] * t->c[2 + i] + t->s[i] * t->s[2 + i];             /* cos(q_i - phi_i) */
@@ -61,6 +79,32 @@ static void forces(const fb_params *par, const leg_coef *L, const fb_loads *ld, 
     /* J_C^T fext through leg 1: dC/dq1 = l1 (-sin q1, cos q1), dC/dphi1 = l2 (-sin phi1, cos phi1) */
     F[0] += par->l1 * (-t->s[0] * ld->fext[0] + t->c[0] * ld->fext[1]);
     F[2] += par->l2 * (-t->s[2] * ld->fext[0] + t->c[2] * ld->fext[1]);
+}
+
+void fb_eq_constraint(const fb_params *par, const fb_trig *t, double Phi[2])
+{
+    Phi[0] = -par->d + par->l1 * (t->c[0] - t->c[1]) + par->l2 * (t->c[2] - t->c[3]);
+    Phi[1] = par->l1 * (t->s[0] - t->s[1]) + par->l2 * (t->s[2] - t->s[3]);
+}
+
+void fb_eq_velocity_residual(const fb_params *par, const fb_trig *t, const double v[4], double r[2])
+{
+    double J[2][4];
+    jacobian(par, t, J);
+    for (int k = 0; k < 2; k++) r[k] = J[k][0] * v[0] + J[k][1] * v[1] + J[k][2] * v[2] + J[k][3] * v[3];
+}
+
+void fb_eq_energy(const fb_params *par, const fb_trig *t, const double v[4], double *T, double *V)
+{
+    const leg_coef L = coefficients(par);
+    double twoT = 0.0, U = 0.0;
+    for (int i = 0; i < 2; i++) {
+        const double cq = t->c[i] * t->c[2 + i] + t->s[i] * t->s[2 + i]; /* cos(q_i - phi_i) */
+        twoT += L.a * v[i] * v[i] + 2.0 * L.k * cq * v[i] * v[2 + i] + L.b * v[2 + i] * v[2 + i];
+        U += L.A * t->s[i] + L.B * t->s[2 + i];
+    }
+    *T = 0.5 * twoT;
+    *V = par->g * sin(par->tilt) * U;
 }
 
 int fb_eq_accel(const fb_params *par, const fb_loads *ld, const fb_trig *t, const double v[4],
@@ -134,8 +178,7 @@ void fb_plant_residual(const fb_params *par, const fb_loads *ld, const double *y
         r[i] = yp[i] - v[i] - (J[0][i] * mu[0] + J[1][i] * mu[1]);
         r[4 + i] = W[i] + J[0][i] * lam[0] + J[1][i] * lam[1];
     }
-    r[8] = -par->d + par->l1 * (t.c[0] - t.c[1]) + par->l2 * (t.c[2] - t.c[3]);
-    r[9] = par->l1 * (t.s[0] - t.s[1]) + par->l2 * (t.s[2] - t.s[3]);
+    fb_eq_constraint(par, &t, r + 8);
     for (int j = 0; j < 2; j++) r[10 + j] = J[j][0] * v[0] + J[j][1] * v[1] + J[j][2] * v[2] + J[j][3] * v[3];
 }
 
@@ -250,8 +293,7 @@ double fb_plant_project(const fb_params *par, double y[12], fb_trig *t_out)
     fb_trig t;
     double Phi[2], J[2][4], r[2];
     fb_eq_trig(y, &t);
-    Phi[0] = -par->d + par->l1 * (t.c[0] - t.c[1]) + par->l2 * (t.c[2] - t.c[3]);
-    Phi[1] = par->l1 * (t.s[0] - t.s[1]) + par->l2 * (t.s[2] - t.s[3]);
+    fb_eq_constraint(par, &t, Phi);
     jacobian(par, &t, J);
     double p0[4];
     memcpy(p0, y, sizeof p0);

@@ -26,6 +26,22 @@ typedef struct {
 /** Fills t with sin and cos of p's angles. */
 void fb_eq_trig(const double p[4], fb_trig *t);
 
+/** Trig of p from the trig of a nearby pose p0 by the addition formulas, sin and cos of the
+ *  differences by their Taylor series (|p - p0| <= 0.05 rad: remainder < 1e-21; farther angles
+ *  by libm). Equal to fb_eq_trig within an ulp or two, at a tenth of its cost: the stages of an
+ *  integrator step are within h |v| of the step's start. */
+void fb_eq_trig_near(const double p[4], const double p0[4], const fb_trig *t0, fb_trig *t);
+
+/** Loop-closure residual Phi (2, m) from the trig of p (as fb_constraint). */
+void fb_eq_constraint(const fb_params *par, const fb_trig *t, double Phi[2]);
+
+/** Velocity-constraint residual Phi_p v (2, m/s) from the trig of p. */
+void fb_eq_velocity_residual(const fb_params *par, const fb_trig *t, const double v[4], double r[2]);
+
+/** Kinetic and potential energy (J) from the trig of p (as fb_kinetic_energy,
+ *  fb_potential_energy). */
+void fb_eq_energy(const fb_params *par, const fb_trig *t, const double v[4], double *T, double *V);
+
 /** Accelerations a (4) and multipliers lambda (2) of the index-1 form, in closed form: M is
  *  block diagonal per leg (two 2x2 blocks), lambda from the 2x2 Schur complement
  *  Phi_p M^-1 Phi_p^T (regular at Type 2 singularities). t holds the trig of p.

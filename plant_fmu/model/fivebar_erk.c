@@ -80,7 +80,7 @@ static int erk_rhs(sunrealtype t, N_Vector xv, N_Vector fv, void *user)
     const double *x = N_VGetArrayPointer(xv);
     double *f = N_VGetArrayPointer(fv);
     fb_trig tr;
-    fb_eq_trig(x, &tr);
+    fb_eq_trig_near(x, m->d.y, &m->d.trig, &tr); /* d.y: the step's start, its trig known */
     m->d.rk_evals++;
     if (fb_eq_accel(&m->d.par, &m->erk_loads, &tr, x + 4, f + 4, NULL) != 0) return -1;
     memcpy(f, x + 4, 4 * sizeof(double));

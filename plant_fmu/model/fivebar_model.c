@@ -184,6 +184,7 @@ static fmu_status ensure_consistent(fb_model *m)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "initial state: %s", msg);
         return FMU_ERROR;
     }
+    fb_eq_trig(m->d.y, &m->d.trig);
     m->d.consistent = 1;
     return FMU_OK;
 }
@@ -211,12 +212,11 @@ static fmu_status fb_exit_init(void *mv)
 static int finish_step(fb_model *m, double tout)
 {
     const fb_loads ld = fb_applied_loads(&m->d);
-    fb_trig tr;
     double a[4], lam[2];
-    m->d.res_solver = fb_plant_project(&m->d.par, m->d.y, &tr);
+    m->d.res_solver = fb_plant_project(&m->d.par, m->d.y, &m->d.trig);
     m->d.t = tout;
     if (m->d.method == FB_METHOD_IDA) return 0; /* yp, lambda: IDA's own */
-    if (fb_eq_accel(&m->d.par, &ld, &tr, m->d.y + 4, a, lam) != 0) {
+    if (fb_eq_accel(&m->d.par, &ld, &m->d.trig, m->d.y + 4, a, lam) != 0) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", tout);
         return -1;
     }
@@ -320,6 +320,9 @@ static double quantize(double q, int cpr)
     return step * floor(q / step + 0.5);
 }
 
+/* kappa = sin(phi2 - phi1) from the trig of the reported state (as fb_kappa) */
+static double kappa(const fb_trig *t) { return t->s[3] * t->c[2] - t->c[3] * t->s[2]; }
+
 static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
 {
     fb_model *m = mv;
@@ -333,7 +336,8 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
     const double *y = m->d.y, *p = y, *v = y + 4;
     const fb_loads ld = fb_applied_loads(&m->d);
     const double *ta = ld.tau;
-    double B1[2], B2[2], Phi[2], J[2][4];
+    const fb_trig *tr = &m->d.trig; /* of p */
+    double B1[2], B2[2], Phi[2], E;
     switch (vr) {
     case FB_VR_Q_1: *value = quantize(p[0], m->d.cpr); break;
     case FB_VR_Q_2: *value = quantize(p[1], m->d.cpr); break;
@@ -345,31 +349,30 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
     case FB_VR_PHI_2: *value = p[3]; break;
     case FB_VR_PHID_1: *value = v[2]; break;
     case FB_VR_PHID_2: *value = v[3]; break;
-    case FB_VR_EE_X: *value = -0.5 * par->d + par->l1 * cos(p[0]) + par->l2 * cos(p[2]); break;
-    case FB_VR_EE_Y: *value = par->l1 * sin(p[0]) + par->l2 * sin(p[2]); break;
-    case FB_VR_EE_VX: *value = -par->l1 * sin(p[0]) * v[0] - par->l2 * sin(p[2]) * v[2]; break;
-    case FB_VR_EE_VY: *value = par->l1 * cos(p[0]) * v[0] + par->l2 * cos(p[2]) * v[2]; break;
-    case FB_VR_KAPPA: *value = fb_kappa(p + 2); break;
+    case FB_VR_EE_X: *value = -0.5 * par->d + par->l1 * tr->c[0] + par->l2 * tr->c[2]; break;
+    case FB_VR_EE_Y: *value = par->l1 * tr->s[0] + par->l2 * tr->s[2]; break;
+    case FB_VR_EE_VX: *value = -par->l1 * tr->s[0] * v[0] - par->l2 * tr->s[2] * v[2]; break;
+    case FB_VR_EE_VY: *value = par->l1 * tr->c[0] * v[0] + par->l2 * tr->c[2] * v[2]; break;
+    case FB_VR_KAPPA: *value = kappa(tr); break;
     case FB_VR_CONSTRAINT_RESIDUAL:
-        fb_constraint(par, p, Phi);
+        fb_eq_constraint(par, tr, Phi);
         *value = hypot(Phi[0], Phi[1]);
         break;
     case FB_VR_CONSTRAINT_RESIDUALSOLVER:
         if (m->d.initialized) {
             *value = m->d.res_solver;
         } else {
-            fb_constraint(par, p, Phi);
+            fb_eq_constraint(par, tr, Phi);
             *value = hypot(Phi[0], Phi[1]);
         }
         break;
     case FB_VR_CONSTRAINT_VELOCITYRESIDUAL:
-        fb_constraint_jacobian(par, p, J);
-        *value = hypot(J[0][0] * v[0] + J[0][1] * v[1] + J[0][2] * v[2] + J[0][3] * v[3],
-                       J[1][0] * v[0] + J[1][1] * v[1] + J[1][2] * v[2] + J[1][3] * v[3]);
+        fb_eq_velocity_residual(par, tr, v, Phi);
+        *value = hypot(Phi[0], Phi[1]);
         break;
-    case FB_VR_ENERGY_KINETIC: *value = fb_kinetic_energy(par, p, v); break;
-    case FB_VR_ENERGY_POTENTIAL: *value = fb_potential_energy(par, p); break;
-    case FB_VR_ENERGY_TOTAL: *value = fb_kinetic_energy(par, p, v) + fb_potential_energy(par, p); break;
+    case FB_VR_ENERGY_KINETIC: fb_eq_energy(par, tr, v, value, &E); break;
+    case FB_VR_ENERGY_POTENTIAL: fb_eq_energy(par, tr, v, &E, value); break;
+    case FB_VR_ENERGY_TOTAL: fb_eq_energy(par, tr, v, value, &E); *value += E; break;
     case FB_VR_ELBOW1_X: fb_elbows(par, p, B1, B2); *value = B1[0]; break;
     case FB_VR_ELBOW1_Y: fb_elbows(par, p, B1, B2); *value = B1[1]; break;
     case FB_VR_ELBOW2_X: fb_elbows(par, p, B1, B2); *value = B2[0]; break;
@@ -399,7 +402,7 @@ static fmu_status fb_get_integer(void *mv, uint32_t vr, int32_t *value)
     case FB_VR_SOLVER_METHOD: *value = m->d.method; return FMU_OK;
     case FB_VR_ASSEMBLYMODE: {
         if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
-        double k = fb_kappa(m->d.y + 2);
+        double k = kappa(&m->d.trig);
         *value = k > 0.0 ? 1 : (k < 0.0 ? -1 : 0);
         return FMU_OK;
     }

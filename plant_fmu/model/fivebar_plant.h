@@ -33,6 +33,7 @@ typedef struct {
     double fext[2];     /* external force on C (inputs), N */
     double t;
     double y[NY], yp[NY];
+    fb_trig trig;       /* sin, cos of y's angles: the reported state's, for the outputs */
     int32_t initialized; /* 1 after exit_init: y, yp are the integrator's state */
     int32_t consistent;  /* 1 when y, yp hold the consistent initial state of the current parameters */
     int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */

@@ -152,8 +152,42 @@ static void closed_form_matches_dense_kkt(void)
         for (int i = 0; i < 4; i++) worst = fmax(worst, fabs(a[i] - b[i]) / (1.0 + fabs(b[i])));
         for (int i = 0; i < 2; i++) worst = fmax(worst, fabs(lam[i] - b[4 + i]) / (1.0 + fabs(b[4 + i])));
         EXPECT(worst < 1e-8, "pose %d: closed form vs dense KKT, relative error %g", k, worst);
+        /* the outputs' trig-based forms against mechanics/ */
+        double Phi[2], Phi_m[2], T, V, rv[2];
+        fb_eq_constraint(&par, &t, Phi);
+        fb_constraint(&par, p, Phi_m);
+        fb_eq_energy(&par, &t, v, &T, &V);
+        fb_eq_velocity_residual(&par, &t, v, rv);
+        double rv_m[2] = {0, 0};
+        for (int i = 0; i < 4; i++) {
+            rv_m[0] += J[0][i] * v[i];
+            rv_m[1] += J[1][i] * v[i];
+        }
+        EXPECT(fabs(Phi[0] - Phi_m[0]) < 1e-15 && fabs(Phi[1] - Phi_m[1]) < 1e-15, "constraint, pose %d", k);
+        EXPECT(fabs(rv[0] - rv_m[0]) < 1e-14 && fabs(rv[1] - rv_m[1]) < 1e-14, "velocity residual, pose %d", k);
+        EXPECT(fabs(T - fb_kinetic_energy(&par, p, v)) < 1e-14 * (1 + T), "kinetic energy, pose %d", k);
+        EXPECT(fabs(V - fb_potential_energy(&par, p)) < 1e-14 * (1 + fabs(V)), "potential energy, pose %d", k);
+        EXPECT(fabs(V) > 0 && T > 0, "energies non-trivial");
         EXPECT(fabs(ld.fext[0]) > 0 && fabs(a[0]) > 0, "a non-trivial case");
     }
+}
+
+/* The addition-formula trig near a known pose equals libm's within a few ulp, near and far. */
+static void trig_near_matches_libm(void)
+{
+    const double p0[4] = {1.9, -2.7, 0.3, 3.1};
+    fb_trig t0, t, ref;
+    fb_eq_trig(p0, &t0);
+    double worst = 0.0;
+    for (int k = -60; k <= 60; k++) {
+        const double d = 1e-3 * k; /* -0.06 .. 0.06: both branches */
+        const double p[4] = {p0[0] + d, p0[1] - 0.5 * d, p0[2] + 0.9 * d, p0[3] - d};
+        fb_eq_trig_near(p, p0, &t0, &t);
+        fb_eq_trig(p, &ref);
+        for (int j = 0; j < 4; j++)
+            worst = fmax(worst, fmax(fabs(t.s[j] - ref.s[j]), fabs(t.c[j] - ref.c[j])));
+    }
+    EXPECT(worst < 1e-15, "fb_eq_trig_near vs sin/cos: %g", worst);
 }
 
 static void small_solver_solves(void)
@@ -193,6 +227,7 @@ int main(void)
     consistent_state_has_zero_residual();
     jacobian_matches_finite_differences();
     closed_form_matches_dense_kkt();
+    trig_near_matches_libm();
     small_solver_solves();
     if (failures) {
         printf("%d failure(s)\n", failures);
