@@ -28,8 +28,10 @@ void fb_eq_trig_near(const double p[4], const double p0[4], const fb_trig *t0, f
             continue;
         }
         /* Horner forms of sin d to d^9 and cos d to d^10 (next terms < 2e-22 at 0.05) */
-        const double sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
-        const double cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+        const double sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) *
+                                   (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0)))));
+        const double cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) *
+                                  (1.0 - d2 * (1.0 / 56.0) * (1.0 - d2 * (1.0 / 90.0)))));
         const double s0 = t0->s[j], c0 = t0->c[j];
         t->s[j] = s0 * cd + c0 * sd;
         t->c[j] = c0 * cd - s0 * sd;
@@ -119,12 +121,13 @@ int fb_eq_accel(const fb_params *par, const fb_loads *ld, const fb_trig *t, cons
     for (int i = 0; i < 2; i++) {
         const double kc = L.k * cq[i], det = L.a * L.b - kc * kc;
         if (!(det > 0.0)) return -1;
+        const double id = 1.0 / det, b = L.b * id, a = L.a * id, c = kc * id;
         for (int r = 0; r < 2; r++) { /* column r of J_i^T: (J[r][i], J[r][2+i]) */
-            X[i][r][0] = (L.b * J[r][i] - kc * J[r][2 + i]) / det;
-            X[i][r][1] = (-kc * J[r][i] + L.a * J[r][2 + i]) / det;
+            X[i][r][0] = b * J[r][i] - c * J[r][2 + i];
+            X[i][r][1] = a * J[r][2 + i] - c * J[r][i];
         }
-        Y[i][0] = (L.b * F[i] - kc * F[2 + i]) / det;
-        Y[i][1] = (-kc * F[i] + L.a * F[2 + i]) / det;
+        Y[i][0] = b * F[i] - c * F[2 + i];
+        Y[i][1] = a * F[2 + i] - c * F[i];
         for (int r = 0; r < 2; r++) {
             u[r] += J[r][i] * Y[i][0] + J[r][2 + i] * Y[i][1];
             for (int c = 0; c < 2; c++) S[r][c] += J[r][i] * X[i][c][0] + J[r][2 + i] * X[i][c][1];
@@ -138,7 +141,8 @@ int fb_eq_accel(const fb_params *par, const fb_loads *ld, const fb_trig *t, cons
     const double r0 = u[0] + g0, r1 = u[1] + g1;
     const double dS = S[0][0] * S[1][1] - S[0][1] * S[1][0];
     if (!(fabs(dS) > 0.0) || !isfinite(dS)) return -1;
-    const double lam0 = (S[1][1] * r0 - S[0][1] * r1) / dS, lam1 = (S[0][0] * r1 - S[1][0] * r0) / dS;
+    const double idS = 1.0 / dS;
+    const double lam0 = (S[1][1] * r0 - S[0][1] * r1) * idS, lam1 = (S[0][0] * r1 - S[1][0] * r0) * idS;
     for (int i = 0; i < 2; i++) {
         a[i] = Y[i][0] - X[i][0][0] * lam0 - X[i][1][0] * lam1;
         a[2 + i] = Y[i][1] - X[i][0][1] * lam0 - X[i][1][1] * lam1;

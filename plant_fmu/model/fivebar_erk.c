@@ -64,8 +64,18 @@ static sunrealtype wrms8(N_Vector x, N_Vector w)
     return sqrt(s / NX);
 }
 
+static int constarray8(int nvec, sunrealtype c, N_Vector *Z)
+{
+    for (int i = 0; i < nvec; i++) {
+        double *zd = NV_DATA_S(Z[i]);
+        for (int j = 0; j < NX; j++) zd[j] = c;
+    }
+    return 0;
+}
+
 static void use_kernels8(N_Vector v)
 {
+    v->ops->nvconstvectorarray = constarray8;
     v->ops->nvlinearcombination = lincomb8;
     v->ops->nvlinearsum = linsum8;
     v->ops->nvscale = scale8;
@@ -77,8 +87,8 @@ static int erk_rhs(sunrealtype t, N_Vector xv, N_Vector fv, void *user)
 {
     (void)t;
     fb_model *m = user;
-    const double *x = N_VGetArrayPointer(xv);
-    double *f = N_VGetArrayPointer(fv);
+    const double *x = NV_DATA_S(xv);
+    double *f = NV_DATA_S(fv);
     fb_trig tr;
     fb_eq_trig_near(x, m->d.y, &m->d.trig, &tr); /* d.y: the step's start, its trig known */
     m->d.rk_evals++;
