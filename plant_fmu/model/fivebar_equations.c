@@ -154,15 +154,14 @@ int fb_eq_accel(const fb_params *par, const fb_loads *ld, const fb_trig *t, cons
     return 0;
 }
 
-/* W(p, v, a) = M(p) a - F(p, v): the dynamic residual without the multiplier term. */
-static void dyn_w(const fb_params *par, const fb_loads *ld, const double p[4], const double v[4],
-                  const double a[4], double W[4])
+/* W(p, v, a) = M(p) a - F(p, v): the dynamic residual without the multiplier term; t holds the
+ * trig of p. */
+static void dyn_w_trig(const fb_params *par, const fb_loads *ld, const fb_trig *t, const double v[4],
+                       const double a[4], double W[4])
 {
     const leg_coef L = coefficients(par);
-    fb_trig t;
     double F[4], cq[2];
-    fb_eq_trig(p, &t);
-    forces(par, &L, ld, &t, v, F, cq);
+    forces(par, &L, ld, t, v, F, cq);
     for (int i = 0; i < 2; i++) {
         W[i] = L.a * a[i] + L.k * cq[i] * a[2 + i] - F[i];
         W[2 + i] = L.k * cq[i] * a[i] + L.b * a[2 + i] - F[2 + i];
@@ -177,7 +176,7 @@ void fb_plant_residual(const fb_params *par, const fb_loads *ld, const double *y
     double J[2][4], W[4];
     fb_eq_trig(p, &t);
     jacobian(par, &t, J);
-    dyn_w(par, ld, p, v, yp + 4, W);
+    dyn_w_trig(par, ld, &t, v, yp + 4, W);
     for (int i = 0; i < 4; i++) {
         r[i] = yp[i] - v[i] - (J[0][i] * mu[0] + J[1][i] * mu[1]);
         r[4 + i] = W[i] + J[0][i] * lam[0] + J[1][i] * lam[1];
@@ -211,8 +210,11 @@ void fb_plant_jacobian(const fb_params *par, const fb_loads *ld, const double *y
         Jm[11][c] = d1 * v[c];
         for (int k = 0; k < 4; k++) Jm[4 + c][4 + k] = cj * M[c][k];
     }
-    /* d W / d p and d W / d v by forward differences (W includes J_C^T fext and friction) */
-    dyn_w(par, ld, p, v, a, W0);
+    /* d W / d p and d W / d v by forward differences (W includes J_C^T fext and friction); the
+     * perturbed poses' trig by the addition formulas from p's */
+    fb_trig t0, t1;
+    fb_eq_trig(p, &t0);
+    dyn_w_trig(par, ld, &t0, v, a, W0);
     for (int j = 0; j < 8; j++) {
         double pp[4], vv[4];
         memcpy(pp, p, sizeof pp);
@@ -220,7 +222,8 @@ void fb_plant_jacobian(const fb_params *par, const fb_loads *ld, const double *y
         double *x = j < 4 ? &pp[j] : &vv[j - 4];
         const double dx = 1e-7 * fmax(1.0, fabs(*x));
         *x += dx;
-        dyn_w(par, ld, pp, vv, a, W1);
+        if (j < 4) fb_eq_trig_near(pp, p, &t0, &t1);
+        dyn_w_trig(par, ld, j < 4 ? &t1 : &t0, vv, a, W1);
         for (int i = 0; i < 4; i++) Jm[4 + i][j] += (W1[i] - W0[i]) / dx;
     }
 }
