@@ -6,7 +6,7 @@ runs whose torque changes at every step (a sampled sinusoid, a PD law on the pla
 each with the three integrators (solver.method 1 = IDA, 2 = Dormand-Prince, 3 = RK4, the
 default) side by side; the accuracy under changing torques is in bench_input_changes.py (run
 from here too). Printed last: the headline (default solver, torque changing at every step, from
-C) beside MuJoCo's Euler C loop of the same invocation, as a ratio. Every wall-clock figure has
+C) beside MuJoCo's Euler C loop of the same invocation, run alternately with it, as a ratio. Every wall-clock figure has
 its instruction count per communication step beside it (callgrind: the marginal cost of 500
 more steps, so start-up is not in it; repeatable on a loaded machine, wall clock is not).
 
@@ -178,6 +178,30 @@ def mujoco_run(par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray, integ
             "final_closure_m": float(np.linalg.norm(ends[0] - ends[1]))}
 
 
+def interleaved_headline(build: Path, par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray,
+                         rounds: int = 15) -> dict:
+    """The default solver with the torque changing at every step (C driver) and MuJoCo's Euler
+    C loop (mj_step, nstep = 2000) alternately, `rounds` times; best of each. On a shared
+    machine the load changes within seconds: only interleaved runs make a fair ratio."""
+    import mujoco
+    m = mujoco.MjModel.from_xml_string(mjcf(par, "Euler"))
+    d = mujoco.MjData(m)
+    n = int(round(STOP / H))
+    best_ours, best_mj = np.inf, np.inf
+    for _ in range(rounds):
+        r = c_driver(build, "method=0", "rtol=1e-8", "vary=0.01", "repeat=3")
+        best_ours = min(best_ours, float(r["wall"]))
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = [p0[0], p0[2] - p0[0], p0[1], p0[3] - p0[1]]
+        d.qvel[:] = [v0[0], v0[2] - v0[0], v0[1], v0[3] - v0[1]]
+        mujoco.mj_forward(m, d)
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, nstep=n)
+        best_mj = min(best_mj, time.perf_counter() - t0)
+    return {"rounds": rounds, "default_solver_torque_changing_rtf": STOP / best_ours,
+            "mujoco_euler_c_loop_rtf": STOP / best_mj, "ratio": best_mj / best_ours}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", type=Path, default=ROOT / "build")
@@ -229,6 +253,7 @@ def main() -> int:
     try:
         import mujoco
         res["mujoco_version"] = mujoco.__version__
+        res["interleaved_default_vs_mujoco_euler"] = interleaved_headline(a.build, fivebar_params.load(), p0, v0)
         for integ in ("Euler", "implicitfast", "RK4"):
             mj = mujoco_run(fivebar_params.load(), p0, v0, integ)
             key = f"mujoco_{integ}_1ms"
@@ -262,10 +287,12 @@ def headline(res: dict) -> dict:
     ch = res["torque_changing_every_step"]
     h["default_solver_joint_error_vs_fine_rad"] = max(ch[f"{law}_rk4"]["max_joint_error_vs_fine_rad"]
                                                       for law in ("sine", "pd"))
-    if "mujoco_Euler_1ms" in res:
-        mj = res["mujoco_Euler_1ms"]["rtf_c_loop"]
-        h["mujoco_euler_c_loop_rtf"] = mj
-        h["ratio_default_solver_over_mujoco_euler_c_loop"] = rtf / mj
+    if "interleaved_default_vs_mujoco_euler" in res:
+        il = res["interleaved_default_vs_mujoco_euler"]
+        h["interleaved_default_solver_torque_changing_rtf"] = il["default_solver_torque_changing_rtf"]
+        h["interleaved_mujoco_euler_c_loop_rtf"] = il["mujoco_euler_c_loop_rtf"]
+        h["ratio_default_solver_over_mujoco_euler_c_loop"] = il["ratio"]
+    h["load_average"] = Path("/proc/loadavg").read_text().split()[0]
     return h
 
 

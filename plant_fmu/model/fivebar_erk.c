@@ -4,7 +4,7 @@
  * torque change at a communication point costs nothing (the 1 kHz controller case).
  *  - solver.method = 3 (default): classic RK4 (Butcher table given to ERKStep) at a fixed step,
  *    the communication step cut into equal steps <= RK4_H_REF (rtol / 1e-8)^(1/4) (and
- *    <= solver.maxStep). RK4's global error goes as h^4: the step that meets the default
+ *    <= solver.maxStep, and within RK4's stability limit for the friction's damping). RK4's global error goes as h^4: the step that meets the default
  *    tolerance's accuracy at 1 ms (measured against a fine reference, tested in
  *    test_input_changes.py) shrinks by the fourth root of a tighter rtol. No error estimate,
  *    no rejected steps: 4 right-hand sides per 1 ms communication step.
@@ -171,6 +171,11 @@ static int rk4_advance(fb_model *m, double t, double tout, long *nsteps)
 {
     double hmax = RK4_H_REF * pow(m->d.rtol / RK4_RTOL_REF, 0.25);
     if (m->d.max_step > 0.0 && m->d.max_step < hmax) hmax = m->d.max_step;
+    /* stability: friction damps each actuated joint at a rate <= (fv + fc / vSmooth) / I1 (the
+     * kinetic energy is at least I1 qd^2 / 2 per joint); RK4 is stable for h rate < 2.78 */
+    const fb_params *par = &m->d.par;
+    const double rate = (par->fv + par->fc / par->v_smooth) / par->I1;
+    if (rate > 0.0 && 2.5 / rate < hmax) hmax = 2.5 / rate;
     const double n = ceil((tout - t) / hmax * (1.0 - 1e-12)); /* 1 ms at rtol 1e-8: one step */
     if (!(n >= 1.0 && n <= RK_MAX_STEPS)) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,

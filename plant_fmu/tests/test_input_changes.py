@@ -132,6 +132,20 @@ def test_accuracy_check_detects_a_wrong_model(plant_factory, references):
     assert np.max(np.abs(out[:, :2] - references["pd"][:, :2])) > BOUND[DEFAULT_METHOD]
 
 
+def test_rk4_stable_with_stiff_friction(plant_factory):
+    """A tiny friction.vSmooth makes the Coulomb term stiff: RK4's fixed step shrinks to its
+    stability limit (not a silent blow-up) and agrees with Dormand-Prince's error-controlled run."""
+    stiff = {**FREE_CROSSING, "friction.fv": 2e-3, "friction.fc": 5e-3, "friction.vSmooth": 1e-4}
+    outs, steps = {}, {}
+    for method in (2, 3):
+        p = plant_factory(2)
+        outs[method] = drive(p, {**stiff, "solver.method": method}, "pd", stop=0.05)
+        steps[method] = p.get("solver.nSteps")
+    assert steps[3] > 10 * 0.05 / H, "RK4 must take more, smaller steps"
+    assert np.all(np.isfinite(outs[3]))
+    assert np.max(np.abs(outs[3][:, :2] - outs[2][:, :2])) < 1e-7
+
+
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("method", [2, 3], ids=["dopri5", "rk4"])
 def test_erk_replay_is_bit_identical(plant_factory, version, method):
