@@ -3,11 +3,12 @@
  * the state is projected onto Phi = 0, Phi_p v = 0 and ERKStep reset from it: no history, so a
  * torque change at a communication point costs nothing (the 1 kHz controller case).
  *  - solver.method = 3 (default): classic RK4 (Butcher table given to ERKStep) at a fixed step,
- *    the communication step cut into equal steps <= RK4_H_REF (rtol / 1e-8)^(1/4) (and
- *    <= solver.maxStep, and within RK4's stability limit for the friction's damping). RK4's global error goes as h^4: the step that meets the default
- *    tolerance's accuracy at 1 ms (measured against a fine reference, tested in
- *    test_input_changes.py) shrinks by the fourth root of a tighter rtol. No error estimate,
- *    no rejected steps: 4 right-hand sides per 1 ms communication step.
+ *    the communication step cut into equal steps <= RK4_H_REF (rtol / 1e-8)^(1/4), <=
+ *    solver.maxStep, and within RK4's stability limit for the friction's damping. RK4's global
+ *    error goes as h^4: the step that meets the default tolerance's accuracy at 1 ms
+ *    (measured against a fine reference, tested in test_input_changes.py) shrinks by the
+ *    fourth root of a tighter rtol. No error estimate, no rejected steps: 4 right-hand sides
+ *    per 1 ms communication step.
  *  - solver.method = 2: Dormand-Prince 5(4), adaptive (stop time at every communication point),
  *    7 right-hand sides per communication step, error controlled by rtol, atol. */
 #include <math.h>
@@ -167,7 +168,7 @@ static int erk_create(fb_model *m, double t)
  * makes ERKStep evaluate f at the start of every step: measured, ERKStep 6.4 reuses the last
  * stage of this table as the next step's first (FSAL) when steps follow each other, which
  * RK4 is not. */
-static int rk4_advance(fb_model *m, double t, double tout, long *nsteps)
+static int rk4_advance(fb_model *m, double t, double tout, double refine, long *nsteps)
 {
     double hmax = RK4_H_REF * pow(m->d.rtol / RK4_RTOL_REF, 0.25);
     if (m->d.max_step > 0.0 && m->d.max_step < hmax) hmax = m->d.max_step;
@@ -176,7 +177,7 @@ static int rk4_advance(fb_model *m, double t, double tout, long *nsteps)
     const fb_params *par = &m->d.par;
     const double rate = (par->fv + par->fc / par->v_smooth) / par->I1;
     if (rate > 0.0 && 2.5 / rate < hmax) hmax = 2.5 / rate;
-    const double n = ceil((tout - t) / hmax * (1.0 - 1e-12)); /* 1 ms at rtol 1e-8: one step */
+    const double n = refine * ceil((tout - t) / hmax * (1.0 - 1e-12)); /* 1 ms at rtol 1e-8: one step */
     if (!(n >= 1.0 && n <= RK_MAX_STEPS)) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
                  "RK4: a communication step of %g s needs %g steps of <= %g s (more than %d)", tout - t,
@@ -226,16 +227,49 @@ static int dopri5_advance(fb_model *m, double t, double tout, long *nsteps)
     return 0;
 }
 
+/* RK4 has no error estimate; the loop closure is its check: an accurate step drifts from
+ * Phi = 0 by ~1e-12 m, and the projection (one Newton step) is valid to ~1e-6 m. A larger
+ * (or non-finite) residual means the step was not accurate (violent or stiff motion): the
+ * communication step is redone with twice as many steps, up to RK_MAX_STEPS, then fails. */
+#define RK4_PHI_MAX 1e-6 /* m */
+
+static double closure_residual(const fb_model *m, const double *x)
+{
+    fb_trig tr;
+    double Phi[2];
+    fb_eq_trig_near(x, m->d.y, &m->d.trig, &tr);
+    fb_eq_constraint(&m->d.par, &tr, Phi);
+    const double r = hypot(Phi[0], Phi[1]);
+    for (int i = 0; i < NX; i++)
+        if (!isfinite(x[i])) return INFINITY;
+    return isfinite(r) ? r : INFINITY;
+}
+
 int fb_erk_advance(fb_model *m, double t, double tout)
 {
     if (!erk_create(m, t)) return -1;
     m->erk_loads = fb_applied_loads(&m->d);
-    memcpy(N_VGetArrayPointer(m->xv), m->d.y, NX * sizeof(double));
-    if (!fb_sun_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset")) return -1;
-    long n = 0;
-    const int rc = m->d.method == FB_METHOD_RK4 ? rk4_advance(m, t, tout, &n) : dopri5_advance(m, t, tout, &n);
-    m->d.rk_steps += n;
-    if (rc != 0) return -1;
+    for (double refine = 1.0;; refine *= 2.0) {
+        memcpy(N_VGetArrayPointer(m->xv), m->d.y, NX * sizeof(double));
+        if (!fb_sun_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset")) return -1;
+        long n = 0;
+        const int rc = m->d.method == FB_METHOD_RK4 ? rk4_advance(m, t, tout, refine, &n)
+                                                    : dopri5_advance(m, t, tout, &n);
+        m->d.rk_steps += n;
+        if (rc != 0) return -1;
+        if (m->d.method != FB_METHOD_RK4) break;
+        const double r = closure_residual(m, N_VGetArrayPointer(m->xv));
+        if (r <= RK4_PHI_MAX) break;
+        if (2 * n > RK_MAX_STEPS) {
+            fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,
+                     "RK4 failed stepping from %.9g to %.9g: loop-closure residual %g m (> %g m) after %ld "
+                     "steps; the motion is too violent or stiff for a fixed step (solver.method = 2 or 1 "
+                     "control their error)", t, tout, r, RK4_PHI_MAX, n);
+            return -1;
+        }
+        fmu_logf(m->env, FMU_OK, FMU_LOG_EVENTS,
+                 "RK4 at t = %.9g: loop-closure residual %g m after %ld steps, redone with %ld", t, r, n, 2 * n);
+    }
     memcpy(m->d.y, N_VGetArrayPointer(m->xv), NX * sizeof(double));
     return 0;
 }

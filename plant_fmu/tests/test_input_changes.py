@@ -146,6 +146,29 @@ def test_rk4_stable_with_stiff_friction(plant_factory):
     assert np.max(np.abs(outs[3][:, :2] - outs[2][:, :2])) < 1e-7
 
 
+def test_rk4_inaccurate_step_is_redone_then_fails(plant_factory):
+    """RK4 has no error estimate: its loop-closure residual before the projection is the check.
+    A 0.01 N.m torque passes in one step; 1e3 N.m (tauMax lifted) is redone with more steps until
+    the closure holds; an absurd one (1e9 N.m) makes the step
+    inaccurate at any affordable step count: doStep fails with a message naming RK4 (the
+    closure check, or ERKStep's own tolerance check), never a silent garbage state."""
+    p = plant_factory(2)
+    p.init({**FREE_CROSSING, "drive.tauMax": 1e300})
+    p.set({"tau[1]": 0.01})
+    p.step(0.0, H)
+    assert p.get("constraint.residualSolver") < 1e-9 and p.get("solver.nSteps") == 1
+    p.set({"tau[1]": 1e3})  # 1e5 times the drive's limit: one 1 ms step is not accurate
+    p.step(H, H)
+    assert p.get("solver.nSteps") > 2, "redone with more steps"
+    assert p.get("constraint.residualSolver") < 1e-6
+    p.set({"tau[1]": 1e9})
+    n = len(p.log)
+    with pytest.raises(Exception):
+        p.step(2 * H, H)
+    text = "\n".join(m for _, _, m in p.log[n:])
+    assert "RK4" in text and "failed" in text, text  # the closure check or ERKStep itself
+
+
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("method", [2, 3], ids=["dopri5", "rk4"])
 def test_erk_replay_is_bit_identical(plant_factory, version, method):
