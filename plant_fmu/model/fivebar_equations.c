@@ -295,11 +295,12 @@ static void min_norm_correct(const double J[2][4], const double r[2], double x[4
     for (int c = 0; c < 4; c++) x[c] -= J[0][c] * a + J[1][c] * b;
 }
 
-double fb_plant_project(const fb_params *par, double y[12], fb_trig *t_out)
+double fb_plant_project(const fb_params *par, double y[12], const fb_trig *t_in, fb_trig *t_out)
 {
     fb_trig t;
     double Phi[2], J[2][4], r[2];
-    fb_eq_trig(y, &t);
+    if (t_in) t = *t_in;
+    else fb_eq_trig(y, &t);
     fb_eq_constraint(par, &t, Phi);
     jacobian(par, &t, J);
     double p0[4];

@@ -72,7 +72,8 @@ int fb_plant_consistent_state(const fb_params *par, const double q0[2], const do
 
 /** Projects y's positions onto Phi(p) = 0 and velocities onto Phi_p v = 0 (minimum-norm
  *  corrections, one Newton step: for states already within ~1e-6 of the constraints).
- *  Returns |Phi| before the projection (m); t (may be NULL) receives the trig of the new p. */
-double fb_plant_project(const fb_params *par, double y[12], fb_trig *t);
+ *  t_in: the trig of y's angles if known (else NULL); t (may be NULL) receives the trig of the
+ *  new p. Returns |Phi| before the projection (m). */
+double fb_plant_project(const fb_params *par, double y[12], const fb_trig *t_in, fb_trig *t);
 
 #endif

@@ -233,12 +233,12 @@ static int dopri5_advance(fb_model *m, double t, double tout, long *nsteps)
  * communication step is redone with twice as many steps, up to RK_MAX_STEPS, then fails. */
 #define RK4_PHI_MAX 1e-6 /* m */
 
-static double closure_residual(const fb_model *m, const double *x)
+static double closure_residual(fb_model *m, const double *x)
 {
-    fb_trig tr;
+    fb_trig *tr = &m->end_trig; /* kept for the projection */
     double Phi[2];
-    fb_eq_trig_near(x, m->d.y, &m->d.trig, &tr);
-    fb_eq_constraint(&m->d.par, &tr, Phi);
+    fb_eq_trig_near(x, m->d.y, &m->d.trig, tr);
+    fb_eq_constraint(&m->d.par, tr, Phi);
     const double r = hypot(Phi[0], Phi[1]);
     for (int i = 0; i < NX; i++)
         if (!isfinite(x[i])) return INFINITY;
@@ -249,6 +249,7 @@ int fb_erk_advance(fb_model *m, double t, double tout)
 {
     if (!erk_create(m, t)) return -1;
     m->erk_loads = fb_applied_loads(&m->d);
+    m->end_trig_valid = 0;
     for (double refine = 1.0;; refine *= 2.0) {
         memcpy(N_VGetArrayPointer(m->xv), m->d.y, NX * sizeof(double));
         if (!fb_sun_ok(m, ERKStepReset(m->erk, t, m->xv), "ERKStepReset")) return -1;
@@ -271,5 +272,6 @@ int fb_erk_advance(fb_model *m, double t, double tout)
                  "RK4 at t = %.9g: loop-closure residual %g m after %ld steps, redone with %ld", t, r, n, 2 * n);
     }
     memcpy(m->d.y, N_VGetArrayPointer(m->xv), NX * sizeof(double));
+    m->end_trig_valid = m->d.method == FB_METHOD_RK4; /* closure_residual's, of d.y now */
     return 0;
 }

@@ -208,16 +208,27 @@ static fmu_status fb_exit_init(void *mv)
 }
 
 /* The reported state at tout: projected onto the constraints (the integrator's residual
- * before is kept for constraint.residualSolver), with v' and lambda consistent with it. */
-static int finish_step(fb_model *m, double tout)
+ * before is kept for constraint.residualSolver). ERKStep's v' and lambda of it are computed
+ * when an output needs them (derivatives_of_step), with the loads of this step. */
+static void finish_step(fb_model *m, double tout)
 {
-    const fb_loads ld = fb_applied_loads(&m->d);
-    double a[4], lam[2];
-    m->d.res_solver = fb_plant_project(&m->d.par, m->d.y, &m->d.trig);
+    m->d.res_solver = fb_plant_project(&m->d.par, m->d.y, m->end_trig_valid ? &m->end_trig : NULL, &m->d.trig);
+    m->end_trig_valid = 0;
     m->d.t = tout;
-    if (m->d.method == FB_METHOD_IDA) return 0; /* yp, lambda: IDA's own */
-    if (fb_eq_accel(&m->d.par, &ld, &m->d.trig, m->d.y + 4, a, lam) != 0) {
-        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "doStep at t = %.9g: singular KKT matrix", tout);
+    if (m->d.method == FB_METHOD_IDA) return; /* yp, lambda: IDA's own */
+    m->d.loads_step = fb_applied_loads(&m->d);
+    m->d.derivs_pending = 1;
+}
+
+/* v' and lambda of the reported state under the loads of the step that reached it (a torque
+ * set after that step does not change them). 0, or -1 after logging. */
+static int derivatives_of_step(fb_model *m)
+{
+    if (!m->d.derivs_pending) return 0;
+    double a[4], lam[2];
+    if (fb_eq_accel(&m->d.par, &m->d.loads_step, &m->d.trig, m->d.y + 4, a, lam) != 0) {
+        fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "t = %.9g: singular KKT matrix (all links collinear?)",
+                 m->d.t);
         return -1;
     }
     for (int i = 0; i < 4; i++) {
@@ -226,6 +237,7 @@ static int finish_step(fb_model *m, double tout)
     }
     m->d.y[8] = lam[0];
     m->d.y[9] = lam[1];
+    m->d.derivs_pending = 0;
     return 0;
 }
 
@@ -238,7 +250,8 @@ static fmu_status fb_do_step(void *mv, double t, double h)
      * the local error (~1e-9 m at rtol 1e-8): the reported state (and a restart from it) is
      * projected back onto the constraints, IDA's own state is not touched. */
     const int rc = m->d.method == FB_METHOD_IDA ? fb_ida_advance(m, t, tout) : fb_erk_advance(m, t, tout);
-    if (rc != 0 || finish_step(m, tout) != 0) return FMU_ERROR;
+    if (rc != 0) return FMU_ERROR;
+    finish_step(m, tout);
     return FMU_OK;
 }
 
@@ -377,8 +390,11 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
     case FB_VR_ELBOW1_Y: fb_elbows(par, p, B1, B2); *value = B1[1]; break;
     case FB_VR_ELBOW2_X: fb_elbows(par, p, B1, B2); *value = B2[0]; break;
     case FB_VR_ELBOW2_Y: fb_elbows(par, p, B1, B2); *value = B2[1]; break;
-    case FB_VR_LAMBDA_1: *value = y[8]; break;
-    case FB_VR_LAMBDA_2: *value = y[9]; break;
+    case FB_VR_LAMBDA_1:
+    case FB_VR_LAMBDA_2:
+        if (derivatives_of_step(m) != 0) return FMU_ERROR;
+        *value = y[vr == FB_VR_LAMBDA_1 ? 8 : 9];
+        break;
     case FB_VR_TAUAPPLIED_1: *value = ta[0]; break;
     case FB_VR_TAUAPPLIED_2: *value = ta[1]; break;
     default:
@@ -444,6 +460,7 @@ static size_t fb_state_size(void *mv)
 static fmu_status fb_state_save(void *mv, void *buf)
 {
     fb_model *m = mv;
+    if (derivatives_of_step(m) != 0) return FMU_ERROR;
     fb_data d = m->d;
     int64_t c[3];
     fb_ida_counts(m, c);

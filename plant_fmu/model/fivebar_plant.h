@@ -34,6 +34,8 @@ typedef struct {
     double t;
     double y[NY], yp[NY];
     fb_trig trig;       /* sin, cos of y's angles: the reported state's, for the outputs */
+    fb_loads loads_step;    /* ERKStep: the loads of the step that reached y */
+    int32_t derivs_pending; /* ERKStep: yp and lambda (y[8..9]) not yet computed for y */
     int32_t initialized; /* 1 after exit_init: y, yp are the integrator's state */
     int32_t consistent;  /* 1 when y, yp hold the consistent initial state of the current parameters */
     int64_t steps_before, res_before, jac_before; /* IDA counts before the last (re)start */
@@ -57,6 +59,8 @@ typedef struct {
     int32_t erk_method; /* the method erk was set up for */
     N_Vector xv; /* its state (p, v) */
     fb_loads erk_loads; /* the loads held over ERKStep's current communication step */
+    fb_trig end_trig;   /* trig of the state an integrator just reached (if end_trig_valid) */
+    int end_trig_valid;
 } fb_model;
 
 /** The loads the plant sees: torques saturated at drive.tauMax, the external force. */

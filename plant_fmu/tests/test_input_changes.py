@@ -206,3 +206,22 @@ def test_invalid_method_rejected(plant_factory, version):
     assert p.get("solver.method") == DEFAULT_METHOD, "previous value kept"
     p.init()
     p.step(0.0, H)
+
+
+def test_multipliers_belong_to_the_step_that_reached_the_state(plant_factory):
+    """lambda is computed when read (not at every doStep), with the loads of the last step: a
+    torque set after the step does not change it; equal to reading it right after the step."""
+    outs = []
+    for read_before_set in (True, False):
+        p = plant_factory(2)
+        p.init(FREE_CROSSING)
+        for k in range(5):
+            p.set({"tau[1]": 0.01 * (k + 1)})
+            p.step(k * H, H)
+        lam = p.get_many(["lambda[1]", "lambda[2]"]) if read_before_set else None
+        p.set({"tau[1]": 0.5, "tau[2]": -0.5})
+        after = p.get_many(["lambda[1]", "lambda[2]"])
+        if lam is not None:
+            assert np.array_equal(lam, after)
+        outs.append(after)
+    assert np.array_equal(outs[0], outs[1]) and np.all(outs[0] != 0.0)
