@@ -178,6 +178,37 @@ def mujoco_run(par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray, integ
             "final_closure_m": float(np.linalg.norm(ends[0] - ends[1]))}
 
 
+MJ_STEPS = """import sys, mujoco
+m = mujoco.MjModel.from_xml_string(sys.stdin.read())
+d = mujoco.MjData(m)
+p0, v0 = [float(x) for x in sys.argv[2].split(",")], [float(x) for x in sys.argv[3].split(",")]
+d.qpos[:] = [p0[0], p0[2] - p0[0], p0[1], p0[3] - p0[1]]
+d.qvel[:] = [v0[0], v0[2] - v0[0], v0[1], v0[3] - v0[1]]
+mujoco.mj_forward(m, d)
+mujoco.mj_step(m, d, nstep=int(sys.argv[1]))
+"""
+
+
+def mujoco_instructions(par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray) -> float | None:
+    """Instructions per step of MuJoCo's Euler C loop on the same start (callgrind, marginal:
+    20001 against 1 step, over 20000; the Python start-up cancels out, to ~1.5 M instructions
+    with a fixed hash seed)."""
+    import os
+    import shutil
+    if not shutil.which("valgrind"):
+        return None
+    counts = []
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    for n in ("1", "20001"):
+        out = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
+                              "-c", MJ_STEPS, n, ",".join(map(repr, map(float, p0))),
+                              ",".join(map(repr, map(float, v0)))],
+                             input=mjcf(par, "Euler"), capture_output=True, text=True, check=True,
+                             env=env).stderr
+        counts.append(int(re.search(r"I\s+refs:\s+([\d,]+)", out).group(1).replace(",", "")))
+    return (counts[1] - counts[0]) / 20000
+
+
 def interleaved_headline(build: Path, par: fivebar_params.Params, p0: np.ndarray, v0: np.ndarray,
                          rounds: int = 15) -> dict:
     """The default solver with the torque changing at every step (C driver) and MuJoCo's Euler
@@ -198,8 +229,12 @@ def interleaved_headline(build: Path, par: fivebar_params.Params, p0: np.ndarray
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, nstep=n)
         best_mj = min(best_mj, time.perf_counter() - t0)
+    ours_i = instructions(build, "method=0", "rtol=1e-8", "vary=0.01")
+    mj_i = mujoco_instructions(par, p0, v0)
     return {"rounds": rounds, "default_solver_torque_changing_rtf": STOP / best_ours,
-            "mujoco_euler_c_loop_rtf": STOP / best_mj, "ratio": best_mj / best_ours}
+            "mujoco_euler_c_loop_rtf": STOP / best_mj, "ratio": best_mj / best_ours,
+            "default_solver_instructions_per_step": ours_i, "mujoco_euler_instructions_per_step": mj_i,
+            "instruction_ratio": mj_i / ours_i if ours_i and mj_i else None}
 
 
 def main() -> int:
@@ -292,6 +327,7 @@ def headline(res: dict) -> dict:
         h["interleaved_default_solver_torque_changing_rtf"] = il["default_solver_torque_changing_rtf"]
         h["interleaved_mujoco_euler_c_loop_rtf"] = il["mujoco_euler_c_loop_rtf"]
         h["ratio_default_solver_over_mujoco_euler_c_loop"] = il["ratio"]
+        h["instruction_ratio_mujoco_euler_over_default_solver"] = il["instruction_ratio"]
     h["load_average"] = Path("/proc/loadavg").read_text().split()[0]
     return h
 
