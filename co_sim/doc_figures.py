@@ -118,6 +118,31 @@ def _workspace_cells(w: dict[str, Any]) -> list[str]:
             f"{w['area_one_cm2']:.1f} vs {w['area_both_cm2']:.1f} cm² (x{w['gain']:.2f})", ""]
 
 
+def _failed_crossings(results: Path) -> dict[str, Any]:
+    folder = results / "failed_crossings"
+    cases = _read_json(folder / "failed_crossings.json")
+    mc = _read_json(folder / "montecarlo_false_alarms.json")
+    on = [c["on"] for c in cases]
+    failed = [c for c in on if c["failed"]]
+    return {"cases": len(on), "failed": len(failed),
+            "detected": sum(c["detected"] for c in failed),
+            # a failure the supervisor stopped for another reason (following error, ...)
+            "stopped_otherwise": sum(not c["detected"] and c["first_fault_code"] != 0 for c in failed),
+            "latencies_ms": sorted(c["latency_ms"] for c in failed if c["detected"]),
+            "false_alarms": sum(c["false_alarm"] for c in on),
+            "mc_crossed": mc["crossed"], "mc_false_alarms": mc["false_alarms"]}
+
+
+def _failed_crossings_cells(f: dict[str, Any]) -> list[str]:
+    lat = ", ".join(f"{v:.0f}" for v in f["latencies_ms"]) or "-"
+    return ["6", f"failed crossings: 4 causes x (barely crosses, falls back), robust + multi-model "
+            f"CTC with the assembly-mode estimator", f"{f['cases'] - f['failed']} of {f['cases']}", "",
+            "", f"failures detected as such: {f['detected']} of {f['failed']} (latency {lat} ms), "
+            f"{f['stopped_otherwise']} more stopped by another fault; false alarms: "
+            f"{f['false_alarms']} of {f['cases']} cases, {f['mc_false_alarms']} of {f['mc_crossed']} "
+            "Monte Carlo crossings", ""]
+
+
 @dataclass(frozen=True)
 class Row:
     """One experiment of the README's table."""
@@ -137,6 +162,7 @@ EXPERIMENTS: list[Row] = [
         _closed_loop_cells("3", "robust + multi-model CTC"), _simulated("robust-multimodel")),
     Row("experiment_4", _montecarlo, _montecarlo_cells),
     Row("experiment_5", lambda r: _read_json(r / "workspace.json"), _workspace_cells),
+    Row("experiment_6", _failed_crossings, _failed_crossings_cells),
 ]
 EXPERIMENTS_HEADER = ("experiment", "trajectory + controller", "crossed", "success",
                       "max tracking error", "peak demanded torque", "steps saturated")
