@@ -100,6 +100,20 @@ def run_sample(scenario_path: str, index: int, ranges: dict[str, float], seed: i
     return summary
 
 
+def run_batch(scenario_path: str, indices: list[int], ranges: dict[str, float], seed: int,
+              out_files: list[str]) -> list[int]:
+    """Run several samples of one scenario in one Dask task (each written as it finishes):
+    fewer, longer tasks keep the scheduler's per-task work off the cores the workers need."""
+    for index, out_file in zip(indices, out_files):
+        run_sample(scenario_path, index, ranges, seed, out_file)
+    return indices
+
+
+def batch_size(tasks: int, workers: int) -> int:
+    """Samples per Dask task: about 8 tasks per worker (load balance), at most 16 samples."""
+    return max(1, min(16, tasks // (8 * max(1, workers))))
+
+
 def _done(path: Path) -> bool:
     """A finished sample: its file exists and parses (a torn file is redone)."""
     try:
@@ -152,23 +166,31 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
                                    dashboard_address=None)
             client = Client(cluster)
         try:
-            futures = {client.submit(run_sample, str(Path(s.source).resolve()), i, ranges, seed,
-                                     str(sample_file(out, s.name, i)), pure=False): (s.name, i)
-                       for s, i in todo}
+            size = batch_size(len(todo), workers)
+            futures = {}
+            for s in scens:
+                mine = [i for t, i in todo if t is s]
+                for k in range(0, len(mine), size):
+                    idx = mine[k:k + size]
+                    fut = client.submit(run_batch, str(Path(s.source).resolve()), idx, ranges, seed,
+                                        [str(sample_file(out, s.name, i)) for i in idx], pure=False)
+                    futures[fut] = (s.name, idx)
             bar = None
             if progress:
                 from tqdm import tqdm
-                bar = tqdm(total=len(futures), desc="montecarlo", unit="run", file=sys.stderr)
+                bar = tqdm(total=len(todo), desc="montecarlo", unit="run", file=sys.stderr)
             for fut in as_completed(futures):
-                name, i = futures[fut]
+                name, idx = futures[fut]
                 try:
                     fut.result()
                 except Exception as e:  # the finished samples stay on disk: a rerun resumes
-                    raise SweepError(f"sample {i} of {name} failed: {type(e).__name__}: {e}") from e
-                if on_sample:
-                    on_sample(name, i)
+                    raise SweepError(f"a sample among {idx[0]}..{idx[-1]} of {name} failed: "
+                                     f"{type(e).__name__}: {e}") from e
+                for i in idx:
+                    if on_sample:
+                        on_sample(name, i)
                 if bar:
-                    bar.update(1)
+                    bar.update(len(idx))
             if bar:
                 bar.close()
         finally:
