@@ -13,30 +13,24 @@
 static double rows[MAXR * FBC_TRAJ_COLS];
 static char msg[FBC_MSG_LEN];
 
-static void expect_bad_config(const fbc_config *c, const char *needle)
-{
-    CHECK(fbc_config_check(c, msg, sizeof msg) == -1, "config with %s accepted", needle);
-    CHECK(strstr(msg, needle) != NULL, "message '%s' lacks '%s'", msg, needle);
-}
-
 static void test_config(void)
 {
     fbc_config c = fbc_config_default(), b;
     CHECK(fbc_config_check(&c, msg, sizeof msg) == 0, "default config rejected: %s", msg);
     CHECK(fabs(c.kp[0] - 3600) < 1e-12 && fabs(c.kd[1] - 120) < 1e-12, "default gains");
-    b = c; b.kp[1] = -5; expect_bad_config(&b, "kp[2] = -5");
-    b = c; b.kd[0] = 0; expect_bad_config(&b, "kd[1] = 0");
-    b = c; b.kd[0] = NAN; expect_bad_config(&b, "kd[1] = nan");
-    b = c; b.kappa_on = 0.1; b.kappa_off = 0.2; expect_bad_config(&b, "kappa_on = 0.1");
-    b = c; b.kappa_off = -0.1; expect_bad_config(&b, "kappa_off = -0.1");
-    b = c; b.tau_max[0] = INFINITY; expect_bad_config(&b, "tau_max[1] = inf");
-    b = c; b.q_min[1] = 1; b.q_max[1] = 0; expect_bad_config(&b, "q_min[2] = 1");
-    b = c; b.variant = (fbc_variant)7; expect_bad_config(&b, "variant = 7");
-    b = c; b.blend = 2; expect_bad_config(&b, "blend = 2");
-    b = c; b.model.I1 = -1; expect_bad_config(&b, "model.I1 = -1");
-    b = c; b.following_error_max = 0; expect_bad_config(&b, "following_error_max = 0");
-    b = c; b.stale_steps = -1; expect_bad_config(&b, "stale_steps = -1");
-    b = c; b.stale_qd_ref_min = -1; expect_bad_config(&b, "stale_qd_ref_min = -1");
+    b = c; b.kp[1] = -5; tu_expect_bad_config(&b, "kp[2] = -5");
+    b = c; b.kd[0] = 0; tu_expect_bad_config(&b, "kd[1] = 0");
+    b = c; b.kd[0] = NAN; tu_expect_bad_config(&b, "kd[1] = nan");
+    b = c; b.kappa_on = 0.1; b.kappa_off = 0.2; tu_expect_bad_config(&b, "kappa_on = 0.1");
+    b = c; b.kappa_off = -0.1; tu_expect_bad_config(&b, "kappa_off = -0.1");
+    b = c; b.tau_max[0] = INFINITY; tu_expect_bad_config(&b, "tau_max[1] = inf");
+    b = c; b.q_min[1] = 1; b.q_max[1] = 0; tu_expect_bad_config(&b, "q_min[2] = 1");
+    b = c; b.variant = (fbc_variant)7; tu_expect_bad_config(&b, "variant = 7");
+    b = c; b.blend = 2; tu_expect_bad_config(&b, "blend = 2");
+    b = c; b.model.I1 = -1; tu_expect_bad_config(&b, "model.I1 = -1");
+    b = c; b.following_error_max = 0; tu_expect_bad_config(&b, "following_error_max = 0");
+    b = c; b.stale_steps = -1; tu_expect_bad_config(&b, "stale_steps = -1");
+    b = c; b.stale_qd_ref_min = -1; tu_expect_bad_config(&b, "stale_qd_ref_min = -1");
     b = c; CHECK(fbc_config_set_gains(&b, -60, 1, msg, sizeof msg) == -1 && strstr(msg, "wn = -60"),
                  "negative wn: %s", msg);
     CHECK(fbc_config_set_gains(&b, 50, 0.7, msg, sizeof msg) == 0 && fabs(b.kp[0] - 2500) < 1e-12 &&

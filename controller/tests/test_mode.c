@@ -13,27 +13,21 @@
 static double rows[MAXR * FBC_TRAJ_COLS];
 static char msg[FBC_MSG_LEN];
 
-static void expect_bad(const fbc_config *c, const char *needle)
-{
-    CHECK(fbc_config_check(c, msg, sizeof msg) == -1, "config with %s accepted", needle);
-    CHECK(strstr(msg, needle) != NULL, "message '%s' lacks '%s'", msg, needle);
-}
-
 static void test_settings(void)
 {
     fbc_config c = fbc_config_default(), b;
     CHECK(fbc_config_check(&c, msg, sizeof msg) == 0, "default rejected: %s", msg);
     CHECK(c.mode_estimator == 0 && c.failed_crossing_reaction == FBC_REACT_STOP, "defaults");
-    b = c; b.mode_estimator = 2; expect_bad(&b, "mode_estimator = 2");
-    b = c; b.passive_sensor = -1; expect_bad(&b, "passive_sensor = -1");
-    b = c; b.failed_crossing_reaction = 5; expect_bad(&b, "failed_crossing_reaction = 5");
-    b = c; b.mode_ref_margin = NAN; expect_bad(&b, "mode_ref_margin = nan");
-    b = c; b.mode.window = 2; expect_bad(&b, "mode.window = 2");
-    b = c; b.mode.kappa_band = 0; expect_bad(&b, "mode.kappa_band = 0");
-    b = c; b.mode.delay_steps = 99; expect_bad(&b, "mode.delay_steps = 99");
-    b = c; b.mode.confirm = 0; expect_bad(&b, "mode.confirm = 0");
-    b = c; b.mode.sigma_q = -1; expect_bad(&b, "mode.sigma_q = -1");
-    b = c; b.mode.decide_llr = 0; expect_bad(&b, "mode.decide_llr = 0");
+    b = c; b.mode_estimator = 2; tu_expect_bad_config(&b, "mode_estimator = 2");
+    b = c; b.passive_sensor = -1; tu_expect_bad_config(&b, "passive_sensor = -1");
+    b = c; b.failed_crossing_reaction = 5; tu_expect_bad_config(&b, "failed_crossing_reaction = 5");
+    b = c; b.mode_ref_margin = NAN; tu_expect_bad_config(&b, "mode_ref_margin = nan");
+    b = c; b.mode.window = 2; tu_expect_bad_config(&b, "mode.window = 2");
+    b = c; b.mode.kappa_band = 0; tu_expect_bad_config(&b, "mode.kappa_band = 0");
+    b = c; b.mode.delay_steps = 99; tu_expect_bad_config(&b, "mode.delay_steps = 99");
+    b = c; b.mode.confirm = 0; tu_expect_bad_config(&b, "mode.confirm = 0");
+    b = c; b.mode.sigma_q = -1; tu_expect_bad_config(&b, "mode.sigma_q = -1");
+    b = c; b.mode.decide_llr = 0; tu_expect_bad_config(&b, "mode.decide_llr = 0");
     CHECK(strcmp(fbc_crossing_state_name(FBC_CROSS_RETURNED), "returned") == 0, "state name");
     CHECK(strcmp(fbc_fault_name(FBC_FAULT_FAILED_CROSSING), "failed crossing") == 0, "fault name");
 }

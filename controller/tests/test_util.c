@@ -2,10 +2,18 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 int tu_failures = 0, tu_checks = 0;
 
 double tu_urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
+
+void tu_expect_bad_config(const fbc_config *c, const char *needle)
+{
+    char msg[FBC_MSG_LEN];
+    CHECK(fbc_config_check(c, msg, sizeof msg) == -1, "config with %s accepted", needle);
+    CHECK(strstr(msg, needle) != NULL, "message '%s' lacks '%s'", msg, needle);
+}
 
 int tu_report(const char *name)
 {

@@ -13,6 +13,9 @@ extern int tu_failures, tu_checks;
 /** Uniform random number in [lo, hi] (deterministic rand()). */
 double tu_urand(double lo, double hi);
 
+/** CHECK that fbc_config_check refuses c with a message containing needle. */
+void tu_expect_bad_config(const fbc_config *c, const char *needle);
+
 /** Print the summary; returns the process exit status. */
 int tu_report(const char *name);
 
