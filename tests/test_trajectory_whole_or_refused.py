@@ -119,6 +119,15 @@ def test_non_regular_and_oversized_files_are_refused(tmp_path):
             read(big)
 
 
+@pytest.mark.timeout(30)
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
+    fifo = tmp_path / "trajectory.csv"
+    os.mkfifo(fifo)   # nobody writes: a plain open() would block until somebody does
+    for name, read in READERS.items():
+        with pytest.raises(REFUSED, match="not a regular file"):
+            read(fifo)
+
+
 def test_the_planner_bounds_the_rows_before_allocating():
     from trajectories.trajectory import Trajectory
     tr = Trajectory.__new__(Trajectory)

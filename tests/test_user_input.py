@@ -2,6 +2,8 @@
 regular-file reading, and the one error path of the command lines."""
 from __future__ import annotations
 
+import os
+
 import pytest
 
 import fivebar_params
@@ -35,9 +37,12 @@ def test_read_text_refuses_what_is_not_a_small_utf8_regular_file(tmp_path):
     big.write_bytes(b"#" * 101)
     bad = tmp_path / "bad.toml"
     bad.write_bytes(b"a = 1\n\xff\n")
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
     for path, limit, what in ((tmp_path / "none.toml", 100, "does not exist"),
                               (tmp_path, 100, "is a directory"),
                               ("/dev/zero", 100, "not a regular file"),
+                              (fifo, 100, "not a regular file"),   # refused, not waited on
                               (big, 100, "101 bytes, more than the 100"),
                               (bad, 100, "byte 6 is not UTF-8")):
         with pytest.raises(InputFileError, match=what):

@@ -19,8 +19,12 @@ def read_text(path: str | Path, what: str = "file", max_bytes: int = CONFIG_MAX_
     """The UTF-8 text of a regular file of at most max_bytes; InputFileError otherwise."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
+        # O_NONBLOCK: a FIFO opens at once (then refused below) instead of blocking for a writer
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as f:
             st = os.fstat(f.fileno())
+            if stat.S_ISDIR(st.st_mode):   # os.open opens a folder without an error
+                raise IsADirectoryError
             if not stat.S_ISREG(st.st_mode):
                 raise InputFileError(f"{what} {path}: not a regular file")
             if st.st_size > max_bytes:

@@ -30,7 +30,19 @@ static FILE *fopen_utf8(const char *path, const char *mode)
     return _wfopen(wpath, wmode);
 }
 #else
-#define fopen_utf8 fopen
+#include <fcntl.h>
+#include <unistd.h>
+/* O_NONBLOCK: a FIFO (or a device) given as the file opens at once and is then refused as
+ * not a regular file, instead of blocking the open until a writer comes */
+static FILE *fopen_utf8(const char *path, const char *mode)
+{
+    (void)mode; /* always "rb" */
+    int fd = open(path, O_RDONLY | O_NONBLOCK);
+    if (fd < 0) return NULL;
+    FILE *f = fdopen(fd, "rb");
+    if (!f) close(fd);
+    return f;
+}
 #endif
 
 #define META_MAX 64 /* metadata lines kept; further ones are plain comments */
