@@ -56,10 +56,11 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--montecarlo-samples", type=int, default=0)
 
     f = sub.add_parser("figures", help="docs' result figures from a demo run: docs/figures/figures.json "
-                       "and the generated blocks of README.md, co_sim/README.md")
+                       "(+ the images, copied) and the generated blocks of the READMEs")
     f.add_argument("--results", default="results/cosim", help="the demo's results folder")
     f.add_argument("--check", action="store_true",
-                   help="only check that the docs' blocks are what figures.json renders (exit 1 if not)")
+                   help="only check that the docs' blocks are what figures.json renders and their "
+                   "images the ones copied (exit 1 if not)")
 
     a = ap.parse_args(argv)
     return run_main(lambda: _dispatch(a), "co_sim")
@@ -102,7 +103,7 @@ def _dispatch(a: argparse.Namespace) -> int:
     if a.cmd == "figures":
         from . import doc_figures
         if a.check:
-            bad = doc_figures.check()
+            bad = doc_figures.check() + doc_figures.image_problems()
             print("\n".join(bad) or "docs' figures agree with docs/figures/figures.json",
                   file=sys.stderr if bad else sys.stdout)
             return 1 if bad else 0

@@ -7,9 +7,11 @@ of the run go into docs/figures/figures.json (committed) and every marked block
     ...
     <!-- generated:NAME end -->
 
-of README.md and co_sim/README.md is rewritten from them. The tests check that each
-block is what figures.json renders, and that figures.json holds what the code
-produces today (the cheap experiments are run again).
+of README.md, co_sim/README.md and trajectories/README.md is rewritten from them; the
+images the READMEs show from docs/figures/ are copied from the run's results (``IMAGES``,
+their source and sha256 recorded in figures.json). The tests check that each block is what
+figures.json renders, that each image is the one copied from its demo result, and that
+figures.json holds what the code produces today (the cheap experiments are run again).
 
 To add an experiment to the table: append a ``Row`` to ``EXPERIMENTS`` (its key in
 figures.json, how to collect its numbers from the demo's results folder, its table
@@ -29,6 +31,7 @@ from .scenario import REPO_ROOT
 
 FIGURES_FILE = REPO_ROOT / "docs" / "figures" / "figures.json"
 DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md", REPO_ROOT / "trajectories" / "README.md")
+IMAGE_DOCS = (REPO_ROOT / "README.md", *sorted(REPO_ROOT.glob("*/README.md")))   # may show docs/figures/*
 MONTECARLO_FULL = REPO_ROOT / "results" / "montecarlo"    # `make montecarlo` (else the demo's small one)
 SUMMARY_KEYS = ("crossed", "success", "max_tracking_error_mm", "max_abs_torque_Nm", "saturated_fraction")
 UNBOUNDED_NM = 1e6     # a demand beyond this is reported as unbounded (numerically singular)
@@ -221,6 +224,137 @@ def render_planner(p: dict[str, Any]) -> str:
 PLANNER = Row("planner", _planner_collect, lambda p: [], _planner_collect)
 
 
+def _ideal_collect(results: Path) -> dict[str, Any]:
+    return _read_json(results / "ideal_torques.json")
+
+
+def render_ideal(d: dict[str, Any]) -> str:
+    """Experiment 1's fit of the planner's ideal torques, tau = a + b kappa + c / kappa."""
+    rows = [[v, f"{r['c_Nm']:.2g} N.m", f"{r['peak_Nm']:.2g} N.m", f"{r['kappa_limit']:.2g}"]
+            for v, r in sorted(d["trajectories"].items(), key=lambda i: PLANNER_VARIANTS.index(i[0]))]
+    return _table(("trajectory", f"c of the fit over \\|kappa\\| < {d['fit_band']:g}",
+                   "peak at the 1 ms samples", f"\\|kappa\\| below which c/\\|kappa\\| > {d['tau_max_Nm']:g} N.m"),
+                  rows)
+
+
+def _ideal_rerun(tmp: Path) -> dict[str, Any]:
+    import fivebar_params
+    from . import scenario as sc
+    from .report import ideal_torque_figures, plot_ideal_torques
+    params = fivebar_params.load()
+    return ideal_torque_figures(plot_ideal_torques(sc.TRAJECTORY_DIR, params, tmp / "ideal_torques.png"), params)
+
+
+IDEAL = Row("ideal_torques", _ideal_collect, lambda d: [], _ideal_rerun)
+
+
+def render_workspace(w: dict[str, Any]) -> str:
+    return (f"Reachable area of C: {w['area_one_cm2']:.1f} cm² in one assembly mode (|kappa| >= "
+            f"{w['kappa_margin']:g}), {w['area_both_cm2']:.1f} cm² with both, x{w['gain']:.2f} "
+            "(experiment 5).")
+
+
+def _plant_collect(results: Path) -> dict[str, Any]:
+    """The plant demo's free and torque-driven crossings (`make demo`'s results/plant, beside
+    results/cosim): loop residual, energy drift of the free (conservative) one, kappa range."""
+    import numpy as np
+    folder = results.parent / "plant"
+    out = {}
+    for name in ("free_crossing", "torque_crossing"):
+        path = folder / f"{name}.csv"
+        if not path.is_file():
+            raise FiguresError(f"{path} is missing: run `make demo`")
+        d = np.genfromtxt(path, delimiter=",", names=True, deletechars="")
+        e = d["energy.total"]
+        out[name] = {"max_abs_residual_m": float(np.max(np.abs(d["constraint.residual"]))),
+                     "kappa_min": float(d["kappa"].min()), "kappa_max": float(d["kappa"].max()),
+                     "duration_s": float(d["time"][-1]),
+                     "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])) if e[0] else None}
+    return out
+
+
+def render_plant(p: dict[str, Any]) -> str:
+    f, t = p["free_crossing"], p["torque_crossing"]
+    return (f"The plant's own runs (`make demo`, `results/plant/`): coasting freely for {f['duration_s']:g} s "
+            f"(no torque, no friction) kappa swings between {f['kappa_max']:+.2f} and {f['kappa_min']:+.2f} "
+            f"(both assembly modes) with the loop residual at most {f['max_abs_residual_m']:.1g} m and "
+            f"the energy constant to {f['energy_drift']:.1g} of itself; driven by a constant torque "
+            f"from rest (kappa {t['kappa_max']:+.2f} to {t['kappa_min']:+.2f}) the residual stays "
+            f"at most {t['max_abs_residual_m']:.1g} m.")
+
+
+PLANT = Row("plant_crossings", _plant_collect, lambda p: [])
+
+
+# docs/figures/NAME <- the demo's results file it is copied from (relative to results/cosim;
+# Monte Carlo from `make montecarlo`'s results when present, like experiment 4's numbers)
+IMAGES = {"workspace.png": "workspace.png",
+          "robust_torques.png": "robust-multimodel/torques.png",
+          "robust_kappa.png": "robust-multimodel/kappa.png",
+          "robust_crossing.gif": "robust-multimodel/crossing.gif",
+          "montecarlo.png": "montecarlo/montecarlo.png"}
+IMAGE_REF = re.compile(r"docs/figures/([\w.-]+\.(?:png|gif))")
+
+
+def image_source(results: Path, name: str) -> Path:
+    """The results file docs/figures/name is copied from."""
+    if name == "montecarlo.png" and (MONTECARLO_FULL / name).is_file():
+        return MONTECARLO_FULL / name
+    return results / IMAGES[name]
+
+
+def copy_images(results: Path, dest: Path) -> dict[str, dict[str, str]]:
+    """Each IMAGES entry copied from the demo's results into dest; returns name -> its source
+    and sha256 (for figures.json). A source the demo's REPORT.md does not show is refused: the
+    docs show only what the demo produced."""
+    import hashlib
+    from userinput import replace_atomically
+    report = results / "REPORT.md"
+    shown = report.read_text() if report.is_file() else ""
+    out = {}
+    for name in sorted(IMAGES):
+        src = image_source(results, name)
+        if src.parent != MONTECARLO_FULL and f"]({IMAGES[name]})" not in shown:
+            raise FiguresError(f"{report}: does not show {IMAGES[name]} (the source of docs/figures/"
+                               f"{name}): run `make demo`")
+        try:
+            data = src.read_bytes()
+        except FileNotFoundError:
+            raise FiguresError(f"{src} is missing (the source of docs/figures/{name}): run `make demo`") from None
+        replace_atomically(dest / name, data)
+        try:
+            shown_src = str(src.relative_to(REPO_ROOT))
+        except ValueError:
+            shown_src = str(src)
+        out[name] = {"source": shown_src, "sha256": hashlib.sha256(data).hexdigest()}
+    return out
+
+
+def image_problems(docs: tuple[Path, ...] = IMAGE_DOCS, figures_file: Path = FIGURES_FILE) -> list[str]:
+    """Images the docs reference from docs/figures that the figures step does not write from
+    a demo result, or that differ from the file it wrote ('' list: all agree)."""
+    import hashlib
+    recorded = json.loads(figures_file.read_text()).get("images", {})
+    folder = figures_file.parent
+    bad, referenced = [], set()
+    for doc in docs:
+        for name in IMAGE_REF.findall(doc.read_text()):
+            referenced.add(name)
+            if name not in IMAGES:
+                bad.append(f"{doc}: docs/figures/{name} is not written by the figures step (IMAGES)")
+            elif not (folder / name).is_file():
+                bad.append(f"{doc}: docs/figures/{name} is missing: run `make demo`")
+    for name in sorted(IMAGES):
+        rec = recorded.get(name)
+        if rec is None or not rec["source"].endswith(IMAGES[name]):
+            bad.append(f"{figures_file.name}: no record of docs/figures/{name} copied from {IMAGES[name]}")
+        elif (folder / name).is_file() and hashlib.sha256((folder / name).read_bytes()).hexdigest() != rec["sha256"]:
+            bad.append(f"docs/figures/{name} is not the file the figures step copied from {rec['source']}")
+    stale = {p.name for p in folder.iterdir() if p.suffix in (".png", ".gif")} - referenced
+    bad += [f"docs/figures/{n} is referenced by no doc" for n in sorted(stale)]
+    return bad
+
+
 def _table(header: tuple[str, ...], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
@@ -238,13 +372,14 @@ def render_blocks(figs: dict[str, Any]) -> dict[str, str]:
     """Block name -> its markdown, from figures.json's content."""
     rows = [row.cells(figs[row.key]) for row in EXPERIMENTS if row.key in figs]
     return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key]),
-            "planner": render_planner(figs[PLANNER.key])}
+            "planner": render_planner(figs[PLANNER.key]), "ideal-torques": render_ideal(figs[IDEAL.key]),
+            "workspace": render_workspace(figs["experiment_5"]), "plant-crossings": render_plant(figs[PLANT.key])}
 
 
 def collect(results: Path) -> dict[str, Any]:
     """Every number of the blocks, from a demo's results folder."""
-    figs = {row.key: row.collect(results) for row in (*EXPERIMENTS, BAND, PLANNER)}
-    figs["source"] = "make demo (results/cosim); experiment 4 from results/montecarlo when present"
+    figs = {row.key: row.collect(results) for row in (*EXPERIMENTS, BAND, PLANNER, IDEAL, PLANT)}
+    figs["source"] = "make demo (results/cosim, results/plant); experiment 4 from results/montecarlo when present"
     return figs
 
 
@@ -284,12 +419,13 @@ def update(results: Path, docs: tuple[Path, ...] = DOCS, figures_file: Path = FI
     """figures.json from the results, then every doc's blocks from it; returns what was written."""
     from userinput import replace_atomically
     figs = collect(results)
+    figs["images"] = copy_images(results, figures_file.parent)
     replace_atomically(figures_file, (json.dumps(figs, indent=2, sort_keys=True) + "\n").encode())
     blocks = render_blocks(figs)
     for doc in docs:
         text = doc.read_text()
         replace_atomically(doc, rewrite(text, blocks, str(doc)).encode())
-    return [figures_file, *docs]
+    return [figures_file, *(figures_file.parent / n for n in sorted(IMAGES)), *docs]
 
 
 def rerun_differences(figures_file: Path = FIGURES_FILE) -> list[str]:
@@ -297,11 +433,12 @@ def rerun_differences(figures_file: Path = FIGURES_FILE) -> list[str]:
     figs = json.loads(figures_file.read_text())
     bad = []
     with tempfile.TemporaryDirectory() as tmp:
-        for row in (*EXPERIMENTS, BAND, PLANNER):
+        for row in (*EXPERIMENTS, BAND, PLANNER, IDEAL):
             if row.rerun is None:
                 continue
             now = row.rerun(Path(tmp))
-            cells = {BAND.key: render_band, PLANNER.key: render_planner}.get(row.key, row.cells)
+            render = {BAND.key: render_band, PLANNER.key: render_planner, IDEAL.key: render_ideal}
+            cells = render.get(row.key, row.cells)
             if cells(now) != cells(figs[row.key]):
                 bad.append(f"{row.key}: committed {cells(figs[row.key])} but the code gives {cells(now)}")
     return bad

@@ -25,6 +25,7 @@ EXPERIMENTS = (("1", "naive"), ("2", "criterion-full"), ("3", "robust-multimodel
 BAND_STUDY = (0.05, 0.1, 0.15, 0.2, 0.3)  # kappa_off values (kappa_on = kappa_off + 0.05)
 
 
+IDEAL_FIT_BAND = 0.03  # |kappa| below which the ideal torque is fitted by a + b kappa + c / kappa
 KAPPA_SINGULAR = 1e-9  # below: the full model is 0/0 in floating point (value by continuity only)
 
 
@@ -46,7 +47,7 @@ def ideal_torques(path: Path, params: fivebar_params.Params) -> tuple[np.ndarray
     return tr.col("t"), tau, tr.col("kappa")
 
 
-def singular_coefficient(tau: np.ndarray, kappa: np.ndarray, band: float = 0.03) -> np.ndarray:
+def singular_coefficient(tau: np.ndarray, kappa: np.ndarray, band: float = IDEAL_FIT_BAND) -> np.ndarray:
     """c per axis of the least-squares fit tau = a + b kappa + c / kappa over the samples with
     |kappa| < band: the strength of the 1/kappa divergence (0 when the criterion holds)."""
     ok = (np.abs(kappa) < band) & np.all(np.isfinite(tau), axis=1)
@@ -91,6 +92,13 @@ def plot_ideal_torques(traj_dir: Path, params: fivebar_params.Params, out: Path
     fig.savefig(out, dpi=90)
     plt.close(fig)
     return peaks
+
+
+def ideal_torque_figures(peaks: dict[str, tuple[float, float, float]], params: fivebar_params.Params
+                         ) -> dict[str, Any]:
+    """plot_ideal_torques' numbers as the docs' figures take them (ideal_torques.json)."""
+    return {"tau_max_Nm": params.tau_max, "fit_band": IDEAL_FIT_BAND, "trajectories": {
+        v: {"peak_Nm": p, "c_Nm": c, "kappa_limit": k} for v, (p, c, k) in peaks.items()}}
 
 
 def band_study(out: Path) -> list[dict[str, Any]]:
@@ -158,12 +166,13 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
               f"payload {me.payload:+.0%}, friction {me.friction:+.0%}.", ""]
 
     peaks = plot_ideal_torques(sc.TRAJECTORY_DIR, params, out / "ideal_torques.png")
+    (out / "ideal_torques.json").write_text(json.dumps(ideal_torque_figures(peaks, params), indent=2) + "\n")
     lines += ["## Experiment 1: ideal torques along the planned trajectories", "",
               "Exact full inverse dynamics at the trajectories' 1 ms samples (a sample that lands "
               f"within |kappa| < {KAPPA_SINGULAR:g} of the singularity is skipped: 0/0 there). The "
               "naive one grows like 1/kappa, so its peak is set by how close a sample gets to "
               "kappa = 0; the criterion ones stay bounded. c is the fitted 1/kappa coefficient "
-              "(tau = a + b kappa + c / kappa for |kappa| < 0.03): the ideal torque exceeds the "
+              f"(tau = a + b kappa + c / kappa for |kappa| < {IDEAL_FIT_BAND:g}): the ideal torque exceeds the "
               "drive limit for |kappa| < c / tau_max.", "",
               "| trajectory | peak ideal torque at the samples (N.m) | c (N.m) | |kappa| where c/|kappa| = tau_max |",
               "|---|---|---|---|"]

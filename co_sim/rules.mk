@@ -16,7 +16,8 @@ test-py: cosim-prereqs
 
 # experiments 1-3 and 5 (+ a small Monte Carlo) -> results/cosim/REPORT.md, then the docs'
 # figures (docs/figures/figures.json and the generated blocks of README.md, co_sim/README.md)
-demo-cosim: cosim-prereqs ssp-cosim
+# (after demo-plant: the figures step reads results/plant too)
+demo-cosim: cosim-prereqs ssp-cosim demo-plant
 	$(PY) -m co_sim demo --out $(ROOT)/results/cosim --montecarlo-samples $(COSIM_DEMO_MC_SAMPLES)
 	$(PY) -m co_sim figures --results $(ROOT)/results/cosim
 

@@ -1,6 +1,7 @@
-"""The docs' result figures come from the code (issue 13): every generated block of README.md
-and co_sim/README.md is what docs/figures/figures.json renders, and figures.json holds what
-the code produces today (the cheap experiments are run again)."""
+"""The docs' result figures come from the code (issue 13): every generated block of the READMEs
+is what docs/figures/figures.json renders, every image they show from docs/figures/ is the one
+the figures step copied from a demo result, and figures.json holds what the code produces
+today (the cheap experiments are run again)."""
 from __future__ import annotations
 
 import json
@@ -15,10 +16,11 @@ from co_sim import doc_figures as df
 
 def test_every_doc_block_is_what_figures_json_renders():
     assert df.check() == []
-    expected = {"README.md": {"experiments", "band-study"}, "trajectories": {"planner"}}
+    expected = {"README.md": {"experiments", "band-study", "workspace", "ideal-torques"},
+                "co_sim/README.md": {"experiments", "band-study", "ideal-torques"},
+                "trajectories/README.md": {"planner", "workspace", "ideal-torques"}}
     for doc in df.DOCS:
-        want = expected["trajectories" if doc.parent.name == "trajectories" else "README.md"]
-        assert want <= set(df.blocks_in(doc.read_text())), doc
+        assert expected[str(doc.relative_to(df.REPO_ROOT))] <= set(df.blocks_in(doc.read_text())), doc
 
 
 def test_the_check_fails_on_a_deliberately_changed_number(tmp_path):
@@ -48,3 +50,43 @@ def test_rewrite_restores_the_block_and_refuses_an_unknown_one(tmp_path):
 @pytest.mark.slow
 def test_the_committed_figures_are_what_the_code_produces(planner_trajectories):
     assert df.rerun_differences() == []
+
+
+def test_every_doc_image_is_the_one_copied_from_a_demo_result():
+    assert df.image_problems() == []
+    shown = {n for doc in df.IMAGE_DOCS for n in df.IMAGE_REF.findall(doc.read_text())}
+    assert shown == set(df.IMAGES), "every image of docs/figures is shown by a README"
+
+
+def test_an_image_typed_in_by_hand_or_not_from_the_demo_fails(tmp_path):
+    figs = tmp_path / "figures"
+    figs.mkdir()
+    (figs / "figures.json").write_text(df.FIGURES_FILE.read_text())
+    for name in df.IMAGES:
+        shutil.copy(df.FIGURES_FILE.parent / name, figs / name)
+    doc = tmp_path / "README.md"
+    doc.write_text("![w](docs/figures/workspace.png)\n![x](docs/figures/extra.png)\n")
+    (figs / "workspace.png").write_bytes(b"not the copied file")
+    bad = df.image_problems((doc,), figs / "figures.json")
+    assert any("extra.png is not written by the figures step" in b for b in bad), bad
+    assert any("workspace.png is not the file the figures step copied" in b for b in bad), bad
+    assert any("robust_kappa.png is referenced by no doc" in b for b in bad), bad
+
+
+def test_the_figures_step_copies_each_image_from_what_the_demo_report_shows(tmp_path):
+    results, dest = tmp_path / "results", tmp_path / "figures"
+    dest.mkdir()
+    for src in df.IMAGES.values():
+        (results / src).parent.mkdir(parents=True, exist_ok=True)
+        (results / src).write_bytes(src.encode())
+    links = [f"![i]({src})" for src in df.IMAGES.values()]
+    (results / "REPORT.md").write_text("\n".join(links[1:]))   # the first is not shown
+    with pytest.raises(df.FiguresError, match=f"does not show {re.escape(list(df.IMAGES.values())[0])}"):
+        df.copy_images(results, dest)
+    (results / "REPORT.md").write_text("\n".join(links))
+    rec = df.copy_images(results, dest)
+    for name, src in df.IMAGES.items():
+        if name == "montecarlo.png" and df.MONTECARLO_FULL.joinpath(name).is_file():
+            continue
+        assert (dest / name).read_bytes() == src.encode()
+        assert rec[name]["source"].endswith(src)
