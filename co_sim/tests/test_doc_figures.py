@@ -90,3 +90,15 @@ def test_the_figures_step_copies_each_image_from_what_the_demo_report_shows(tmp_
             continue
         assert (dest / name).read_bytes() == src.encode()
         assert rec[name]["source"].endswith(src)
+
+
+@pytest.mark.parametrize("block", ["ideal-torques", "workspace"])
+def test_a_changed_number_in_a_prose_block_fails(tmp_path, block):
+    doc = tmp_path / "README.md"
+    text = df.DOCS[2].read_text()                   # trajectories/README.md has both
+    body = df.blocks_in(text)[block]
+    number = re.search(r"\d\.\d+", body)[0]
+    changed = number[:-1] + str((int(number[-1]) + 1) % 10)
+    doc.write_text(text.replace(body, body.replace(number, changed, 1), 1))
+    bad = df.check((doc,), df.FIGURES_FILE)
+    assert len(bad) == 1 and repr(block) in bad[0], bad
