@@ -78,22 +78,28 @@ def test_ctrl_c_in_each_phase_leaves_the_previous_results(previous, tmp_path, mo
 @pytest.mark.slow
 def test_sigint_at_several_instants_gives_old_or_new_never_a_mix(previous, tmp_path):
     seen = set()
-    for k, delay in enumerate((0.3, 1.5, 2.5, 3.5, 5.0, 60.0)):
+    # instants counted from the run's first progress line (the program is up: a Ctrl-C in the
+    # interpreter's own start-up is not the program's to handle), through simulating, writing,
+    # plotting and moving into place; the last one never comes, the run finishes
+    for k, delay in enumerate((0.0, 0.05, 0.3, 0.8, 1.3, None)):
         d = tmp_path / f"i{k}"
         d.mkdir()
         out, old = _fresh_copy(previous, d)
         p = subprocess.Popen([sys.executable, "-m", "co_sim", "run", str(ROBUST), "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            p.wait(timeout=delay)
-        except subprocess.TimeoutExpired:
+        assert p.stderr is not None
+        first = p.stderr.readline()          # "[ 0.00 s] scenario ..."
+        if delay is not None:
+            time.sleep(delay)
             p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=120)
-        assert p.returncode in (0, 130, -signal.SIGINT), err
+        err = first + err
+        assert p.returncode in (0, 130), err
         assert "Traceback" not in err, err
         seen.add(_old_or_new(out, old))
         _no_leftovers(d)
-    assert "new" in seen     # the last one (60 s) finishes
+    assert "new" in seen     # the last one finishes
+    assert "old" in seen     # and an early Ctrl-C left the previous results
 
 
 def test_a_second_run_into_the_same_folder_is_refused(previous, tmp_path, capsys):
