@@ -91,6 +91,7 @@ typedef struct {
     int abort_connection_option; /* 0x6007 (0 none, 1 fault, 2 disable voltage, 3 quick stop) */
     int quick_stop_option;       /* 0x605A */
     double sync_window;          /* 0x1007 (s); 0 = not written */
+    double rpdo_timeout;         /* RPDO1 deadline monitoring, 0x1400:5 event timer (s); 0 = not written */
     int write_interpolation_period; /* 0x60C2 = the control period */
     double heartbeat_period;     /* producer time written to 0x1017 (s) */
     double heartbeat_timeout;    /* consumer: fault when no heartbeat for this long (s) */

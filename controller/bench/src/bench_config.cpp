@@ -428,6 +428,11 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::
     d.abort_connection_option = int(c.integer_d("abort_connection_option", -32768, 3, 3));
     d.quick_stop_option = int(c.integer_d("quick_stop_option", -32768, 8, 2));
     d.sync_window = c.num_d("sync_window", "time", 0, period, 0);
+    d.rpdo_timeout = c.num_d("rpdo_timeout", "time", 0, 65.535, 0);
+    if (d.rpdo_timeout > 0 && d.rpdo_timeout < 3 * period)
+        c.fail("rpdo_timeout", ": below 3 x period: one late RPDO would stop the drives");
+    if (d.rpdo_timeout > 0 && d.rpdo_timeout < 1e-3)
+        c.fail("rpdo_timeout", ": 0x1400:5 counts whole milliseconds (0 = not written)");
     d.write_interpolation_period = c.boolean("interpolation_period", true) ? 1 : 0;
     d.heartbeat_period = c.num_d("heartbeat_period", "time", 1e-3, 65.535, 0.02);
     d.heartbeat_timeout = c.num_d("heartbeat_timeout", "time", 1e-3, 600, 3 * d.heartbeat_period);

@@ -360,8 +360,14 @@ static int map_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
     const uint32_t r1 = COB_RPDO1 + (unsigned)n, t1 = COB_TPDO1 + (unsigned)n, t2 = COB_TPDO2 + (unsigned)n;
     const sdo_item rpdo[] = {
         {0x1400, 2, 1, 1}, {0x1600, 0, 0, 1}, {0x1600, 1, 0x60400010, 4}, {0x1600, 2, 0x60710010, 4},
-        {0x1600, 0, 2, 1}, {0x1400, 1, r1, 4}};
+        {0x1600, 0, 2, 1}};
+    /* RPDO deadline monitoring (CiA 301: an RPDO's event timer), only when configured: a drive
+     * without it would abort the write */
+    const sdo_item deadline[] = {{0x1400, 5, (uint32_t)lround(m->cfg.rpdo_timeout * 1e3), 2}};
+    const sdo_item enable[] = {{0x1400, 1, r1, 4}};
     if (write_all(m, n, rpdo, sizeof rpdo / sizeof rpdo[0], msg, msg_len) != 0) return -1;
+    if (m->cfg.rpdo_timeout > 0 && write_all(m, n, deadline, 1, msg, msg_len) != 0) return -1;
+    if (write_all(m, n, enable, 1, msg, msg_len) != 0) return -1;
     if (m->cfg.pdo_layout == 0) {
         const uint16_t inhibit = (uint16_t)lround(m->cfg.status_inhibit * 1e4);    /* 100 us units */
         const uint16_t timer = (uint16_t)lround(m->cfg.status_event_timer * 1e3);  /* ms */

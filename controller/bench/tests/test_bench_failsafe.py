@@ -90,6 +90,38 @@ def test_kill_9_mid_crossing(crossing: Path, tmp_path: Path, consumer: bool) -> 
         assert all(tq != 0.0 for tq in end["torque"]), f"the last torque is kept: {end}"
 
 
+def test_kill_9_rpdo_deadline_monitor_stops_the_drives(crossing: Path, tmp_path: Path) -> None:
+    """No heartbeat consumer, but RPDO1 deadline monitoring (rpdo_timeout = 100 ms: the master
+    writes 0x1400:5, CiA 301's RPDO event timer): after kill -9 the drives stop on the missing
+    RPDOs alone (EMCY 0x8250, then 0x6007 = quick stop). test_kill_9_mid_crossing[no-consumer]
+    is the same run without the monitor: the torque is kept."""
+    cfg = _realtime_cfg()
+    timeout = 0.1
+    cfg["cia402"].update(master_heartbeat_period="20 ms", drive_heartbeat_timeout="0 ms",
+                         abort_connection_option=3, rpdo_timeout=f"{timeout * 1e3:.0f} ms")
+    log = tmp_path / "r.csv"
+    with drives_for(tmp_path, cfg, crossing) as d:
+        p = _start(BENCH, write_toml(tmp_path / "r.toml", cfg), crossing, log)
+        _wait_rows(p, log.with_name("r.csv.partial"), 60)  # mid-crossing, torque on
+        t_kill = time.monotonic()
+        p.kill()
+        p.wait(timeout=10)
+        time.sleep(timeout + 0.4)
+        events = d.stop()
+    assert p.returncode == -signal.SIGKILL
+    assert [e for e in events if e["event"] == "master-lost"] == []  # no consumer configured
+    stops = [e for e in events if e["event"] == "rpdo-timeout"]
+    assert sorted(e["node"] for e in stops) == [1, 2], stops
+    for e in stops:
+        assert timeout <= e["t_reaction"] - e["t_last_rpdo"] <= timeout + 0.1, e
+        assert e["t_reaction"] - t_kill <= timeout + 0.1, e
+        assert e["torque_before"] != 0.0 and e["torque_after"] == 0.0, e
+        print(f"node {e['node']}: RPDO timeout stop {(e['t_reaction'] - t_kill) * 1e3:.1f} ms "
+              f"after kill -9 (timeout {timeout * 1e3:.0f} ms)")
+    end = events[-1]
+    assert all(s != "Operation Enabled" for s in end["states"]) and end["torque"] == [0.0, 0.0], end
+
+
 def _disabled(events: list[dict]) -> None:
     end = events[-1]
     assert end["event"] == "exit" and end["torque"] == [0.0, 0.0], end

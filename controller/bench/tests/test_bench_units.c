@@ -89,6 +89,7 @@ static void test_config(void) {
         {"bus_check", "drive_heartbeat_timeout = \"15 ms\"\nbus_check",
          "[cia402] drive_heartbeat_timeout: below 2 x master_heartbeat_period"},
         {"bus_check", "abort_connection_option = 4\nbus_check", "[cia402] abort_connection_option = 4: out of range"},
+        {"bus_check", "rpdo_timeout = \"0.5 ms\"\nbus_check", "[cia402] rpdo_timeout: below 3 x period"},
         {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 5\nindex = 0x2000\nsub = 0\n"
          "type = \"u8\"\nvalue = 1\n", "[cia402.sdo[0]] node = 5: not one of node_ids"},
         {"bus_check = \"warn\"\n", "bus_check = \"warn\"\n[[cia402.sdo]]\nnode = 3\nindex = 0x2000\nsub = 0\n"

@@ -5,6 +5,8 @@
 - SYNC-to-last-TPDO and wake-up latency p50/p99/max of real-time runs through the virtual
   drives with the bus model (frames take their bit time): 1 kHz at 1 Mbit/s, and 250 Hz at
   250 kbit/s (the same bits per period; the Python drives answer in ~0.3-2 ms);
+- 1 kHz through the bus model on its own clock (master in lockstep): each cycle's time from
+  its start to its last TPDO in bus time, p50/p99/max, and the TPDOs late for the window;
 - time from kill -9 of the master to the drives' quick stop (heartbeat consumer 0x1016).
 """
 from __future__ import annotations
@@ -56,6 +58,23 @@ def latency(out: Path, traj: Path, period: str, rate: int) -> str:
             f"{f'{stale.group(2)} of {stale.group(1)}' if stale else '-'} | {result} |")
 
 
+def bus_clock(out: Path, traj: Path, rate: int) -> str:
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(bit_rate=1000000, tpdo_window=0.5, tpdo_timeout="20 ms", tpdo_max_missed=1)
+    with drives_for(out, cfg, traj, ["--bit-rate", str(rate), "--bus-clock", "--tpdo-window", "0.5"]) as d:
+        run = run_bench(write_toml(out / f"clock-{rate // 1000}k.toml", cfg), traj,
+                        out / f"clock-{rate // 1000}k.csv")
+        end = d.stop()[-1]
+    w = sorted(end["bus_windows_us"])
+    pct = "/".join(f"{w[min(len(w) - 1, int(q * len(w)))]:.1f}" for q in (0.5, 0.99)) if w else "-/-"
+    late = end["bus_late"][0] if end["bus_late"] else None
+    first = (f"first: cycle {late['cycle']} (first judged {end['bus_first_judged_cycle']}), "
+             f"0x{late['cob_id']:X} ends {late['end_us']:.1f} us" if late else "-")
+    result = "completed" if run.returncode == 0 else run.stderr.strip().splitlines()[-1]
+    return (f"| {rate // 1000} kbit/s | {len(w)} | {pct}/{f'{w[-1]:.1f}' if w else '-'} | "
+            f"{end['bus_late_count']} ({first}) | {result} |")
+
+
 def kill9(out: Path, traj: Path) -> str:
     cfg = base_config("cia402", "realtime")
     cfg["run"]["period"] = "4 ms"
@@ -95,6 +114,11 @@ def main() -> None:
              "| period | bus | wake-up latency | SYNC to last TPDO | stale cycles | result |",
              "|---|---|---|---|---|---|",
              latency(a.out, traj, "1 ms", 1000000), latency(a.out, traj, "4 ms", 250000), "",
+             "1 kHz through the bus model on its own clock, master in lockstep, config 1 Mbit/s, "
+             "window 0.5 x period = 500 us (us in bus time from the cycle's start):", "",
+             "| bus | cycles judged | start to last TPDO p50/p99/max | late TPDOs | result |",
+             "|---|---|---|---|---|",
+             bus_clock(a.out, traj, 1000000), bus_clock(a.out, traj, 500000), "",
              "kill -9 of the master mid-crossing, heartbeat consumer 30 ms (master heartbeat 10 ms): "
              + kill9(a.out, traj)]
     text = "\n".join(lines) + "\n"

@@ -33,6 +33,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="+1/-1: the drive counts the other way round than the joint")
     ap.add_argument("--bit-rate", type=float, default=0.0,
                     help="bus model: frames take their bit time at this rate (0 = instant)")
+    ap.add_argument("--bus-clock", action="store_true",
+                    help="bus model on its own clock (udp_bus.py): TPDO windows judged in bus time")
+    ap.add_argument("--tpdo-window", type=float, default=0.5,
+                    help="bus clock: the TPDO window as a share of the period")
     ap.add_argument("--locked-pdo", type=lambda s: int(s, 0), default=0,
                     help="a PDO communication index (e.g. 0x1802) whose default cannot be disabled")
     ap.add_argument("--gear", type=float, default=1.0, help="motor revolutions per joint revolution")
@@ -62,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     vd = VirtualDrives(a.port, a.peer_port, a.fmu, (a.q0[0], a.q0[1]), a.assembly_mode, nodes,
                        profile, a.gear, (a.offsets[0], a.offsets[1]),
                        (a.polarity[0], a.polarity[1]), a.period, injections, events, a.late_delay,
-                       a.bit_rate, a.locked_pdo)
+                       a.bit_rate, a.locked_pdo, a.bus_clock, a.tpdo_window)
     print("ready", flush=True)
     try:
         stop.wait(a.max_time)

@@ -156,6 +156,8 @@ class Drive:
         self.tpdos: list[dict[str, Any]] = []
         self.homing_bits = 0                 # statusword bits 10/12/13 of the homing run (mode 6)
         self.consumer_fired = False          # the heartbeat consumer reacted (once per boot)
+        self.last_rpdo: float | None = None  # time.monotonic() of the last RPDO1 (deadline monitor)
+        self.rpdo_fired = False              # the RPDO deadline monitor reacted (once per boot)
         self.quick_stopped_by_drive = False  # the quick stop was the drive's own (lost master)
         self.node.add_write_callback(self._on_write)
         self.node.add_read_callback(self._on_read)
@@ -310,7 +312,7 @@ class VirtualDrives:
                  offsets: tuple[float, float] = (0.0, 0.0), polarity: tuple[int, int] = (1, 1),
                  period: float = 1e-3, injections: list[Injection] | None = None,
                  events: IO[str] | None = None, late_delay: float = 0.3, bit_rate: float = 0.0,
-                 locked_pdo: int = 0) -> None:
+                 locked_pdo: int = 0, bus_clock: bool = False, tpdo_window: float = 0.5) -> None:
         from .profiles import PROFILES
         self.events = EventLog(events)
         self.plant = Plant(fmu, q0, assembly_mode)
@@ -322,6 +324,8 @@ class VirtualDrives:
         self.syncs = 0
         self.lock = threading.RLock()
         self.bus = UdpCanBus(port, peer_port, bit_rate=bit_rate)
+        self.bus.bus_clock = bus_clock
+        self.tpdo_window = tpdo_window  # bus clock: judged once both drives are enabled
         self.network = canopen.Network(self.bus)
         prof = profile or PROFILES["generic"]
         self.drives = [Drive(self.network, n, prof, gear, off, pol, self.events, locked_pdo)
@@ -342,6 +346,9 @@ class VirtualDrives:
         self.last_master_frame = now
         if 0x701 <= can_id <= 0x77F:
             self.master_heartbeat[can_id - 0x700] = now
+        for d in self.drives:
+            if can_id == 0x200 + d.id:
+                d.last_rpdo = now
 
     def _consumer(self, d: Drive) -> tuple[int, float] | None:
         """0x1016:1 as configured: (producer id, timeout s), None when not configured."""
@@ -364,24 +371,41 @@ class VirtualDrives:
                         continue
                     d.consumer_fired = True
                     self._abort_connection(d, last, now, c[1])
+                for d in self.drives:
+                    self._watch_rpdo(d, now)
 
-    def _abort_connection(self, d: Drive, last_hb: float, now: float, timeout: float) -> None:
+    def _watch_rpdo(self, d: Drive, now: float) -> None:
+        """RPDO1 deadline monitoring (CiA 301: an RPDO's event timer, 0x1400:5 in ms): armed by
+        the first RPDO after it is set; when no RPDO1 comes for that long while enabled, the
+        drive sends EMCY 0x8250 (RPDO timeout) and reacts as 0x6007 says."""
+        ms = d.sdo_value(0x1400, "<H", 5)
+        if (not ms or d.last_rpdo is None or d.rpdo_fired or d.state != ENABLED
+                or now - d.last_rpdo <= ms * 1e-3):
+            return
+        d.rpdo_fired = True
+        d.node.emcy.send(0x8250, 0x10)  # RPDO timeout, communication error
+        self._abort_connection(d, d.last_rpdo, now, ms * 1e-3, "RPDO timeout", "rpdo-timeout")
+
+    def _abort_connection(self, d: Drive, last_hb: float, now: float, timeout: float,
+                          why: str = "heartbeat consumer timeout", event: str = "master-lost") -> None:
         option = d.sdo_value(0x6007, "<h")
         before = d.tau
         t = self.plant.t
         if option == 1:
-            d.set_state(FAULT, t, "heartbeat consumer timeout (0x6007 = 1: fault)")
-            d.node.emcy.send(0x8130, 0x11)  # life guard / heartbeat error
+            d.set_state(FAULT, t, f"{why} (0x6007 = 1: fault)")
+            if event == "master-lost":
+                d.node.emcy.send(0x8130, 0x11)  # life guard / heartbeat error
         elif option == 2:
-            d.set_state(SWITCH_ON_DISABLED, t, "heartbeat consumer timeout (0x6007 = 2: disable voltage)")
+            d.set_state(SWITCH_ON_DISABLED, t, f"{why} (0x6007 = 2: disable voltage)")
         elif option == 3 and d.state == ENABLED:
             d.quick_stopped_by_drive = True
             qs = d.sdo_value(0x605A, "<h")  # 1..4: then Switch On Disabled; 5..8: stay in Quick Stop
             d.set_state(QUICK_STOP if qs >= 5 else SWITCH_ON_DISABLED, t,
-                        f"heartbeat consumer timeout (0x6007 = 3: quick stop, 0x605A = {qs})")
+                        f"{why} (0x6007 = 3: quick stop, 0x605A = {qs})")
         if option in (1, 2, 3):
             d.tau = 0.0
-        self.events.write("master-lost", node=d.id, t_last_master_heartbeat=last_hb,
+        last_key = "t_last_master_heartbeat" if event == "master-lost" else "t_last_rpdo"
+        self.events.write(event, node=d.id, **{last_key: last_hb},
                           t_last_master_frame=self.last_master_frame, t_reaction=now,
                           timeout=timeout, option=option, torque_before=before, torque_after=d.tau,
                           state=STATE_NAMES[d.state])
@@ -400,6 +424,8 @@ class VirtualDrives:
                 if cmd in (0x81, 0x82):      # reset: defaults back, boot-up, pre-operational
                     d.reset_communication()
                     d.consumer_fired = False
+                    d.rpdo_fired = False
+                    d.last_rpdo = None
                     d.quick_stopped_by_drive = False
                     d.node.nmt.send_command(0x82)
                     d.node.nmt.send_command(0x80)
@@ -444,6 +470,10 @@ class VirtualDrives:
             now = time.monotonic()
             self._inject(t)
             q1, q2, v1, v2 = self.plant.state()
+            if self.bus.bus_clock:  # the window applies in the master's loop: drives enabled
+                self.bus.period = self._period()
+                enabled = all(d.state == ENABLED for d in self.drives)
+                self.bus.window_s = self.tpdo_window * self.bus.period if enabled else 0.0
             for d, q, qd in zip(self.drives, (q1, q2), (v1, v2)):
                 d.on_sync(t, q)
                 if d.node.nmt.state != "OPERATIONAL":
@@ -478,6 +508,14 @@ class VirtualDrives:
         with self.lock:
             d.send_tpdos(q, qd, time.monotonic(), event=False)
 
+    def _bus_clock_summary(self) -> dict[str, Any]:
+        """Bus clock: each judged cycle's start-to-last-TPDO time (us), the late TPDOs."""
+        if not self.bus.bus_clock:
+            return {}
+        return {"bus_windows_us": self.bus.windows_us, "bus_late": self.bus.late_frames[:20],
+                "bus_late_count": len(self.bus.late_frames),
+                "bus_first_judged_cycle": self.bus.first_judged, "bus_syncs": self.bus.syncs}
+
     def close(self) -> None:
         """Stop, record the final drive states and torques, free the plant."""
         self.stopping.set()
@@ -491,5 +529,6 @@ class VirtualDrives:
             self.events.write("exit", syncs=self.syncs, t=self.plant.t,
                               states=[STATE_NAMES[d.state] for d in self.drives],
                               torque=[d.tau for d in self.drives], frames_sent=self.bus.sent,
-                              t_last_master_frame=self.last_master_frame, t_exit=time.monotonic())
+                              t_last_master_frame=self.last_master_frame, t_exit=time.monotonic(),
+                              **self._bus_clock_summary())
         self.plant.close()

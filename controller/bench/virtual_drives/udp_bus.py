@@ -7,6 +7,16 @@ With a bit rate, the bus takes time as a real one does: every frame occupies it 
 worst-case length with bit stuffing (the bench's bench_can_frame_bits), a frame the
 master sent from its arrival on, and the drives' frames queue behind each other and
 behind the master's, so a layout over budget misses its window.
+
+With bus_clock, the bus keeps its own clock instead of the wall clock: SYNC number k is
+put at t0 + k x period (the master's SYNC timer; t0 = when the first SYNC finds the bus
+free after the start-up's SDO traffic), every frame begins when the bus is free and
+lasts its bit time, and nothing sleeps. The drives' Python compute time then costs no bus
+time (a real drive answers a SYNC in microseconds), so a master running in lockstep (free
+timing) gets a 1 kHz bus judged exactly. Each cycle's TPDO window is judged in bus time: a
+TPDO whose last bit is later than window_s after its cycle's start is not delivered (the
+real-time master has closed its window by then and drains such a frame as stale), and is
+recorded in late_frames.
 """
 from __future__ import annotations
 
@@ -56,8 +66,18 @@ class UdpCanBus(can.BusABC):
         self.sent = 0
         self.bit_rate = bit_rate
         self._free_at = 0.0  # time.monotonic() when the bus is idle again
-        self._bus_lock = threading.Lock()
+        self._bus_lock = threading.RLock()
         self.on_receive: Callable[[int], None] | None = None
+        self.bus_clock = False
+        self.period = 1e-3            # bus clock: the SYNC period (s)
+        self.window_s = 0.0           # bus clock: the TPDO window judged (s after the cycle's start), 0 = none
+        self.syncs = 0                # bus clock: SYNCs seen (cycle k starts at t0 + (k - 1) x period)
+        self._t0 = 0.0
+        self._cycle_start = 0.0
+        self.first_judged = 0         # bus clock: the first cycle whose window was judged
+        self._last_tpdo = -1.0        # this cycle's last TPDO end (bus s after the start), -1 = none
+        self.windows_us: list[float] = []   # per judged cycle: cycle start to its last TPDO (us)
+        self.late_frames: list[dict[str, float]] = []
         super().__init__(channel=port, **kwargs)
 
     def _occupy(self, n: int, start: float) -> float:
@@ -67,8 +87,51 @@ class UdpCanBus(can.BusABC):
             self._free_at = begin + frame_bits(n) / self.bit_rate
             return self._free_at
 
+    def _close_cycle(self) -> None:
+        """Bus clock: record the window of the cycle that ends (if it was judged)."""
+        if self.window_s > 0 and self._last_tpdo >= 0:
+            self.windows_us.append(self._last_tpdo * 1e6)
+        self._last_tpdo = -1.0
+
+    def _on_master_frame(self, can_id: int, n: int) -> None:
+        """Bus clock: the master's frame on the bus (a SYNC opens the next cycle)."""
+        with self._bus_lock:
+            self._master_frame_locked(can_id, n)
+
+    def _master_frame_locked(self, can_id: int, n: int) -> None:
+        if can_id == 0x080:
+            self._close_cycle()
+            self.syncs += 1
+            if self.syncs == 1:
+                self._t0 = self._free_at
+            self._cycle_start = self._t0 + (self.syncs - 1) * self.period
+            self._occupy(n, self._cycle_start)
+        else:
+            self._occupy(n, self._free_at)
+
+    def _send_on_bus_clock(self, msg: can.Message) -> bool:
+        """Bus clock: occupy the bus; False if the frame is a TPDO that misses its window."""
+        with self._bus_lock:
+            return self._send_locked(msg)
+
+    def _send_locked(self, msg: can.Message) -> bool:
+        end = self._occupy(len(msg.data), self._free_at) - self._cycle_start
+        if not 0x180 <= msg.arbitration_id <= 0x4FF:  # not a TPDO (SDO answers, heartbeats)
+            return True
+        if self.window_s > 0 and not self.first_judged:
+            self.first_judged = self.syncs
+        if self.window_s > 0 and end > self.window_s:
+            self.late_frames.append({"cycle": self.syncs, "cob_id": msg.arbitration_id,
+                                     "end_us": end * 1e6, "window_us": self.window_s * 1e6})
+            return False
+        self._last_tpdo = max(self._last_tpdo, end)
+        return True
+
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        if self.bit_rate > 0:  # the frame is on the wire until its last bit: then it arrives
+        if self.bit_rate > 0 and self.bus_clock:
+            if not self._send_on_bus_clock(msg):
+                return
+        elif self.bit_rate > 0:  # the frame is on the wire until its last bit: then it arrives
             end = self._occupy(len(msg.data), time.monotonic())
             while (left := end - time.monotonic()) > 0:
                 if left > 3e-4:
@@ -94,7 +157,9 @@ class UdpCanBus(can.BusABC):
             can_id, data = decode(datagram)
         except ValueError:
             return None, False
-        if self.bit_rate > 0:
+        if self.bit_rate > 0 and self.bus_clock:
+            self._on_master_frame(can_id, len(data))
+        elif self.bit_rate > 0:
             self._occupy(len(data), time.monotonic())
         if self.on_receive is not None:
             self.on_receive(can_id)
@@ -102,5 +167,6 @@ class UdpCanBus(can.BusABC):
                            dlc=len(data)), False
 
     def shutdown(self) -> None:
+        self._close_cycle()
         super().shutdown()
         self._sock.close()

@@ -1,0 +1,66 @@
+"""1 kHz through the bus model on its own clock (virtual_drives/udp_bus.py, bus_clock).
+
+What this proves: the real C master and the python-canopen drives exchange every frame of a
+1 kHz crossing (SYNC, TPDOs, RPDOs, heartbeats) over the loopback bus, and the bus, which
+costs each frame its worst-case bit time at the given bit rate and queues frames behind each
+other, judges every cycle's TPDO window in bus time. With the shipped layout at 1 Mbit/s
+every TPDO ends inside the window; with a bus too slow for that layout (500 kbit/s, the
+config planned 1 Mbit/s) the first judged cycle misses, the master sees it through its
+normal TPDO path (cia402_collect: the frame never arrives) and stops safely. The window is
+judged from the first SYNC after both drives report Operation Enabled: that SYNC is still in
+the master's enable sequence (it learns of the enable from the TPDO that answers it), so
+with tpdo_max_missed = 1 the master stops there, before its first control cycle, where the
+real-time master on such a bus would stop at its first control cycle.
+
+What it does not prove: the master's wall-clock timing (it runs in lockstep, free timing:
+the real-time path is tested at 250 Hz in test_bench_hil.py); drives answering a SYNC at
+once (zero compute time, real drives take microseconds); bit errors, arbitration against
+third-party traffic, or the drives' heartbeats at their real rate per bus second (they run
+on the wall clock, which passes slower than bus time here).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .harness import base_config, check_log_complete, crossed, drives_for, run_bench, write_toml
+
+WINDOW = 0.5  # tpdo_window, as the shipped cia402.toml
+
+
+def _run(tmp: Path, traj: Path, bit_rate: int, cfg: dict) -> tuple:
+    cfg["cia402"].update(bit_rate=1000000, tpdo_window=WINDOW)
+    extra = ["--bit-rate", str(bit_rate), "--bus-clock", "--tpdo-window", str(WINDOW)]
+    with drives_for(tmp, cfg, traj, extra) as d:
+        run = run_bench(write_toml(tmp / "bus.toml", cfg), traj, tmp / "bus.csv")
+        events = d.stop()
+    return run, events[-1]
+
+
+def test_1khz_default_layout_fits_the_window_in_bus_time(crossing: Path, tmp_path: Path) -> None:
+    run, end = _run(tmp_path, crossing, 1000000, base_config("cia402", "free"))
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    assert end["event"] == "exit" and end["bus_late_count"] == 0, end.get("bus_late")
+    w = np.array(end["bus_windows_us"])
+    assert len(w) >= len(log["t"]), (len(w), len(log["t"]))  # every loop cycle was judged
+    assert w.max() <= WINDOW * 1000.0, w.max()
+    stats = [ln for ln in run.trailer() if ln.startswith("stats cycles")][0]
+    assert " stale 0" in stats or "stale 0 " in stats, stats
+
+
+def test_1khz_bus_too_slow_misses_on_the_first_cycle_and_stops(crossing: Path, tmp_path: Path) -> None:
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(tpdo_timeout="20 ms", tpdo_max_missed=1)
+    run, end = _run(tmp_path, crossing, 500000, cfg)
+    assert run.returncode == 1, run.stderr
+    assert "missing or late" in run.stderr, run.stderr
+    late = end["bus_late"]
+    assert late and late[0]["cycle"] == end["bus_first_judged_cycle"], (late, end)
+    assert late[0]["end_us"] > late[0]["window_us"]
+    assert end["bus_windows_us"] == [] or max(end["bus_windows_us"]) <= WINDOW * 1000.0
+    assert any(ln.startswith("result fault fault_code=103") for ln in run.trailer()), run.trailer()
+    assert "1 consecutive cycles" in run.stderr, run.stderr  # the first miss stops it
+    assert all(s != "Operation Enabled" for s in end["states"]) and end["torque"] == [0.0, 0.0], end
