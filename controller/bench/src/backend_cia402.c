@@ -278,6 +278,7 @@ int bench_cia402_check(const bench_config *cfg_in, FILE *out, char *msg, size_t 
                 cc->abort_connection_option, cc->quick_stop_option);
         if (cc->drive_heartbeat_timeout > 0) fprintf(out, "drive heartbeat consumer timeout %g ms\n",
                                                      cc->drive_heartbeat_timeout * 1e3);
+        if (cc->rpdo_timeout > 0) fprintf(out, "RPDO deadline monitoring 0x1400:5 = %g ms\n", cc->rpdo_timeout * 1e3);
         if (cfg_in->cia402.homing)
             fprintf(out, "homing (methods %d, %d) is configured: not run by --check (it enables the drives)\n",
                     cfg_in->cia402.homing_method[0], cfg_in->cia402.homing_method[1]);

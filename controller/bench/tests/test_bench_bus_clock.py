@@ -20,6 +20,7 @@ on the wall clock, which passes slower than bus time here).
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +49,7 @@ def test_1khz_default_layout_fits_the_window_in_bus_time(crossing: Path, tmp_pat
     assert len(w) >= len(log["t"]), (len(w), len(log["t"]))  # every loop cycle was judged
     assert w.max() <= WINDOW * 1000.0, w.max()
     stats = [ln for ln in run.trailer() if ln.startswith("stats cycles")][0]
-    assert " stale 0" in stats or "stale 0 " in stats, stats
+    assert re.search(r"\bstale 0\b", stats), stats
 
 
 def test_1khz_bus_too_slow_misses_on_the_first_cycle_and_stops(crossing: Path, tmp_path: Path) -> None:

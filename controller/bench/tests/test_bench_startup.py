@@ -79,7 +79,8 @@ def test_dry_run_never_enables(crossing: Path, tmp_path: Path) -> None:
         cfg["cia402"].update(counts_per_rev=1 << 20, velocity_unit="0.001 rpm",
                              vendor_id=[0x22D2, 0x22D2], product_code=[0x4C01, 0x4C01],
                              # a configured homing run enables the drives: --check skips it
-                             homing_method=[37, 37], home_position=[1.0, 2.0])
+                             homing_method=[37, 37], home_position=[1.0, 2.0],
+                             rpdo_timeout="10 ms")
         path = write_toml(tmp_path / "dry.toml", cfg)
         p = subprocess.run([str(BENCH), "--check", "--config", str(path)], capture_output=True,
                            text=True, timeout=60)
@@ -88,7 +89,8 @@ def test_dry_run_never_enables(crossing: Path, tmp_path: Path) -> None:
     out = p.stdout
     for w in ("vendor id 0x1018:1", "0x000022D2", "SI unit velocity 0x60A9", "0xFDB44700",
               "encoder 0x608F inc/rev", "1048576/1", "rated torque (N.m, motor)", "0.8",
-              "joint angle (rad)", "load", "SYNC to last TPDO", "not run by --check"):
+              "joint angle (rad)", "load", "SYNC to last TPDO", "not run by --check",
+              "RPDO deadline monitoring 0x1400:5 = 10 ms"):
         assert w in out, (w, out)
     assert "no drive was enabled" in p.stderr
     _never_enabled(events)
