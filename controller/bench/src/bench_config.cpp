@@ -280,6 +280,28 @@ void parse_controller(Section &c, fbc_config &k, const std::string &where) {
         throw ConfigError(where + ": [controller] " + msg);
 }
 
+// [estimator]: the assembly-mode estimator and failed-crossing supervision (fault 12), with
+// co_sim's scenario names; absent keys keep the library's defaults (off).
+void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
+    k.mode_estimator = e.boolean("enabled", k.mode_estimator != 0) ? 1 : 0;
+    fbc_mode_config &m = k.mode;
+    m.window = int(e.integer_d("window", 4, FBC_MODE_MAX_WINDOW, m.window));
+    m.sigma_q = e.num_d("sigma_q", "angle", 0, 1, m.sigma_q);
+    m.decide_llr = e.num_d("decide_llr", "ratio", 0, 1e6, m.decide_llr, true);
+    m.kappa_band = e.num_d("kappa_band", "ratio", 0, 1, m.kappa_band, true);
+    m.delay_steps = int(e.integer_d("delay_steps", 0, FBC_MODE_MAX_DELAY - 1, m.delay_steps));
+    m.fit_extra = int(e.integer_d("fit_extra", 0, 2, m.fit_extra));
+    m.confirm = int(e.integer_d("confirm", 1, FBC_MODE_MAX_WINDOW, m.confirm));
+    k.mode_ref_margin = e.num_d("ref_margin", "ratio", 0, 1, k.mode_ref_margin);
+    const char *react = k.failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop";
+    k.failed_crossing_reaction = e.str("reaction", {"stop", "hold"}, react) == "hold" ? FBC_REACT_HOLD
+                                                                                     : FBC_REACT_STOP;
+    e.finish();
+    char msg[256];
+    if (fbc_config_check(&k, msg, sizeof msg) != 0)
+        throw ConfigError(where + ": [estimator] " + msg);
+}
+
 void parse_fmu(Section &f, bench_fmu_config &fmu, const std::string &base_dir) {
     std::string path = f.str("path", {}, nullptr);
     if (!path.empty() && path[0] != '/' && !base_dir.empty()) path = base_dir + "/" + path;
@@ -487,12 +509,13 @@ void check_stale(Section &ctrl, const bench_config &cfg) {
 
 void parse_all(const toml::table &root, const std::string &where, const std::string &base_dir,
                bench_config &cfg) {
-    static const std::set<std::string> sections = {"run", "start", "controller", "fmu", "cia402"};
+    static const std::set<std::string> sections = {"run", "start", "controller", "estimator", "fmu",
+                                                  "cia402"};
     for (const auto &[k, v] : root) {
         std::string key(k.str());
         if (!sections.count(key))
             throw ConfigError(where + ":" + std::to_string(v.source().begin.line) + ": unknown section [" +
-                              key + "] (known: run, start, controller, fmu, cia402)");
+                              key + "] (known: run, start, controller, estimator, fmu, cia402)");
         if (!v.is_table()) throw ConfigError(where + ": " + key + " must be a table [" + key + "]");
     }
     Section run(root["run"].as_table(), "run", where);
@@ -519,6 +542,8 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
     Section ctrl(root["controller"].as_table(), "controller", where);
     if (!root["controller"]) ctrl.fail("variant", ": missing (required), and so is the whole [controller] section");
     parse_controller(ctrl, cfg.ctrl, where);
+    Section est(root["estimator"].as_table(), "estimator", where);
+    parse_estimator(est, cfg.ctrl, where);
 
     if (root["fmu"] || cfg.backend == BENCH_BACKEND_FMU) {
         Section fmu(root["fmu"].as_table(), "fmu", where);

@@ -1,0 +1,131 @@
+"""The bench's assembly-mode estimate ([estimator]) is the library's: the fmu backend's log
+replayed through the binding's estimator gives the same mode_est / mode_conf row by row; and a
+crossing that falls back (the drive limit lowered) trips fault 12 on the bench."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import fivebar_params
+from co_sim import trajectory_file
+from controller.binding import ModeEstimator
+
+from .harness import base_config, run_bench, write_toml
+
+FAULT_FAILED_CROSSING = 12
+
+
+def run_with_estimator(tmp: Path, trajectory: Path, **estimator: Any):
+    cfg = base_config("fmu", "free")
+    cfg["estimator"] = {"enabled": True, **estimator}
+    return cfg, run_bench(write_toml(tmp / "sil.toml", cfg), trajectory, tmp / "bench.csv")
+
+
+def replay(log: dict[str, np.ndarray], n: int, **settings: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The binding's estimator fed the bench's measured q and its previous torque command."""
+    est = ModeEstimator(int(np.sign(log["kappa_ref"][0])), fivebar_params.load(), **settings)
+    mode, conf = np.zeros(n, dtype=int), np.zeros(n)
+    tau_prev = (0.0, 0.0)
+    for i in range(n):
+        o = est.update(float(log["t"][i]), (float(log["q1"][i]), float(log["q2"][i])), tau_prev)
+        mode[i], conf[i] = o.mode, o.confidence
+        tau_prev = (float(log["tau1"][i]), float(log["tau2"][i]))
+    return mode, conf
+
+
+def controller_rows(log: dict[str, np.ndarray], trajectory: Path, settle: float = 0.2) -> int:
+    """Rows the controller stepped (the stop ramp after them does not run the law)."""
+    t_last = float(trajectory_file.read(trajectory).col("t")[-1])
+    return int(np.count_nonzero(log["t"] < t_last + settle + 0.5e-3))
+
+
+def test_bench_estimate_equals_library(robust: Path, tmp_path: Path) -> None:
+    _, run = run_with_estimator(tmp_path, robust)
+    assert run.returncode == 0, run.stderr
+    log = run.log()
+    n = controller_rows(log, robust)
+    assert 0 < n < len(log["t"])
+    mode, conf = replay(log, n)
+    assert np.array_equal(log["mode_est"][:n], mode)
+    assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
+    # the crossing is seen: the estimate ends decided in the other mode, with confidence
+    assert mode[-1] == -mode[0] != 0 and conf[-1] > 0.5
+    # the comparison can fail: another window gives another estimate
+    mode10, conf10 = replay(log, n, window=10)
+    assert not (np.array_equal(mode10, mode) and np.allclose(conf10, conf, atol=1e-12))
+
+
+def test_bench_window_setting_reaches_the_estimator(robust: Path, tmp_path: Path) -> None:
+    _, run = run_with_estimator(tmp_path, robust, window=10)
+    assert run.returncode == 0, run.stderr
+    log = run.log()
+    n = controller_rows(log, robust)
+    mode, conf = replay(log, n, window=10)
+    assert np.array_equal(log["mode_est"][:n], mode)
+    assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
+
+
+def test_failed_crossing_trips_fault_12_on_the_bench(robust: Path, tmp_path: Path) -> None:
+    """The drive limit lowered (as co_sim/failed_crossings.py's "falls back" case): the robot
+    falls back while the reference goes on; the estimate says so and the bench stops. The
+    following-error limit is loosened (0.1 -> 0.3 rad): at 0.1 it stops this run first, at 87 ms,
+    before the reference has left the band."""
+    cfg = base_config("fmu", "free")
+    cfg["controller"]["tau_max"] = "0.03 N.m"
+    cfg["controller"]["following_error_max"] = 0.3
+    cfg["estimator"] = {"enabled": True, "reaction": "stop"}
+    run = run_bench(write_toml(tmp_path / "sil.toml", cfg), robust, tmp_path / "bench.csv")
+    assert run.returncode != 0
+    log = run.log()
+    hits = np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)
+    assert len(hits), f"no fault 12; faults {set(log['fault_code'].tolist())}: {run.stderr}"
+    i = int(hits[0])
+    start = int(np.sign(log["kappa_ref"][0]))
+    # the plant's true mode at the fault is the start mode: the crossing did fail
+    assert np.sign(log["kappa"][i]) == start
+    line = next(ln for ln in run.stderr.splitlines() if "fault 12" in ln)
+    assert f"t = {log['t'][i]:.4f} s" in line, line  # the time, the estimate, its confidence
+    assert f"robot in mode {start:+d} (confidence {log['mode_conf'][i - 1]:.3f}, estimated)" \
+        in line, line
+    # without the estimator the same run is not stopped for a failed crossing
+    cfg["estimator"]["enabled"] = False
+    off = run_bench(write_toml(tmp_path / "off.toml", cfg), robust, tmp_path / "off.csv")
+    assert not np.any(off.log()["fault_code"] == FAULT_FAILED_CROSSING)
+
+
+def _estimator(**keys: Any) -> dict:
+    cfg = base_config("fmu", "free")
+    cfg["estimator"] = keys
+    return cfg
+
+
+BAD_ESTIMATOR = {
+    "unknown key": (_estimator(windw=20), ["[estimator] windw", "unknown key", "window"]),
+    "window range": (_estimator(window=3), ["[estimator] window = 3", "out of range [4, 200]"]),
+    "window type": (_estimator(window=20.5), ["[estimator] window = 20.5", "must be an integer"]),
+    "enabled type": (_estimator(enabled="yes"), ["[estimator] enabled", "true or false"]),
+    "band range": (_estimator(kappa_band=1.0), ["[estimator]", "kappa_band = 1", "(0, 1)"]),
+    "band zero": (_estimator(kappa_band=0.0), ["[estimator] kappa_band = 0.0", "out of range (0"]),
+    "decide": (_estimator(decide_llr=-1.0), ["[estimator] decide_llr = -1.0", "out of range"]),
+    "delay": (_estimator(delay_steps=8), ["[estimator] delay_steps = 8", "out of range [0, 7]"]),
+    "confirm": (_estimator(confirm=0), ["[estimator] confirm = 0", "out of range [1, 200]"]),
+    "fit_extra": (_estimator(fit_extra=3), ["[estimator] fit_extra = 3", "out of range [0, 2]"]),
+    "ref margin": (_estimator(ref_margin=2.0), ["[estimator] ref_margin = 2.0", "out of range"]),
+    "sigma unit": (_estimator(sigma_q="1 mm"), ["[estimator] sigma_q", "unit 'mm' is wrong"]),
+    "reaction": (_estimator(reaction="brake"), ["[estimator] reaction = \"brake\"", "stop, hold"]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_ESTIMATOR))
+def test_bad_estimator_key_rejected_naming_it(crossing: Path, tmp_path: Path, name: str) -> None:
+    cfg, words = BAD_ESTIMATOR[name]
+    path = write_toml(tmp_path / "bad.toml", cfg)
+    run = run_bench(path, crossing, tmp_path / "never.csv")
+    assert run.returncode == 2, run.stderr
+    assert str(path) in run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    assert not (tmp_path / "never.csv").exists()
