@@ -14,7 +14,7 @@ from fivebar_params import Params
 
 from .fmu import Fmu, FmuError
 
-INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
+INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle")
 # in the order of master.STEP_FIELDS
 OUTPUTS = ("tauDemand[1]", "tauDemand[2]", "qRef[1]", "qRef[2]", "qdRef[1]", "qdRef[2]",
            "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode", "modeEstimate",
@@ -49,6 +49,7 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
                       "modeKappaBand": e["kappa_band"], "modeDelaySteps": int(e["delay_steps"]),
                       "modeRefMargin": e["ref_margin"], "modeConfirm": int(e["confirm"]),
                       "modeFitExtra": int(e["fit_extra"]),
+                      "passiveSensor": bool(e.get("passive_sensor", False)),
                       "failedCrossingReaction": {"stop": 0, "hold": 1}[e["reaction"]]})
     for i in (1, 2):
         start.update({f"kp[{i}]": wn * wn, f"kd[{i}]": 2 * zeta * wn, f"tauMax[{i}]": settings["tau_max"]})
@@ -63,6 +64,7 @@ class FmuController:
     def __init__(self, fmu: Path, model: Params, settings: dict[str, Any], trajectory: Path,
                  period: float, start_time: float) -> None:
         self.period = period
+        self.phi1 = 0.0  # passiveAngle: read by the FMU only when passiveSensor is true
         if not Path(trajectory).is_file():
             raise FmuError(f"trajectory {trajectory} for {fmu}: does not exist")
         try:
@@ -72,7 +74,11 @@ class FmuController:
             raise FmuError(f"{e} (its trajectory.file is {trajectory})") from None
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
-        return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2)))
+        return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2, self.phi1)))
+
+    def set_passive_angle(self, phi1: float) -> None:
+        """The passive-joint sensor's reading for the next step (the FMU's passiveAngle)."""
+        self.phi1 = phi1
 
     def close(self) -> None:
         self.fmu.free()

@@ -60,6 +60,8 @@ class ControllerAdapter(Protocol):
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple: ...
 
+    def set_passive_angle(self, phi1: float) -> None: ...
+
     def close(self) -> None: ...
 
 
@@ -186,10 +188,6 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
                                s.plant["fmi_version"])
     except FmuError as e:
         raise CoSimError(str(e)) from None
-    if settings["estimator"]["passive_sensor"] and impl != "binding":
-        ctrl.close()
-        raise CoSimError("[estimator] passive_sensor = true needs [controller] implementation = "
-                         "'binding' (the controller FMU has no passive-joint input)")
     script = Script(s.disturbances, _crossing_time(traj))
     hold = settings["estimator"]["enabled"] and settings["estimator"]["reaction"] == "hold"
     inputs = PLANT_INPUTS + (FEXT_INPUTS if script.uses_fext else ())
@@ -214,7 +212,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
             q1, q2, qd1, qd2, x, yy, kappa, resid, phi1 = y
             m1, m2, v1, v2 = enc.measure(q1, q2, qd1, qd2)
             if settings["estimator"]["passive_sensor"]:
-                ctrl.set_passive_angle(phi1)  # type: ignore[attr-defined]
+                ctrl.set_passive_angle(phi1)
             c = ctrl.step(t, m1, m2, v1, v2)
             fault = c[10]
             # sent this sample: the clipped demand (zero on a fault, as the controller does,

@@ -82,6 +82,20 @@ def test_passive_joint_sensor_reads_the_mode():
         "caught at the first step the supervisor looks"
 
 
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_controller_fmu_reads_the_passive_joint_sensor_as_the_library(fmi_version):
+    """The FMU's passiveAngle input (passiveSensor = true) gives the binding's outputs, step by
+    step: the mode read from the sensor, the failed crossing caught at the same step."""
+    s = fc.case_scenario(FALLS_BACK, False).with_changes("estimator", passive_sensor=True) \
+        .with_changes("plant", fmi_version=fmi_version)
+    log_b, log_f = simulate(s).log, simulate(s, implementation="fmu").log
+    for c in ("mode_est", "mode_conf", "crossing_state", "fault_code", "tau1", "tau2"):
+        np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
+    k = int(np.flatnonzero(log_f["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert np.all(np.abs(log_f["mode_est"][:k + 1]) == 1), "read at every step, never undecided"
+    assert np.all(log_f["mode_conf"][:k + 1] == 1.0)
+
+
 @pytest.mark.parametrize("table,needle", [
     ({"input": "tau[9]", "value": 1.0, "start": 0.1, "duration": 0.01}, "input = 'tau[9]'"),
     ({"input": "fext.x", "value": 1.0, "start": 0.1}, "missing key [[disturbance]] #1 duration"),

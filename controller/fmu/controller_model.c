@@ -31,6 +31,7 @@ typedef struct {
     fbc_trajectory *traj;
     fbc_controller *ctrl;
     double t, q[2], qd[2];
+    double phi1;      /* passiveAngle: the passive-joint sensor's reading */
     int pending;      /* inputs set since the last control step */
     int last_fault;   /* fault already logged */
     fbc_output out;
@@ -39,7 +40,7 @@ typedef struct {
 /* What an FMU state holds besides the controller's own state. */
 typedef struct {
     unsigned magic;
-    double t, q[2], qd[2];
+    double t, q[2], qd[2], phi1;
     int pending, last_fault;
     fbc_output out;
 } saved;
@@ -53,6 +54,7 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_Q_2: return &m->q[1];
     case FBC_VR_QD_1: return &m->qd[0];
     case FBC_VR_QD_2: return &m->qd[1];
+    case FBC_VR_PASSIVEANGLE: return &m->phi1;
     case FBC_VR_KP_1: return &c->kp[0];
     case FBC_VR_KP_2: return &c->kp[1];
     case FBC_VR_KD_1: return &c->kd[0];
@@ -100,6 +102,7 @@ static void control_step(model *m)
 {
     if (!m->ctrl || !m->pending) return;
     m->pending = 0;
+    if (m->cfg.passive_sensor) fbc_set_passive_angle(m->ctrl, m->phi1);
     fbc_step(m->ctrl, m->t, m->q, m->qd, &m->out);
     if (m->out.fault && !m->last_fault)
         fmu_logf(m->env, FMU_WARNING, FMU_LOG_WARNING, "t = %g: controller fault %d: %s", m->t,
@@ -116,7 +119,7 @@ static fmu_status set_real(void *mv, uint32_t vr, double v)
         return FMU_ERROR;
     }
     *p = v;
-    if (vr >= FBC_VR_Q_1 && vr <= FBC_VR_QD_2) m->pending = 1; /* an input */
+    if ((vr >= FBC_VR_Q_1 && vr <= FBC_VR_QD_2) || vr == FBC_VR_PASSIVEANGLE) m->pending = 1; /* an input */
     return FMU_OK;
 }
 
@@ -147,6 +150,10 @@ static fmu_status set_boolean(void *mv, uint32_t vr, int v)
     }
     if (vr == FBC_VR_MODEESTIMATOR) {
         m->cfg.mode_estimator = v ? 1 : 0;
+        return FMU_OK;
+    }
+    if (vr == FBC_VR_PASSIVESENSOR) {
+        m->cfg.passive_sensor = v ? 1 : 0;
         return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Boolean", vr);
@@ -229,6 +236,7 @@ static fmu_status get_boolean(void *mv, uint32_t vr, int *v)
     case FBC_VR_SATURATED_2: *v = m->out.saturated[1]; return FMU_OK;
     case FBC_VR_BLEND: *v = m->cfg.blend; return FMU_OK;
     case FBC_VR_MODEESTIMATOR: *v = m->cfg.mode_estimator; return FMU_OK;
+    case FBC_VR_PASSIVESENSOR: *v = m->cfg.passive_sensor; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a Boolean", vr);
     return FMU_ERROR;
@@ -373,7 +381,7 @@ static fmu_status state_save(void *mv, void *buf)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "no FMU state before exitInitializationMode");
         return FMU_ERROR;
     }
-    saved s = {STATE_MAGIC, m->t, {m->q[0], m->q[1]}, {m->qd[0], m->qd[1]}, m->pending,
+    saved s = {STATE_MAGIC, m->t, {m->q[0], m->q[1]}, {m->qd[0], m->qd[1]}, m->phi1, m->pending,
                m->last_fault, m->out};
     s.out.fault_message = NULL;
     memcpy(buf, &s, sizeof s);
@@ -395,6 +403,7 @@ static fmu_status state_restore(void *mv, const void *buf)
     m->t = s.t;
     memcpy(m->q, s.q, sizeof m->q);
     memcpy(m->qd, s.qd, sizeof m->qd);
+    m->phi1 = s.phi1;
     m->pending = s.pending;
     m->last_fault = s.last_fault;
     m->out = s.out;

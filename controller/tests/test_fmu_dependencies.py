@@ -1,7 +1,8 @@
-"""The controller FMU's ModelStructure: every output declares its dependency on the four
-inputs q[1..2], qd[1..2] (FMI 2 and 3), and that is true at run time: at one communication
-point, with no doStep, the outputs follow the inputs last set and equal those of an
-instance that saw only those inputs."""
+"""The controller FMU's ModelStructure: every output declares its dependency on the five
+inputs q[1..2], qd[1..2], passiveAngle (FMI 2 and 3), and that is true at run time for the
+motion inputs (the sensor is off by default): at one communication point, with no doStep,
+the outputs follow the inputs last set and equal those of an instance that saw only those
+inputs."""
 from __future__ import annotations
 
 import shutil
@@ -16,12 +17,13 @@ from plant import fmi2_callbacks
 
 FMU2 = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 FMU3 = b.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"
-INPUTS = ["q[1]", "q[2]", "qd[1]", "qd[2]"]
+INPUTS = ["q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle"]
+MOTION = INPUTS[:4]  # the passive-joint sensor is off by default
 COUNTERS = {"steps"}  # counts control steps: one more per new set of inputs, by design
 
 
 @pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
-def test_every_output_declares_the_four_inputs(path):
+def test_every_output_declares_the_five_inputs(path):
     md = read_model_description(str(path))
     outs = md.outputs
     assert {u.variable.name for u in outs} == \
@@ -48,9 +50,9 @@ def test_outputs_are_constant_in_initialization_mode(unzipped):
         vr = {v.name: v.valueReference for v in md.modelVariables}
         outs = [v.valueReference for v in md.modelVariables
                 if v.causality == "output" and v.type == "Real"]
-        fmu.setReal([vr[n] for n in INPUTS], [1.9, 1.4, 0.1, -0.1])
+        fmu.setReal([vr[n] for n in MOTION], [1.9, 1.4, 0.1, -0.1])
         a = fmu.getReal(outs)
-        fmu.setReal([vr[n] for n in INPUTS], [1.8, 1.3, -0.2, 0.3])
+        fmu.setReal([vr[n] for n in MOTION], [1.8, 1.3, -0.2, 0.3])
         assert fmu.getReal(outs) == a and not any(a), messages
     finally:
         fmu.freeInstance()
@@ -72,7 +74,7 @@ class Ctrl:
         self.fmu.exitInitializationMode()
 
     def set_inputs(self, x: list[float]) -> None:
-        self.fmu.setReal([self.vr[n] for n in INPUTS], x)
+        self.fmu.setReal([self.vr[n] for n in MOTION], x)
 
     def outputs(self) -> dict[str, float]:
         get = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
