@@ -102,6 +102,7 @@ target_include_directories(platform_driver PRIVATE ${FB_GEN} ${FBC_GEN_DIR} fmi 
 target_link_libraries(platform_driver PRIVATE ${CMAKE_DL_LIBS} m)
 set_target_properties(platform_driver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 if(FMU_CROSS)
+  # the generated headers as files too: a target name alone never re-runs these commands
   set(drv_src ${CMAKE_CURRENT_SOURCE_DIR}/tests/platform_driver.c)
   set(drv_flags -std=c11 -O2 -Wall -Wextra -Werror -I${FB_GEN} -I${FBC_GEN_DIR} -I${FMI_HEADERS_DIR}
     -I${CMAKE_CURRENT_SOURCE_DIR}/fmi)
@@ -109,13 +110,13 @@ if(FMU_CROSS)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/bin/x86_64-windows
     COMMAND ${FMU_MINGW_CC} ${drv_flags} -D__USE_MINGW_ANSI_STDIO=1 -static ${drv_src}
             -o ${CMAKE_BINARY_DIR}/bin/x86_64-windows/platform_driver.exe
-    DEPENDS ${drv_src} ${FB_HEADER} FiveBarController_variables
+    DEPENDS ${drv_src} ${FB_HEADER} ${FBC_GEN_DIR}/controller_variables.h FiveBarController_variables
     COMMENT "Cross-compiling the win64 platform driver")
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/bin/aarch64-linux
     COMMAND ${FMU_AARCH64_CC} ${drv_flags} ${drv_src} -o ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver
             -ldl -lm
-    DEPENDS ${drv_src} ${FB_HEADER} FiveBarController_variables
+    DEPENDS ${drv_src} ${FB_HEADER} ${FBC_GEN_DIR}/controller_variables.h FiveBarController_variables
     COMMENT "Cross-compiling the aarch64 platform driver")
   add_custom_target(platform_drivers ALL DEPENDS ${CMAKE_BINARY_DIR}/bin/x86_64-windows/platform_driver.exe
     ${CMAKE_BINARY_DIR}/bin/aarch64-linux/platform_driver)
