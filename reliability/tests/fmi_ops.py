@@ -130,7 +130,9 @@ class _Runner:
             fn = getattr(f, GETTERS[self.info.fmi][typ])
             st, values = self._call(fn, list(vrs))
             if values is not None:  # strings as text, numbers as floats (JSON for the parent)
+                # fmpy gives FMI 2 strings as bytes, FMI 3 strings as str
                 values = [v.decode("utf-8", "replace") if isinstance(v, bytes) else
+                          v if isinstance(v, str) else
                           (None if v is None else float(v)) for v in values]
         elif kind == "setup":  # FMI 2 SetupExperiment
             _, tol, start, stop = op
