@@ -165,3 +165,21 @@ def run(plant: Plant, stop: float, h: float, outputs: list[str],
         plant.step(ts[k], ts[k + 1] - ts[k])  # the time grid of fmpy.simulate_fmu
         out[k + 1] = plant.get_many(outputs)
     return ts, out
+
+
+# The smallest variable table the generator tests start from (one input, one output).
+MINIMAL_TABLE = """
+[model]
+modelIdentifier = "Demo"
+description = "demo"
+[[variable]]
+name = "u"
+causality = "input"
+unit = "N.m"
+start = 0.0
+description = "a torque"
+[[variable]]
+name = "y"
+causality = "output"
+unit = "rad"
+"""

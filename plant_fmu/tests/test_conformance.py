@@ -16,7 +16,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
-from plant_fmu.tests.conftest import BUILD, FMU2, FMU3, Plant
+from plant_fmu.tests.conftest import BUILD, FMU2, FMU3, MINIMAL_TABLE, Plant
 from plant_fmu.tools.fmu_docs import fmi_headers_license, fmpy_c_code
 from plant_fmu.tools.fmu_modeldesc import interface_token, load_table
 
@@ -160,21 +160,7 @@ def test_token_is_the_fingerprint_of_the_table(name):
                         token)
 
 
-MINIMAL = """
-[model]
-modelIdentifier = "Demo"
-description = "demo"
-[[variable]]
-name = "u"
-causality = "input"
-unit = "N.m"
-start = 0.0
-description = "a torque"
-[[variable]]
-name = "y"
-causality = "output"
-unit = "rad"
-"""
+MINIMAL = MINIMAL_TABLE
 
 
 @pytest.mark.parametrize("change,new_token", [

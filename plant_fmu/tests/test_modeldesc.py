@@ -7,25 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from plant_fmu.tests.conftest import MINIMAL_TABLE
 from plant_fmu.tools.fmu_modeldesc import (TableError, c_header, fmi2_xml, fmi3_xml,
                                             interface_token, load_table, markdown_table)
 
 TABLE = Path(__file__).resolve().parents[1] / "model" / "variables.toml"
 
-MINIMAL = """
-[model]
-modelIdentifier = "Demo"
-description = "demo"
-[[variable]]
-name = "u"
-causality = "input"
-unit = "N.m"
-start = 0.0
-[[variable]]
-name = "y"
-causality = "output"
-unit = "rad"
-"""
+MINIMAL = MINIMAL_TABLE
 
 
 def _table(tmp_path: Path, text: str):  # noqa: ANN202

@@ -9,29 +9,18 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
+from plant_fmu.tests.conftest import MINIMAL_TABLE
 from plant_fmu.tools.fmu_modeldesc import (TableError, c_header, fmi2_xml, fmi3_xml, load_table,
                                             markdown_table)
 
-TABLE = """
-[model]
-modelIdentifier = "Demo"
-description = "demo"
-[[variable]]
-name = "u"
-causality = "input"
-unit = "N.m"
-start = 0.0
-[[variable]]
+TABLE = MINIMAL_TABLE.replace('[[variable]]\nname = "y"', '''[[variable]]
 name = "traj.file"
 type = "String"
 causality = "parameter"
 start = "dir/caf\u00e9 \\"x\\".csv"
 description = "a path"
 [[variable]]
-name = "y"
-causality = "output"
-unit = "rad"
-"""
+name = "y"''')
 START = 'dir/caf\u00e9 "x".csv'
 
 

@@ -49,6 +49,22 @@ def _enabled_torque(events: list[dict]) -> list[float]:
     return events[-1]["torque"]
 
 
+def _kill_9_mid_crossing(tmp_path: Path, cfg: dict, crossing: Path, log: Path,
+                         timeout: float) -> tuple[float, list[dict]]:
+    """Run the bench on the virtual drives, kill -9 it mid-crossing (torque on), give the
+    drives timeout + 0.4 s to react; returns the kill instant and the drives' events."""
+    with drives_for(tmp_path, cfg, crossing) as d:
+        p = _start(BENCH, write_toml(log.with_suffix(".toml"), cfg), crossing, log)
+        _wait_rows(p, log.with_name(log.name + ".partial"), 60)  # ~0.24 s: mid-crossing
+        t_kill = time.monotonic()
+        p.kill()
+        p.wait(timeout=10)
+        time.sleep(timeout + 0.4)
+        events = d.stop()
+    assert p.returncode == -signal.SIGKILL
+    return t_kill, events
+
+
 @pytest.mark.parametrize("consumer", [True, False], ids=["heartbeat-consumer", "no-consumer"])
 def test_kill_9_mid_crossing(crossing: Path, tmp_path: Path, consumer: bool) -> None:
     """SIGKILL cannot be handled: with 0x1016 configured the drives quick-stop on their own
@@ -58,15 +74,7 @@ def test_kill_9_mid_crossing(crossing: Path, tmp_path: Path, consumer: bool) -> 
     cfg["cia402"].update(master_heartbeat_period="20 ms",
                          drive_heartbeat_timeout=f"{timeout * 1e3:.0f} ms" if consumer else "0 ms")
     log = tmp_path / "k.csv"
-    with drives_for(tmp_path, cfg, crossing) as d:
-        p = _start(BENCH, write_toml(tmp_path / "k.toml", cfg), crossing, log)
-        _wait_rows(p, log.with_name("k.csv.partial"), 60)  # ~0.24 s: mid-crossing, torque on
-        t_kill = time.monotonic()
-        p.kill()
-        p.wait(timeout=10)
-        time.sleep(timeout + 0.4)
-        events = d.stop()
-    assert p.returncode == -signal.SIGKILL
+    t_kill, events = _kill_9_mid_crossing(tmp_path, cfg, crossing, log, timeout)
     assert not log.exists() and log.with_name("k.csv.partial").exists(), "killed: only the .partial"
     assert "# result" not in log.with_name("k.csv.partial").read_text()
     lost = [e for e in events if e["event"] == "master-lost"]
@@ -100,15 +108,7 @@ def test_kill_9_rpdo_deadline_monitor_stops_the_drives(crossing: Path, tmp_path:
     cfg["cia402"].update(master_heartbeat_period="20 ms", drive_heartbeat_timeout="0 ms",
                          abort_connection_option=3, rpdo_timeout=f"{timeout * 1e3:.0f} ms")
     log = tmp_path / "r.csv"
-    with drives_for(tmp_path, cfg, crossing) as d:
-        p = _start(BENCH, write_toml(tmp_path / "r.toml", cfg), crossing, log)
-        _wait_rows(p, log.with_name("r.csv.partial"), 60)  # mid-crossing, torque on
-        t_kill = time.monotonic()
-        p.kill()
-        p.wait(timeout=10)
-        time.sleep(timeout + 0.4)
-        events = d.stop()
-    assert p.returncode == -signal.SIGKILL
+    t_kill, events = _kill_9_mid_crossing(tmp_path, cfg, crossing, log, timeout)
     assert [e for e in events if e["event"] == "master-lost"] == []  # no consumer configured
     stops = [e for e in events if e["event"] == "rpdo-timeout"]
     assert sorted(e["node"] for e in stops) == [1, 2], stops
