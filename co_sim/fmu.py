@@ -73,14 +73,18 @@ class Fmu:
         for name in inputs:
             if self.vars[name].type not in ("Real", "Float64"):
                 raise FmuError(f"FMU {self.path}: input {name!r} is a {self.vars[name].type}, not a Real")
-        # Integer outputs are read into the same double list (exact for int32)
-        self.int_outputs = [i for i, n in enumerate(outputs) if self.vars[n].type in ("Integer", "Int32")]
-        bad = [n for n in outputs if self.vars[n].type not in ("Real", "Float64", "Integer", "Int32")]
+        self.fmi3 = self.version.startswith("3")
+        # Integer and Enumeration outputs are read into the same double list (exact for int32);
+        # FMI 2 reads an Enumeration with GetInteger, FMI 3 with GetInt64 only
+        int_types = ("Integer", "Int32") if self.fmi3 else ("Integer", "Enumeration")
+        kind = {n: "r" if self.vars[n].type in ("Real", "Float64") else
+                "i" if self.vars[n].type in int_types else
+                "e" if self.vars[n].type == "Enumeration" else None for n in outputs}
+        bad = [n for n in outputs if kind[n] is None]
         if bad:
-            raise FmuError(f"FMU {self.path}: outputs {bad} are neither Real nor Integer")
+            raise FmuError(f"FMU {self.path}: outputs {bad} are neither Real, Integer nor Enumeration")
         kw = dict(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.fmi3 = self.version.startswith("3")
         self.messages: list[str] = []  # the FMU's log, kept (not printed) for error reports
         if self.fmi3:
             self.slave: Any = FMU3Slave(**kw)
@@ -108,10 +112,9 @@ class Fmu:
             raise FmuError(f"FMU {self.path}: initialization failed ({e}): {self.last_messages()}") from None
         real = ctypes.c_double
         vr_t = ctypes.c_uint32 if self.fmi3 else ctypes.c_uint
-        real_out = [n for n in outputs if self.vars[n].type in ("Real", "Float64")]
-        int_out = [outputs[i] for i in self.int_outputs]
-        self.out_order = [("r", real_out.index(n)) if n in real_out else ("i", int_out.index(n))
-                          for n in outputs]
+        groups = {k: [n for n in outputs if kind[n] == k] for k in "rie"}
+        self.out_order = [(kind[n], groups[kind[n]].index(n)) for n in outputs]
+        real_out, int_out, enum_out = groups["r"], groups["i"], groups["e"]
         outputs = real_out
         self.n_in, self.n_out = len(inputs), len(outputs)
         self.vr_in = (vr_t * self.n_in)(*[self.vars[n].valueReference for n in inputs])
@@ -121,11 +124,14 @@ class Fmu:
         self.n_int = len(int_out)
         self.vr_int = (vr_t * self.n_int)(*[self.vars[n].valueReference for n in int_out])
         self.buf_int = (ctypes.c_int32 * self.n_int)()
+        self.n_enum = len(enum_out)  # FMI 3 only
+        self.vr_enum = (vr_t * self.n_enum)(*[self.vars[n].valueReference for n in enum_out])
+        self.buf_enum = (ctypes.c_int64 * self.n_enum)()
         s = self.slave
         self.component = s.component
         if self.fmi3:
             self._set, self._get, self._step = s.fmi3SetFloat64, s.fmi3GetFloat64, s.fmi3DoStep
-            self._get_int = s.fmi3GetInt32
+            self._get_int, self._get_enum = s.fmi3GetInt32, s.fmi3GetInt64
             self._flags = [ctypes.c_bool() for _ in range(3)] + [ctypes.c_double()]
             self._flag_refs = [ctypes.byref(f) for f in self._flags]
         else:
@@ -155,6 +161,8 @@ class Fmu:
             vr = [v.valueReference]
             if v.type in ("Real", "Float64"):
                 (s.setFloat64 if self.fmi3 else s.setReal)(vr, [float(value)])
+            elif v.type == "Enumeration" and self.fmi3:
+                s.setInt64(vr, [int(value)])
             elif v.type in ("Integer", "Int32", "Enumeration"):
                 (s.setInt32 if self.fmi3 else s.setInteger)(vr, [int(value)])
             elif v.type == "Boolean":
@@ -170,14 +178,16 @@ class Fmu:
             self._get(self.component, self.vr_out, self.n_out, self.buf_out, self.n_out)
         else:
             self._get(self.component, self.vr_out, self.n_out, self.buf_out)
-        if not self.n_int:
+        if not self.n_int and not self.n_enum:
             return self.buf_out[:]
-        if self.fmi3:
+        if self.n_int and self.fmi3:
             self._get_int(self.component, self.vr_int, self.n_int, self.buf_int, self.n_int)
-        else:
+        elif self.n_int:
             self._get_int(self.component, self.vr_int, self.n_int, self.buf_int)
-        r, i = self.buf_out, self.buf_int
-        return [float(r[k]) if kind == "r" else float(i[k]) for kind, k in self.out_order]
+        if self.n_enum:
+            self._get_enum(self.component, self.vr_enum, self.n_enum, self.buf_enum, self.n_enum)
+        bufs = {"r": self.buf_out, "i": self.buf_int, "e": self.buf_enum}
+        return [float(bufs[kind][k]) for kind, k in self.out_order]
 
     def get(self, names: Sequence[str]) -> list[float]:
         """Values of some Real variables by name (slow path)."""

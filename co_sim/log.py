@@ -26,7 +26,7 @@ COLUMNS: tuple[str, ...] = (
 EXTRA_COLUMNS: tuple[str, ...] = ("q1_meas", "q2_meas", "constraint_residual", "tau1_applied",
                                    "tau2_applied", "mode_est", "mode_conf", "crossing_state",
                                    "fext_x", "fext_y")
-INT_COLUMNS = frozenset({"saturated", "fault_code", "mode_est", "crossing_state"})
+INT_COLUMNS = frozenset({"saturated", "fault_code", "mode_est", "crossing_state", "mode_sensor"})
 FAULT_FAILED_CROSSING = 12  # fbc_fault FBC_FAULT_FAILED_CROSSING (controller library)
 
 # Contract: summary.json holds at least these keys.

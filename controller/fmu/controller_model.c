@@ -23,6 +23,13 @@
 
 #define STATE_MAGIC 0x46424331u /* "FBC1" */
 
+/* crossingState is the Enumeration CrossingState of variables.toml: its items must be the
+ * library's fbc_crossing_state, value for value */
+_Static_assert(FBC_ENUM_CROSSINGSTATE_APPROACHING == FBC_CROSS_APPROACHING, "CrossingState approaching");
+_Static_assert(FBC_ENUM_CROSSINGSTATE_INBAND == FBC_CROSS_IN_BAND, "CrossingState inBand");
+_Static_assert(FBC_ENUM_CROSSINGSTATE_CROSSED == FBC_CROSS_CROSSED, "CrossingState crossed");
+_Static_assert(FBC_ENUM_CROSSINGSTATE_RETURNED == FBC_CROSS_RETURNED, "CrossingState returned");
+
 typedef struct {
     fmu_env *env;
     char *resource_dir;

@@ -78,7 +78,7 @@ class Ctrl:
 
     def outputs(self) -> dict[str, float]:
         get = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-               "Boolean": self.fmu.getBoolean}
+               "Enumeration": self.fmu.getInteger, "Boolean": self.fmu.getBoolean}  # FMI 2
         return {v.name: get[v.type]([v.valueReference])[0]
                 for v in self.md.modelVariables if v.causality == "output"}
 

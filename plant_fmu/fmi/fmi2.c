@@ -39,6 +39,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     }
     char *res = fmu_uri_to_path(resourceLocation);
     fmu_instance *in = fmu_layer_new(instanceName, guid, res, sink2, cb, loggingOn);
+    if (in) in->enums_as_integer = 1; /* FMI 2: enumerations are read and written as Integers */
     free(res);
     if (!in) free(cb);
     return in;

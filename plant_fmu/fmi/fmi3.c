@@ -264,6 +264,55 @@ EXPORT fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference 
     return (fmi3Status)fmu_layer_set(IN, FMU_STRING, vr, nvr, v);
 }
 
+/* Int64 = the Enumerations (FMI 3 has no other accessor for them; an Int64 variable would be
+ * refused by the type check); the model's values are int32, converted here for the whole call
+ * so that a rejected set changes nothing */
+EXPORT fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               fmi3Int64 v[], size_t nv)
+{
+    if (!fmu_layer_allowed(IN, GET_MASK, "fmi3GetInt64") || !check_n(instance, nvr, nv, "fmi3GetInt64"))
+        return fmi3Error;
+    if (nvr == 0) return fmi3OK;
+    if (!vr || !v) return (fmi3Status)fmu_layer_get(IN, FMU_ENUMERATION, vr, nvr, NULL); /* logs it */
+    int32_t *buf = malloc(nvr * sizeof *buf);
+    if (!buf) {
+        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3GetInt64: out of memory (nvr = %zu)", nvr);
+        return fmi3Error;
+    }
+    fmu_status st = fmu_layer_get(IN, FMU_ENUMERATION, vr, nvr, buf);
+    if (st < FMU_ERROR)
+        for (size_t i = 0; i < nvr; i++) v[i] = buf[i];
+    free(buf);
+    return (fmi3Status)st;
+}
+
+EXPORT fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
+                               const fmi3Int64 v[], size_t nv)
+{
+    if (!fmu_layer_allowed(IN, SET_MASK, "fmi3SetInt64") || !check_n(instance, nvr, nv, "fmi3SetInt64"))
+        return fmi3Error;
+    if (nvr == 0) return fmi3OK;
+    if (!vr || !v) return (fmi3Status)fmu_layer_set(IN, FMU_ENUMERATION, vr, nvr, NULL); /* logs it */
+    int32_t *buf = malloc(nvr * sizeof *buf);
+    if (!buf) {
+        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3SetInt64: out of memory (nvr = %zu)", nvr);
+        return fmi3Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (v[i] < INT32_MIN || v[i] > INT32_MAX) {
+            fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3SetInt64: value reference %u = %lld "
+                     "is no enumeration item of this FMU (outside int32); value rejected",
+                     vr[i], (long long)v[i]);
+            free(buf);
+            return fmi3Error;
+        }
+        buf[i] = (int32_t)v[i];
+    }
+    fmu_status st = fmu_layer_set(IN, FMU_ENUMERATION, vr, nvr, buf);
+    free(buf);
+    return (fmi3Status)st;
+}
+
 /* types this FMU has no variables of: any non-empty request names the first value reference */
 #define NO_TYPE(fn, ctype, constness)                                                             \
     EXPORT fmi3Status fn(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,         \
@@ -282,7 +331,6 @@ NO_TYPE(fmi3GetUInt8, fmi3UInt8, )
 NO_TYPE(fmi3GetInt16, fmi3Int16, )
 NO_TYPE(fmi3GetUInt16, fmi3UInt16, )
 NO_TYPE(fmi3GetUInt32, fmi3UInt32, )
-NO_TYPE(fmi3GetInt64, fmi3Int64, )
 NO_TYPE(fmi3GetUInt64, fmi3UInt64, )
 NO_TYPE(fmi3SetFloat32, fmi3Float32, const)
 NO_TYPE(fmi3SetInt8, fmi3Int8, const)
@@ -290,7 +338,6 @@ NO_TYPE(fmi3SetUInt8, fmi3UInt8, const)
 NO_TYPE(fmi3SetInt16, fmi3Int16, const)
 NO_TYPE(fmi3SetUInt16, fmi3UInt16, const)
 NO_TYPE(fmi3SetUInt32, fmi3UInt32, const)
-NO_TYPE(fmi3SetInt64, fmi3Int64, const)
 NO_TYPE(fmi3SetUInt64, fmi3UInt64, const)
 
 EXPORT fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,

@@ -315,7 +315,8 @@ fmu_status fmu_layer_reset(fmu_instance *in)
     return FMU_OK;
 }
 
-static const char *const type_names[] = {"Real/Float64", "Integer/Int32", "Boolean", "String"};
+static const char *const type_names[] = {"Real/Float64", "Integer/Int32", "Boolean", "String",
+                                         "Enumeration"};
 
 static const fmu_var_info *check_var(fmu_instance *in, fmu_type type, uint32_t vr, const char *what)
 {
@@ -325,8 +326,8 @@ static const fmu_var_info *check_var(fmu_instance *in, fmu_type type, uint32_t v
                  type_names[type], vr);
         return NULL;
     }
-    if (v->type != type) {
-        fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "%s %s: value reference %u (%s) is a %s",
+    if (v->type != type && !(type == FMU_INTEGER && v->type == FMU_ENUMERATION && in->enums_as_integer)) {
+        fmu_logf(&in->env, FMU_ERROR, FMU_LOG_ERROR, "%s %s: value reference %u (%s) is of type %s",
                  what, type_names[type], vr, v->name, type_names[v->type]);
         return NULL;
     }
@@ -350,7 +351,7 @@ fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], s
             st = FMU_OK;
         } else if (type == FMU_REAL && in->md->get_real) {
             st = in->md->get_real(in->model, vr[i], &((double *)values)[i]);
-        } else if (type == FMU_INTEGER && in->md->get_integer) {
+        } else if ((type == FMU_INTEGER || type == FMU_ENUMERATION) && in->md->get_integer) {
             st = in->md->get_integer(in->model, vr[i], &((int32_t *)values)[i]);
         } else if (type == FMU_BOOLEAN && in->md->get_boolean) {
             st = in->md->get_boolean(in->model, vr[i], &((int *)values)[i]);
@@ -417,7 +418,7 @@ fmu_status fmu_layer_set(fmu_instance *in, fmu_type type, const uint32_t vr[], s
             st = set_string(in, fmu_find_var(in->md, vr[i]), ((const char *const *)values)[i]);
         else if (type == FMU_REAL && in->md->set_real)
             st = in->md->set_real(in->model, vr[i], ((const double *)values)[i]);
-        else if (type == FMU_INTEGER && in->md->set_integer)
+        else if ((type == FMU_INTEGER || type == FMU_ENUMERATION) && in->md->set_integer)
             st = in->md->set_integer(in->model, vr[i], ((const int32_t *)values)[i]);
         else if (type == FMU_BOOLEAN && in->md->set_boolean)
             st = in->md->set_boolean(in->model, vr[i], ((const int *)values)[i]);

@@ -36,6 +36,7 @@ typedef struct {
     char *resource_dir;
     fmu_experiment exp;
     char **strings;      /* n_vars slots: the layer's copy of each String variable, else NULL */
+    int enums_as_integer; /* FMI 2: Get/SetInteger (FMU_INTEGER) also reach Enumerations */
 } fmu_instance;
 
 /** Check token and create an instance with its model; NULL (after logging to sink) on failure. */
@@ -56,7 +57,8 @@ fmu_status fmu_layer_do_step(fmu_instance *in, double t, double h, const char *f
 /** Free the model and instantiate it again (state: instantiated). */
 fmu_status fmu_layer_reset(fmu_instance *in);
 /** Get/set by value references with all checks (type, causality, state, finiteness; Strings:
- *  NULL, length, UTF-8). For FMU_STRING, values is const char *[]; got pointers stay valid
+ *  NULL, length, UTF-8). FMU_INTEGER and FMU_ENUMERATION values are int32_t[] (fmi3.c
+ *  converts its Int64 for Enumerations). For FMU_STRING, values is const char *[]; got pointers stay valid
  *  until the variable is set again or the instance is reset/freed. */
 fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], size_t n, void *values);
 fmu_status fmu_layer_set(fmu_instance *in, fmu_type type, const uint32_t vr[], size_t n,

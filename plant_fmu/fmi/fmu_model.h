@@ -62,8 +62,12 @@ typedef enum {
 } fmu_status;
 
 /** Variable types. Real = fmi2Real / fmi3Float64, Integer = fmi2Integer / fmi3Int32,
- *  Boolean = fmi2Boolean / fmi3Boolean, String = fmi2String / fmi3String (UTF-8). */
-typedef enum { FMU_REAL = 0, FMU_INTEGER = 1, FMU_BOOLEAN = 2, FMU_STRING = 3 } fmu_type;
+ *  Boolean = fmi2Boolean / fmi3Boolean, String = fmi2String / fmi3String (UTF-8),
+ *  Enumeration = fmi2Integer / fmi3Int64 (the model answers it with get_integer/set_integer:
+ *  its item values are int32; the FMI 3 layer converts). */
+typedef enum {
+    FMU_REAL = 0, FMU_INTEGER = 1, FMU_BOOLEAN = 2, FMU_STRING = 3, FMU_ENUMERATION = 4
+} fmu_type;
 
 /** Longest String value the layer accepts is FMU_STRING_MAX - 1 bytes (a path fits). */
 #define FMU_STRING_MAX 4096

@@ -32,10 +32,16 @@ The table (TOML)::
     [model.defaultExperiment]              # optional: startTime, stopTime, stepSize, tolerance
     stopTime = 2.0
 
+    [[enumeration]]                        # optional: an enumeration type (TypeDefinitions)
+    name = "CrossingState"                 # the declaredType of its variables
+    description = "..."
+    items = [{name = "approaching", value = 0, description = "..."}, ...]
+
     [[variable]]                           # one per variable, in value-reference order
     name = "tau[1]"                        # structured name
-    type = "Real"                          # Real | Integer | Boolean | String
-                                           #   (String: fixed parameters only, start = "...")
+    type = "Real"                          # Real | Integer | Boolean | String | Enumeration
+                                           #   (String: fixed parameters only, start = "...";
+                                           #   Enumeration: declaredType = "CrossingState")
     causality = "input"                    # parameter | calculatedParameter | input | output | local
     variability = "continuous"             # optional (default: fixed for parameters,
                                            #   continuous for Real, discrete otherwise)
@@ -65,8 +71,12 @@ Value references: "time" (causality independent) is always vr 0 and is added by
 the generator (FMI 3.0 requires it; the FMI layers answer it with get_time); the
 table's variables get 1, 2, ... in table order, so appending keeps them stable.
 
+Enumerations: FMI 2 reads and writes them with fmi2Get/SetInteger, FMI 3 with
+fmi3Get/SetInt64 only (the layers refuse fmi3GetInt32 of one).
+
 The C header defines, for a prefix P (c_prefix or upper-case modelIdentifier):
-``P_VR_<C_NAME>`` value references, ``P_INSTANTIATION_TOKEN``, ``P_MODEL_IDENTIFIER``,
+``P_VR_<C_NAME>`` value references, ``P_ENUM_<TYPE>_<ITEM>`` enumeration item values
+(the model checks its own C enum against them at compile time), ``P_INSTANTIATION_TOKEN``, ``P_MODEL_IDENTIFIER``,
 ``static const fmu_var_info P_VARS[]`` (the table fmu_model_desc.vars points to),
 ``P_N_VARS``, and ``static const struct {uint32_t vr; double start;} P_STARTS[]`` with
 ``P_N_STARTS`` (every non-String variable that has a start value; Integer/Boolean as
@@ -117,13 +127,13 @@ LOG_CATEGORIES: list[tuple[str, str]] = [
 
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local")
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
-TYPES = ("Real", "Integer", "Boolean", "String")
+TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
 STRING_MAX = 4096  # FMU_STRING_MAX in plant_fmu/fmi/fmu_model.h: longest value is 4095 bytes
 _C_CAUS = {"parameter": "FMU_PARAMETER", "calculatedParameter": "FMU_CALCULATED_PARAMETER",
            "input": "FMU_INPUT", "output": "FMU_OUTPUT", "local": "FMU_LOCAL",
            "independent": "FMU_INDEPENDENT"}
 _C_TYPE = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN",
-           "String": "FMU_STRING"}
+           "String": "FMU_STRING", "Enumeration": "FMU_ENUMERATION"}
 
 
 # namespace of the interface fingerprints (a fixed random UUID: tokens are stable across builds)
@@ -149,6 +159,7 @@ class Variable:
     c_name: str = ""
     dependencies: list[str] | None = None
     initial_dependencies: list[str] | None = None
+    declared_type: str | None = None  # Enumeration: the name of its [[enumeration]]
 
     @property
     def initial(self) -> str | None:
@@ -163,9 +174,24 @@ class Variable:
 
 
 @dataclass
+class EnumItem:
+    name: str
+    value: int
+    description: str = ""
+
+
+@dataclass
+class EnumType:
+    name: str
+    description: str
+    items: list[EnumItem]
+
+
+@dataclass
 class Table:
     model: dict[str, Any]
     variables: list[Variable] = field(default_factory=list)
+    enumerations: dict[str, EnumType] = field(default_factory=dict)
 
     @property
     def identifier(self) -> str:
@@ -185,6 +211,35 @@ def _c_name(name: str) -> str:
 
 def _names(x: Any) -> bool:
     return isinstance(x, list) and all(isinstance(d, str) for d in x)
+
+
+def _is_int32(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool) and -2**31 <= x < 2**31
+
+
+def _load_enumerations(path: Path, raw: list[Any]) -> dict[str, EnumType]:
+    out: dict[str, EnumType] = {}
+    for i, e in enumerate(raw, start=1):
+        where = f"{path}: enumeration #{i} ({e.get('name', '?') if isinstance(e, dict) else '?'!r})"
+        if not isinstance(e, dict) or not isinstance(e.get("name"), str) or not e["name"]:
+            raise TableError(f"{where}: name missing or not a string")
+        if e["name"] in out:
+            raise TableError(f"{where}: a second enumeration of that name")
+        items = e.get("items")
+        if not isinstance(items, list) or not items:
+            raise TableError(f"{where}: items missing or empty")
+        parsed: list[EnumItem] = []
+        for it in items:
+            if (not isinstance(it, dict) or not isinstance(it.get("name"), str) or not it["name"]
+                    or not _is_int32(it.get("value"))):
+                raise TableError(f"{where}: item {it!r} needs a name and an Integer value (int32)")
+            parsed.append(EnumItem(it["name"], it["value"], str(it.get("description", ""))))
+        for key in ("name", "value"):
+            vals = [getattr(x, key) for x in parsed]
+            if len(set(vals)) != len(vals):
+                raise TableError(f"{where}: item {key}s {vals} are not unique")
+        out[e["name"]] = EnumType(e["name"], str(e.get("description", "")), parsed)
+    return out
 
 
 def load_table(path: str | Path, params_file: str | Path | None = None) -> Table:
@@ -210,7 +265,7 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
         if val is not None and not _names(val):
             raise TableError(f"{path}: [model] {key} = {val!r} must be a list of input names")
     params = None
-    table = Table(model=model)
+    table = Table(model=model, enumerations=_load_enumerations(path, raw.get("enumeration", [])))
     seen: dict[str, str] = {}
     for i, v in enumerate(raw.get("variable", []), start=1):
         where = f"{path}: variable #{i} ({v.get('name', '?')!r})"
@@ -233,6 +288,12 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
             # change after initialization are safe
             raise TableError(f"{where}: a String must be a fixed parameter "
                              f"(causality = {caus!r}, variability = {var!r})")
+        declared = v.get("declaredType")
+        if (typ == "Enumeration") != (declared is not None) or (
+                declared is not None and declared not in table.enumerations):
+            raise TableError(f"{where}: declaredType = {declared!r}: an Enumeration needs one, "
+                             f"naming an [[enumeration]] ({sorted(table.enumerations)}); other "
+                             "types have none")
         unit = v.get("unit")
         if unit is not None and (typ != "Real" or unit not in UNITS):
             raise TableError(f"{where}: unit = {unit!r} unknown (known: {sorted(UNITS)}) or not Real")
@@ -253,8 +314,10 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
         if start is not None:
             ok = {"Real": lambda s: isinstance(s, (int, float)) and not isinstance(s, bool)
                   and math.isfinite(s),
-                  "Integer": lambda s: isinstance(s, int) and not isinstance(s, bool)
-                  and -2**31 <= s < 2**31,
+                  "Integer": _is_int32,
+                  "Enumeration": lambda s: s in [x.value for x in
+                                                 table.enumerations[declared].items]
+                  and _is_int32(s),
                   "Boolean": lambda s: isinstance(s, bool),
                   "String": lambda s: isinstance(s, str) and len(s.encode()) < STRING_MAX
                   and not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in s)}[typ]
@@ -280,7 +343,7 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
             vr=i, name=name, type=typ, causality=caus, variability=var,
             description=v.get("description", ""), unit=unit, start=start,
             min=v.get("min"), max=v.get("max"), c_name=c_name, dependencies=deps,
-            initial_dependencies=ideps))
+            initial_dependencies=ideps, declared_type=declared))
     names = [x.name for x in table.variables]
     if len(set(names)) != len(names):
         raise TableError(f"{path}: duplicate variable names")
@@ -295,12 +358,17 @@ def load_table(path: str | Path, params_file: str | Path | None = None) -> Table
 
 def interface_token(table: Table) -> str:
     """The GUID / instantiationToken: a name-based UUID of the interface (identifier, and per
-    variable its name, value reference, type, causality, variability, unit with base units).
+    variable its name, value reference, type, causality, variability, unit with base units;
+    an Enumeration's type also with its item names and values).
     Descriptions, start values and bounds do not enter: they change no importer's wiring."""
     parts = [table.identifier]
     for v in table.variables:
         base = ",".join(f"{k}={e}" for k, e in sorted(UNITS[v.unit].items())) if v.unit else ""
-        parts.append("|".join((str(v.vr), v.name, v.type, v.causality, v.variability,
+        typ = v.type
+        if v.declared_type:
+            e = table.enumerations[v.declared_type]
+            typ += f":{e.name}(" + ",".join(f"{x.name}={x.value}" for x in e.items) + ")"
+        parts.append("|".join((str(v.vr), v.name, typ, v.causality, v.variability,
                                v.unit or "", base)))
     return "{" + str(uuid.uuid5(_TOKEN_NAMESPACE, "\n".join(parts))) + "}"
 
@@ -326,6 +394,25 @@ def _units_xml(table: Table) -> list[str]:
         base = _attrs({k: str(e) for k, e in UNITS[u].items()})
         out.append(f"    <Unit name={quoteattr(u)}><BaseUnit{base}/></Unit>")
     out.append("  </UnitDefinitions>")
+    return out
+
+
+def _types_xml(table: Table, fmi3: bool) -> list[str]:
+    """TypeDefinitions: the enumerations (FMI 2 SimpleType/Enumeration, FMI 3 EnumerationType)."""
+    if not table.enumerations:
+        return []
+    out = ["  <TypeDefinitions>"]
+    for e in table.enumerations.values():
+        head = _attrs({"name": e.name, "description": e.description or None})
+        pad = " " * (6 if fmi3 else 8)
+        items = [f"{pad}<Item{_attrs({'name': x.name, 'value': str(x.value), 'description': x.description or None})}/>"
+                 for x in e.items]
+        if fmi3:
+            out += [f"    <EnumerationType{head}>", *items, "    </EnumerationType>"]
+        else:
+            out += [f"    <SimpleType{head}>", "      <Enumeration>", *items, "      </Enumeration>",
+                    "    </SimpleType>"]
+    out.append("  </TypeDefinitions>")
     return out
 
 
@@ -386,7 +473,7 @@ def fmi2_xml(table: Table) -> str:
     caps = {**_caps(table, False), "canNotUseMemoryManagementFunctions": "true"}
     out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription{_attrs(head)}>",
            f"  <CoSimulation{_attrs(caps)}/>"]
-    out += _units_xml(table) + _log_xml() + _experiment_xml(table)
+    out += _units_xml(table) + _types_xml(table, False) + _log_xml() + _experiment_xml(table)
     out.append("  <ModelVariables>")
     out.append('    <ScalarVariable name="time" valueReference="0" causality="independent" '
                'variability="continuous" description="Simulation time"><Real unit="s"/>'
@@ -394,10 +481,10 @@ def fmi2_xml(table: Table) -> str:
     for v in table.variables:
         sv = {"name": v.name, "valueReference": str(v.vr), "causality": v.causality,
               "variability": v.variability, "initial": v.initial, "description": v.description}
-        tattr: dict[str, Any] = {}
+        tattr: dict[str, Any] = {"declaredType": v.declared_type}
         if v.type == "Real":
             tattr["unit"] = v.unit
-        if v.type in ("Real", "Integer"):
+        if v.type in ("Real", "Integer", "Enumeration"):
             tattr["min"] = None if v.min is None else _fmt(v.min)
             tattr["max"] = None if v.max is None else _fmt(v.max)
         if v.start is not None:
@@ -430,17 +517,19 @@ def fmi3_xml(table: Table) -> str:
     caps["hasEventMode"] = "false"
     out = ['<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription{_attrs(head)}>",
            f"  <CoSimulation{_attrs(caps)}/>"]
-    out += _units_xml(table) + _log_xml() + _experiment_xml(table)
+    out += _units_xml(table) + _types_xml(table, True) + _log_xml() + _experiment_xml(table)
     out.append("  <ModelVariables>")
     out.append('    <Float64 name="time" valueReference="0" causality="independent" '
                'variability="continuous" description="Simulation time" unit="s"/>')
-    t3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    t3 = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String",
+          "Enumeration": "Enumeration"}
     for v in table.variables:
         a = {"name": v.name, "valueReference": str(v.vr), "description": v.description,
-             "causality": v.causality, "variability": v.variability, "initial": v.initial}
+             "causality": v.causality, "variability": v.variability, "initial": v.initial,
+             "declaredType": v.declared_type}
         if v.type == "Real":
             a["unit"] = v.unit
-        if v.type in ("Real", "Integer"):
+        if v.type in ("Real", "Integer", "Enumeration"):
             a["min"] = None if v.min is None else _fmt(v.min)
             a["max"] = None if v.max is None else _fmt(v.max)
         if v.type == "String":  # FMI 3: the start value is a child element
@@ -480,6 +569,10 @@ def c_header(table: Table, source: str = "") -> str:
            f'#define {P}_INSTANTIATION_TOKEN "{interface_token(table)}"',
            f"#define {P}_VR_TIME 0u"]
     out += [f"#define {P}_VR_{v.c_name} {v.vr}u /* {v.name} */" for v in table.variables]
+    for e in table.enumerations.values():
+        out += ["", f"/* enumeration {e.name} */"]
+        out += [f"#define {P}_ENUM_{_c_name(e.name)}_{_c_name(x.name)} {x.value} /* {x.name} */"
+                for x in e.items]
     out += ["", f"static const fmu_var_info {P}_VARS[] = {{",
             '    {0u, "time", FMU_REAL, FMU_INDEPENDENT, FMU_CONTINUOUS, NULL},']
     for v in table.variables:
@@ -502,7 +595,11 @@ def markdown_table(table: Table) -> str:
         start = "" if v.start is None else _fmt(v.start)
         if v.type == "String":
             start = f'"{start}"'
-        rows.append(f"| {v.vr} | `{v.name}` | {v.causality} | {v.type} | {v.unit or ''} | {start} "
+        typ = v.type
+        if v.declared_type:
+            items = ", ".join(f"{x.value} {x.name}" for x in table.enumerations[v.declared_type].items)
+            typ = f"Enumeration {v.declared_type} ({items})"
+        rows.append(f"| {v.vr} | `{v.name}` | {v.causality} | {typ} | {v.unit or ''} | {start} "
                     f"| {v.description} |")
     return "\n".join(rows) + "\n"
 

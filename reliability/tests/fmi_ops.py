@@ -31,9 +31,11 @@ OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 SKIPPED = -1  # setstate / roundtrip before any state was saved: not called
 UNKNOWN_VR = 987654
 SETTERS = {2: {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean", "String": "setString"},
-           3: {"Real": "setFloat64", "Integer": "setInt32", "Boolean": "setBoolean", "String": "setString"}}
+           3: {"Real": "setFloat64", "Integer": "setInt32", "Boolean": "setBoolean", "String": "setString",
+               "Enumeration": "setInt64"}}
 GETTERS = {2: {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean", "String": "getString"},
-           3: {"Real": "getFloat64", "Integer": "getInt32", "Boolean": "getBoolean", "String": "getString"}}
+           3: {"Real": "getFloat64", "Integer": "getInt32", "Boolean": "getBoolean", "String": "getString",
+               "Enumeration": "getInt64"}}
 LOG_CATEGORIES = ["logStatusError", "logStatusWarning", "logCalls", "logEvents"]
 
 
@@ -41,7 +43,7 @@ LOG_CATEGORIES = ["logStatusError", "logStatusWarning", "logCalls", "logEvents"]
 class Var:
     name: str
     vr: int
-    type: str  # Real, Integer, Boolean, String
+    type: str  # Real, Integer, Boolean, String; Enumeration (FMI 3 only: FMI 2 accesses it as Integer)
     causality: str
     variability: str
 
@@ -66,6 +68,8 @@ def fmu_info(unzipdir: str | Path, start_inputs: dict[str, float] | None = None)
     variables = []
     for v in md.modelVariables:
         t = {"Float64": "Real", "Int32": "Integer"}.get(v.type, v.type)
+        if t == "Enumeration" and md.fmiVersion.startswith("2"):
+            t = "Integer"  # FMI 2 reads and writes an Enumeration with Get/SetInteger
         variables.append(Var(v.name, v.valueReference, t, v.causality, v.variability or ""))
     return FmuInfo(int(md.fmiVersion[0]), str(unzipdir), md.guid,
                    md.coSimulation.modelIdentifier, variables, dict(start_inputs or {}))

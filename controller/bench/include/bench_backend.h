@@ -43,6 +43,8 @@ typedef struct {
     unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window):
                              q, qd are then those of the last cycle complete on both axes */
     double x, y, kappa, phi[2];
+    int has_passive_angle; /* 1: passive_angle is the passive-joint sensor's reading of this cycle */
+    double passive_angle;  /* phi1 (rad) as the passive encoder reads it (quantized, own offset) */
 } bench_meas;
 
 typedef struct bench_backend bench_backend;

@@ -42,6 +42,12 @@ typedef struct {
     double param_value[16];
 } bench_fmu_config;
 
+/** [passive_sensor]: the encoder on distal joint 1 (absolute angle phi1 of that link), used
+ *  when [estimator] passive_sensor = true (ctrl.passive_sensor): the mode is read, not inferred. */
+typedef struct {
+    double counts_per_rev;       /* its counts per revolution of the link (0 = exact reading) */
+} bench_passive_config;
+
 /** Unit of velocity actual 0x606C as the drive reports it (checked against 0x60A9 where present). */
 typedef enum {
     BENCH_VEL_COUNTS_PER_S = 0, BENCH_VEL_0_1_COUNTS_PER_S, BENCH_VEL_RPM, BENCH_VEL_0_1_RPM,
@@ -125,6 +131,7 @@ typedef struct {
     fbc_config ctrl;               /* control law + supervisor */
     bench_fmu_config fmu;
     bench_cia402_config cia402;
+    bench_passive_config passive;  /* meaningful when ctrl.passive_sensor */
 } bench_config;
 
 /** Parse a TOML config file; 0, or -1 with "file: [section] key = value: reason" in msg.

@@ -20,6 +20,7 @@ typedef struct {
     int saturated, fault_code;
     int mode_est;        /* extra columns after the contract ones: the controller's assembly mode */
     double mode_conf;
+    int mode_sensor;     /* mode read from the passive-joint sensor, 0 without one */
 } bench_record;
 
 /** The CSV header line (without newline). */

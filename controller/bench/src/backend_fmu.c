@@ -47,6 +47,8 @@ typedef struct {
     int fifo_pos;
     int terminated;
     double res;                 /* encoder resolution (rad), 0 = exact */
+    int passive;                /* the passive-joint sensor: phi[1] read with its own encoder */
+    double passive_res;         /* its resolution (rad), 0 = exact */
     int vel_diff, have_prev;
     double prev_q[2], period;
 } fmu_backend;
@@ -246,6 +248,8 @@ static int fmu_get(fmu_backend *f, bench_meas *m, char *msg, size_t msg_len) {
         m->q[i] = f->res > 0 ? round(q / f->res) * f->res : q;
         m->qd[i] = f->vel_diff && f->have_prev ? (m->q[i] - f->prev_q[i]) / f->period : v[V_QD1 + i];
     }
+    m->has_passive_angle = f->passive;
+    m->passive_angle = f->passive_res > 0 ? round(v[V_PHI1] / f->passive_res) * f->passive_res : v[V_PHI1];
     m->phi[0] = v[V_PHI1];
     m->phi[1] = v[V_PHI2];
     m->x = v[V_X];
@@ -338,6 +342,8 @@ bench_backend *bench_fmu_backend_open(const bench_config *cfg, const double q0[2
     f->delay = cfg->fmu.delay_steps;
     f->res = cfg->fmu.encoder_counts > 0 ? 2.0 * M_PI / cfg->fmu.encoder_counts : 0.0;
     f->vel_diff = cfg->fmu.velocity_difference;
+    f->passive = cfg->ctrl.passive_sensor;
+    f->passive_res = cfg->passive.counts_per_rev > 0 ? 2.0 * M_PI / cfg->passive.counts_per_rev : 0.0;
     f->period = cfg->period;
     snprintf(f->dir, sizeof f->dir, "/tmp/fivebar-bench-XXXXXX");
     if (!mkdtemp(f->dir)) {

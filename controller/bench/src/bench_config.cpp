@@ -296,6 +296,7 @@ void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
     const char *react = k.failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop";
     k.failed_crossing_reaction = e.str("reaction", {"stop", "hold"}, react) == "hold" ? FBC_REACT_HOLD
                                                                                      : FBC_REACT_STOP;
+    k.passive_sensor = e.boolean("passive_sensor", k.passive_sensor != 0) ? 1 : 0;
     e.finish();
     char msg[256];
     if (fbc_config_check(&k, msg, sizeof msg) != 0)
@@ -490,6 +491,26 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::
     }
 }
 
+// [passive_sensor]: the encoder of distal joint 1, there exactly when [estimator] passive_sensor
+// = true (a sensor described but not used, or used but not described, is a config error).
+// Only the fmu backend reads it (the plant's phi[1]); the cia402 backend has no passive
+// encoder channel yet and is refused here, before anything is opened.
+void parse_passive(Section &est, Section &p, bool given, bench_config &cfg, const std::string &where) {
+    if (!cfg.ctrl.passive_sensor) {
+        if (given) throw ConfigError(where + ": [passive_sensor] is given but [estimator] passive_sensor is not "
+                                     "true (the sensor would be ignored): set passive_sensor = true or remove it");
+        return;
+    }
+    if (cfg.backend == BENCH_BACKEND_CIA402)
+        est.fail("passive_sensor", " = true: the cia402 backend does not read a passive-joint encoder (no "
+                                   "drive object is mapped for it yet); use backend = \"fmu\", or passive_sensor "
+                                   "= false (the estimator alone infers the mode)");
+    if (!given) est.fail("passive_sensor", " = true: needs a [passive_sensor] table with counts_per_rev (the "
+                                           "passive encoder's counts per revolution, 0 = exact)");
+    cfg.passive.counts_per_rev = double(p.integer("counts_per_rev", 0, int64_t(1) << 40, nullptr));
+    p.finish();
+}
+
 // The stale-measurement check trips when q_i keeps one reading for stale_steps periods while
 // |qd_ref_i| > stale_qd_ref_min: that much reference motion must span more than one encoder
 // count, or a legitimate slow motion trips it.
@@ -515,12 +536,12 @@ void check_stale(Section &ctrl, const bench_config &cfg) {
 void parse_all(const toml::table &root, const std::string &where, const std::string &base_dir,
                bench_config &cfg) {
     static const std::set<std::string> sections = {"run", "start", "controller", "estimator", "fmu",
-                                                  "cia402"};
+                                                  "cia402", "passive_sensor"};
     for (const auto &[k, v] : root) {
         std::string key(k.str());
         if (!sections.count(key))
             throw ConfigError(where + ":" + std::to_string(v.source().begin.line) + ": unknown section [" +
-                              key + "] (known: run, start, controller, estimator, fmu, cia402)");
+                              key + "] (known: run, start, controller, estimator, fmu, cia402, passive_sensor)");
         if (!v.is_table()) throw ConfigError(where + ": " + key + " must be a table [" + key + "]");
     }
     Section run(root["run"].as_table(), "run", where);
@@ -558,6 +579,8 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
         Section c(root["cia402"].as_table(), "cia402", where);
         parse_cia402(c, cfg.cia402, cfg.period, where);
     }
+    Section passive(root["passive_sensor"].as_table(), "passive_sensor", where);
+    parse_passive(est, passive, bool(root["passive_sensor"]), cfg, where);
     check_stale(ctrl, cfg);
 }
 

@@ -12,22 +12,21 @@
 #include <time.h>
 #include <unistd.h>
 
-/* The one table of the log's columns (co_sim/log.py COLUMNS): a new column is one line here
- * plus its field in bench_record. Real columns first, then the integer ones, then the real
- * ones that follow them (the assembly-mode estimate after the contract's fault_code). */
-#define BENCH_LOG_REAL_COLUMNS(X)                                                                 \
-    X("t", t) X("q1", q[0]) X("q2", q[1]) X("qd1", qd[0]) X("qd2", qd[1]) X("q1_ref", q_ref[0])  \
-    X("q2_ref", q_ref[1]) X("qd1_ref", qd_ref[0]) X("qd2_ref", qd_ref[1]) X("x", x) X("y", y)     \
-    X("x_ref", x_ref) X("y_ref", y_ref) X("kappa", kappa) X("kappa_ref", kappa_ref)               \
-    X("tau1_demand", tau_demand[0]) X("tau2_demand", tau_demand[1]) X("tau1", tau[0])             \
-    X("tau2", tau[1]) X("model_weight", model_weight)
-#define BENCH_LOG_INT_COLUMNS(X) X("saturated", saturated) X("fault_code", fault_code) X("mode_est", mode_est)
-#define BENCH_LOG_TAIL_COLUMNS(X) X("mode_conf", mode_conf)
-
-#define NAME_COMMA(name, field) name ","
-/* one tail column (mode_conf): its name closes the header */
-const char *const bench_log_header = BENCH_LOG_REAL_COLUMNS(NAME_COMMA) BENCH_LOG_INT_COLUMNS(NAME_COMMA) "mode_conf";
-#undef NAME_COMMA
+/* The one table of the log's columns (co_sim/log.py COLUMNS), in order: R a real column, I an
+ * integer one; a new column is one line here plus its field in bench_record. The contract's
+ * columns, then the controller's assembly mode (mode_est, mode_conf) and the mode read from the
+ * passive-joint sensor (mode_sensor, 0 without one). */
+#define BENCH_LOG_COLUMNS(R, I)                                                                   \
+    R("t", t) R("q1", q[0]) R("q2", q[1]) R("qd1", qd[0]) R("qd2", qd[1]) R("q1_ref", q_ref[0])  \
+    R("q2_ref", q_ref[1]) R("qd1_ref", qd_ref[0]) R("qd2_ref", qd_ref[1]) R("x", x) R("y", y)     \
+    R("x_ref", x_ref) R("y_ref", y_ref) R("kappa", kappa) R("kappa_ref", kappa_ref)               \
+    R("tau1_demand", tau_demand[0]) R("tau2_demand", tau_demand[1]) R("tau1", tau[0])             \
+    R("tau2", tau[1]) R("model_weight", model_weight) I("saturated", saturated)                   \
+    I("fault_code", fault_code) I("mode_est", mode_est) R("mode_conf", mode_conf)                 \
+    I("mode_sensor", mode_sensor)
+#define COMMA_NAME(name, field) "," name
+const char *const bench_log_header = BENCH_LOG_COLUMNS(COMMA_NAME, COMMA_NAME) + 1; /* no leading ',' */
+#undef COMMA_NAME
 
 #define LOG_IOBUF (1 << 20)
 
@@ -47,28 +46,28 @@ struct bench_logger {
     pthread_t thread;
 };
 
+static char *put_real(char *p, char *end, double x) {
+    if (p) p = bench_format_double(p, end, x);
+    if (!p || p == end) return NULL;
+    *p++ = ',';
+    return p;
+}
+
+static char *put_int(char *p, char *end, int x) {
+    if (!p) return NULL;
+    int n = snprintf(p, (size_t)(end - p), "%d,", x);
+    return n < 0 || n >= end - p ? NULL : p + n;
+}
+
 int bench_log_format(const bench_record *r, char *buf, size_t len) {
-#define VALUE(name, field) r->field,
-    const double v[] = {BENCH_LOG_REAL_COLUMNS(VALUE)};
-    const int iv[] = {BENCH_LOG_INT_COLUMNS(VALUE)};
-    const double tv[] = {BENCH_LOG_TAIL_COLUMNS(VALUE)};
-#undef VALUE
     char *p = buf, *end = buf + len;
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; ++i) {
-        p = bench_format_double(p, end, v[i]);
-        if (!p || p == end) return -1;
-        *p++ = ',';
-    }
-    for (size_t i = 0; i < sizeof iv / sizeof iv[0]; ++i) {
-        int n = snprintf(p, (size_t)(end - p), "%d,", iv[i]);
-        if (n < 0 || n >= end - p) return -1;
-        p += n;
-    }
-    for (size_t i = 0; i < sizeof tv / sizeof tv[0]; ++i) {
-        p = bench_format_double(p, end, tv[i]);
-        if (!p || p == end) return -1;
-        *p++ = i + 1 < sizeof tv / sizeof tv[0] ? ',' : '\n';
-    }
+#define PUT_R(name, field) p = put_real(p, end, r->field);
+#define PUT_I(name, field) p = put_int(p, end, r->field);
+    BENCH_LOG_COLUMNS(PUT_R, PUT_I)
+#undef PUT_R
+#undef PUT_I
+    if (!p) return -1;
+    p[-1] = '\n'; /* the last column's ',' */
     return (int)(p - buf);
 }
 

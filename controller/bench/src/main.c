@@ -93,6 +93,7 @@ static void fill_record(bench_record *r, double t, const bench_meas *m, const fb
     r->fault_code = fault;
     r->mode_est = o->mode_est;
     r->mode_conf = o->mode_conf;
+    r->mode_sensor = o->mode_sensor;
 }
 
 typedef struct {
@@ -335,6 +336,9 @@ int main(int argc, char **argv) {
                 st.window.stale++;
             }
             if (!done && phase == RUN) {
+                /* the backend reads the sensor when the config has one (it refuses to open
+                 * otherwise); a missing reading is NaN: the controller's non-finite fault */
+                if (cfg.ctrl.passive_sensor) fbc_set_passive_angle(ctrl, m.has_passive_angle ? m.passive_angle : NAN);
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);
                 memcpy(tau, out.tau, sizeof tau); /* zero on a controller fault */
                 if (fc) {

@@ -190,7 +190,8 @@ def check_log_complete(run: Run, period: float = 1e-3, allow_skips: bool = False
     apart; with real drives (allow_skips) an overrun skips whole periods of trajectory time,
     and the gaps must add up to the trailer's 'skipped' count."""
     header = run.log_path.read_text().splitlines()[0].split(",")
-    assert tuple(header[:len(COLUMNS)]) == COLUMNS and header[len(COLUMNS):] == ["mode_est", "mode_conf"], header
+    assert tuple(header[:len(COLUMNS)]) == COLUMNS and header[len(COLUMNS):] == ["mode_est", "mode_conf",
+                                                                                 "mode_sensor"], header
     log = run.log()
     t = log["t"]
     assert len(t) > 0, "empty log"
