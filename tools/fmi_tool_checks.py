@@ -78,7 +78,43 @@ def check_fmusim(exe: Path, work: Path) -> list[tuple[str, str, str]]:
                            capture_output=True, text=True, timeout=600)
         rows.append(("fmusim", f"{f} cs (inputs left at 0)",
                      "runs" if r.returncode == 0 else f"FAILED exit {r.returncode}"))
+        rows.append(("fmusim", f"{f} cs, crossingState (Enumeration) at the start pose, estimator on",
+                     check_crossing_state(exe, FMUS / f, work)))
     return rows
+
+
+def controller_start_pose(fmu: Path) -> dict[str, float]:
+    """q[1], q[2] of the first row of the controller FMU's own resources/trajectory.csv."""
+    with zipfile.ZipFile(fmu) as z:
+        lines = [ln for ln in z.read("resources/trajectory.csv").decode().splitlines()
+                 if ln and not ln.startswith("#")]
+    first = dict(zip(lines[0].split(","), map(float, lines[1].split(","))))
+    return {"q[1]": first["q1"], "q[2]": first["q2"]}
+
+
+def check_crossing_state(exe: Path, fmu: Path, work: Path) -> str:
+    """The Enumeration output as fmusim reads it (FMI 3: fmi3GetInt64) against fmpy's reading,
+    with the default band (the start pose is outside: approaching, 0) and a band of 0.99 (it
+    is inside: in band, 1)."""
+    from fmpy import simulate_fmu
+    seen = []
+    for band in (0.15, 0.99):
+        start = {**controller_start_pose(fmu), "modeEstimator": True, "modeKappaBand": band}
+        out = work / f"fmusim-{fmu.name}-band{band}.csv"
+        cmd = [str(exe), "--interface-type", "cs", "--stop-time", "0.02", "--output-interval",
+               str(DT), "--output-variable", "crossingState", "--output-file", str(out)]
+        for k, v in start.items():
+            cmd += ["--start-value", k, "true" if v is True else repr(v)]
+        r = subprocess.run(cmd + [str(fmu)], capture_output=True, text=True, timeout=600)
+        if r.returncode != 0 or not out.exists() or r.stdout.strip() or r.stderr.strip():
+            return f"FAILED exit {r.returncode}: {(r.stdout + r.stderr).strip()[-200:]}"
+        got = np.genfromtxt(out, delimiter=",", names=True)["crossingState"]
+        ref = simulate_fmu(str(fmu), stop_time=0.02, output_interval=DT, output=["crossingState"],
+                           start_values=start)["crossingState"]
+        if len(got) != len(ref) or np.any(got != ref):
+            return f"FAILED: band {band}: fmusim {got.tolist()} != fmpy {ref.tolist()}"
+        seen.append(f"{sorted(set(int(x) for x in got[1:]))} with modeKappaBand = {band}")
+    return "schema-valid, = fmpy's: " + ", ".join(seen)
 
 
 def check_fmucheck(exe: Path, work: Path) -> list[tuple[str, str, str]]:

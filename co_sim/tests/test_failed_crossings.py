@@ -69,6 +69,17 @@ def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):
         np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
 
 
+def test_fmi3_controller_fmu_reports_the_crossing_state_as_the_library():
+    """FMI 3: crossingState is an Enumeration, read through fmi3GetInt64 (co_sim/fmu.py); step
+    for step the binding's, through more than one state (approaching, in band, decided)."""
+    s = fc.case_scenario(FALLS_BACK, True).with_changes("plant", fmi_version=3)
+    log_b, log_f = simulate(s).log, simulate(s, implementation="fmu").log
+    for c in ("mode_est", "mode_conf", "crossing_state", "fault_code", "tau1", "tau2"):
+        np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
+    states = set(log_f["crossing_state"].astype(int).tolist())
+    assert len(states) >= 3 and states <= {0, 1, 2, 3}, states
+
+
 def test_passive_joint_sensor_reads_the_mode():
     """With an encoder on distal joint 1 the mode is read: the fall-back is caught as soon as
     the reference is beyond the band, with confidence 1, and no estimator is needed."""
