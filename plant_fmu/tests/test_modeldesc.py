@@ -116,3 +116,67 @@ def test_dependencies_from_model_defaults_and_overrides(tmp_path):
 def test_bad_dependencies_are_named(tmp_path, change, expect):
     with pytest.raises(TableError, match=re.escape(expect)):
         _table(tmp_path, DEPS.replace(*change))
+
+
+ENUM = MINIMAL + '''[[variable]]
+name = "s"
+type = "Enumeration"
+declaredType = "State"
+causality = "output"
+description = "a state"
+[[variable]]
+name = "m"
+type = "Enumeration"
+declaredType = "State"
+causality = "parameter"
+start = 7
+[[enumeration]]
+name = "State"
+description = "states"
+items = [{name = "idle", value = 0, description = "at rest"}, {name = "busy", value = 7}]
+'''
+
+
+def test_enumeration_in_both_versions_and_the_header(tmp_path):
+    t = _table(tmp_path, ENUM)
+    r2, r3 = ET.fromstring(fmi2_xml(t)), ET.fromstring(fmi3_xml(t))
+    items = [("idle", "0", "at rest"), ("busy", "7", None)]
+    st = r2.find("TypeDefinitions/SimpleType[@name='State']")
+    assert st.get("description") == "states"
+    assert [(i.get("name"), i.get("value"), i.get("description")) for i in st.find("Enumeration")] == items
+    assert r2.find("ModelVariables/ScalarVariable[@name='s']/Enumeration").get("declaredType") == "State"
+    assert r2.find("ModelVariables/ScalarVariable[@name='m']/Enumeration").get("start") == "7"
+    et = r3.find("TypeDefinitions/EnumerationType[@name='State']")
+    assert [(i.get("name"), i.get("value"), i.get("description")) for i in et] == items
+    v = r3.find("ModelVariables/Enumeration[@name='s']")
+    assert (v.get("declaredType"), v.get("causality")) == ("State", "output")
+    # FMI order: TypeDefinitions right after UnitDefinitions
+    assert [e.tag for e in r3][1:3] == ["UnitDefinitions", "TypeDefinitions"]
+    h = c_header(t)
+    assert "#define DEMO_ENUM_STATE_IDLE 0" in h and "#define DEMO_ENUM_STATE_BUSY 7" in h
+    assert 'FMU_ENUMERATION, FMU_OUTPUT' in h
+    # the items enter the interface token: another value is another interface
+    other = _table(tmp_path, ENUM.replace('value = 7', 'value = 8').replace('start = 7', 'start = 8'))
+    assert interface_token(other) != interface_token(t)
+
+
+@pytest.mark.parametrize("change,expect", [
+    (('declaredType = "State"\ncausality = "output"', 'causality = "output"'), "declaredType = None"),
+    (('declaredType = "State"\ncausality = "output"', 'declaredType = "Nope"\ncausality = "output"'),
+     "declaredType = 'Nope'"),
+    (('start = 7', 'start = 3'), "start = 3 is not a valid Enumeration"),
+    (('value = 7', 'value = 0'), "item values [0, 0] are not unique"),
+    (('name = "busy"', 'name = "idle"'), "item names ['idle', 'idle'] are not unique"),
+    (('value = 7}', 'value = 7.5}'), "needs a name and an Integer value"),
+    (('items = [', 'itms = ['), "items missing or empty"),
+])
+def test_bad_enumerations_are_named(tmp_path, change, expect):
+    assert change[0] in ENUM
+    with pytest.raises(TableError, match=re.escape(expect)):
+        _table(tmp_path, ENUM.replace(*change))
+
+
+def test_declared_type_on_another_type_is_rejected(tmp_path):
+    with pytest.raises(TableError, match=re.escape("declaredType = 'State'")):
+        _table(tmp_path, ENUM.replace('name = "y"\ncausality = "output"',
+                                      'name = "y"\ndeclaredType = "State"\ncausality = "output"'))
