@@ -44,7 +44,7 @@ typedef struct {
                              q, qd are then those of the last cycle complete on both axes */
     double x, y, kappa, phi[2];
     int has_passive_angle; /* 1: passive_angle is the passive-joint sensor's reading of this cycle */
-    double passive_angle;  /* phi1 (rad) as the passive encoder reads it (quantized, own offset) */
+    double passive_angle;  /* phi1 (rad) as the passive encoder reads it (its own quantization) */
 } bench_meas;
 
 typedef struct bench_backend bench_backend;
