@@ -40,7 +40,7 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
         "plantModel.workingMode[2]": model.working_mode[1],
         "variant": VARIANTS[settings["variant"]], "kappaOn": settings["kappa_on"],
         "kappaOff": settings["kappa_off"], "blend": bool(settings["blend"]),
-        "ffAdvance": settings["ff_advance"],
+        "ffAdvance": settings["ff_advance"], "followingErrorMax": settings["following_error_max"],
     })
     e = settings.get("estimator")
     if e:
@@ -49,6 +49,9 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
                       "modeKappaBand": e["kappa_band"], "modeDelaySteps": int(e["delay_steps"]),
                       "modeRefMargin": e["ref_margin"], "modeConfirm": int(e["confirm"]),
                       "modeFitExtra": int(e["fit_extra"]),
+                      "modeCertainKappa": e["certain_kappa"],
+                      "modeCertainMargin": e["certain_margin"],
+                      "modeCertainHorizon": e["certain_horizon"],
                       "passiveSensor": bool(e.get("passive_sensor", False)),
                       "failedCrossingReaction": {"stop": 0, "hold": 1}[e["reaction"]]})
     for i in (1, 2):

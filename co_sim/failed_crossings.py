@@ -62,13 +62,19 @@ def singular_direction_at_crossing(s: sc.Scenario) -> np.ndarray:
     return np.array([-math.sin(phi[0]), math.cos(phi[0])])
 
 
+WIDE_FOLLOWING_ERROR = 1.0  # rad: the following-error fault out of the way (what fault 12 sees)
+
+
 def case_scenario(case: Case, estimator: bool, passive_sensor: bool = False,
-                  **settings: Any) -> sc.Scenario:
-    """The base scenario with the case's changes, its scripted disturbances and the estimator."""
+                  following_error_max: float | None = None, **settings: Any) -> sc.Scenario:
+    """The base scenario with the case's changes, its scripted disturbances and the estimator
+    (following_error_max: the controller's limit of fault 5 instead of the scenario's)."""
     base = sc.load(BASE)
     raw = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.raw.items()}
     for section, values in case.changes.items():
         raw.setdefault(section, {}).update(values)
+    if following_error_max is not None:
+        raw.setdefault("controller", {})["following_error_max"] = following_error_max
     raw["estimator"] = {"enabled": estimator, "reaction": "stop", "passive_sensor": passive_sensor,
                         **settings}
     dist = []
@@ -116,6 +122,7 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
         row[key] = {
             "failed": tr["failed"], "detected": detected, "false_alarm": bool(false_alarm),
             "latency_ms": sm["failed_crossing_latency_ms"],
+            "latency_from": sm["failed_crossing_latency_from"],
             "peak_torque_Nm": sm["max_abs_torque_Nm"], "first_fault_code": sm["first_fault_code"],
             "true_mode_final": tr["true_mode_final"],
             "mode_estimate_final": sm["mode_estimate_final"], "belief": tr["belief"],
@@ -127,7 +134,16 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
     # the hardware answer: an encoder on distal joint 1 (the mode read, no estimator)
     sm = simulate(case_scenario(case, False, passive_sensor=True, **settings)).summary
     row["sensor"] = {"detected": sm["failed_crossing_detected"],
-                     "latency_ms": sm["failed_crossing_latency_ms"]}
+                     "latency_ms": sm["failed_crossing_latency_ms"],
+                     "latency_from": sm["failed_crossing_latency_from"],
+                     "first_fault_code": sm["first_fault_code"]}
+    # what fault 12 alone sees: the following-error fault out of the way
+    for key, est, sens in (("wide_estimator", True, False), ("wide_sensor", False, True)):
+        sm = simulate(case_scenario(case, est, passive_sensor=sens,
+                                    following_error_max=WIDE_FOLLOWING_ERROR, **settings)).summary
+        row[key] = {"first_fault_code": sm["first_fault_code"],
+                    "latency_ms": sm["failed_crossing_latency_ms"],
+                    "latency_from": sm["failed_crossing_latency_from"]}
     return row
 
 
@@ -174,6 +190,13 @@ def montecarlo_false_alarms(out: Path, samples: int, scenario: Path = MC_SCENARI
             "wrong_final_estimate": len(wrong_final)}
 
 
+def _lat(d: dict[str, Any]) -> str:
+    """Latency with where it runs from: b = the true pose's band exit, r = the reference's kappa = 0."""
+    if d["latency_ms"] is None:
+        return "-"
+    return f"{d['latency_ms']:.3g} {'b' if d['latency_from'] == 'band exit' else 'r'}"
+
+
 def _f(v: Any) -> str:
     if v is None:
         return "-"
@@ -199,24 +222,32 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
              f"sample of delay; estimator window {window} samples, fit_extra {est['fit_extra']}, "
              "undecided for |kappa| < "
              f"{band:g}, reaction stop. *failed*: the plant's true mode is not the planned final one "
-             "at the first fault (or at the end without one). *latency*: from the true "
-             f"|kappa| last leaving {band:g} to the failed-crossing fault. *false alarm*: that fault "
+             "at the first fault (or at the end without one). *latency* (ms): from the true "
+             f"|kappa| last leaving {band:g} to the failed-crossing fault (b), or, for a pose that "
+             f"never entered the band or is still in it at the fault, from the reference's kappa = 0 "
+             "crossing (r; the certain rule: |kappa| never came near 0, so the mode is known, and "
+             f"fault 12 trips once the reference is {est['certain_margin']:g} past 0 unless the "
+             f"robot would reach 0 within {est['certain_horizon'] * 1e3:g} ms at its |kappa| rate). "
+             "*false alarm*: that fault "
              "while the robot was in the reference's mode. Estimator off: the controller takes the "
              "DGM branch closest to the reference; its mode belief (just before a fault, else at the end) is "
              "shown. A detection (fault 12) stops the robot: its final mode is where it coasted to.", "",
              "| cause | version | failed (truth) | detected | latency (ms) | false alarm | "
              "first fault | peak demanded torque (N.m) | true final mode | estimate at fault/end | "
-             "estimator off: first fault / belief / peak torque | passive-joint sensor: detected "
-             "(latency ms) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "estimator off: first fault / belief / peak torque | passive-joint sensor: first fault "
+             f"(latency) | following error limit {WIDE_FOLLOWING_ERROR:g} rad: estimator / sensor first "
+             "fault (latency) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         a, b = r["on"], r["off"]
         lines.append(f"| {r['cause']} | {r['version']} | {_f(a['failed'])} | {_f(a['detected'])} | "
-                     f"{_f(a['latency_ms'])} | {_f(a['false_alarm'])} | {a['first_fault_code']} | "
+                     f"{_lat(a)} | {_f(a['false_alarm'])} | {a['first_fault_code']} | "
                      f"{_f(a['peak_torque_Nm'])} | {a['true_mode_final']:+d} | "
                      f"{a['belief']:+d} | {b['first_fault_code']} / "
                      f"{b['belief']:+d} / {_f(b['peak_torque_Nm'])} | "
-                     f"{_f(r['sensor']['detected'])} ({_f(r['sensor']['latency_ms'])}) |")
+                     f"{r['sensor']['first_fault_code']} ({_lat(r['sensor'])}) | "
+                     f"{r['wide_estimator']['first_fault_code']} ({_lat(r['wide_estimator'])}) / "
+                     f"{r['wide_sensor']['first_fault_code']} ({_lat(r['wide_sensor'])}) |")
     lines += ["", "Fault codes: 0 none, 5 following error, 12 failed crossing.", "",
               "![failed crossings](failed_crossings.png)", ""]
     if montecarlo_samples > 0:
@@ -239,12 +270,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--montecarlo-samples", type=int, default=0)
     p.add_argument("--window", type=int, help="estimator window, samples (default: the scenario's)")
-    p.add_argument("--fit-extra", type=int, choices=(0, 1, 2),
-                   help="estimator fit (default: the scenario's): 0 plain, 1 gain, 2 constant acceleration")
+    p.add_argument("--fit-extra", type=int, choices=(0, 1, 2, 3),
+                   help="estimator fit (default: the scenario's): 0 plain, 1 gain, 2 constant "
+                        "acceleration, 3 calibrated torque offset")
+    p.add_argument("--certain-margin", type=float,
+                   help="reference past kappa = 0 that trips fault 12 when the mode is certain")
     p.add_argument("--montecarlo-scenario", type=Path, default=MC_SCENARIO,
                    help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")
     a = p.parse_args(argv)
-    over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra)) if v is not None}
+    over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra),
+                              ("certain_margin", a.certain_margin)) if v is not None}
     section(a.out, a.montecarlo_samples, a.montecarlo_scenario, **over)
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0

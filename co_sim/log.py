@@ -33,7 +33,8 @@ FAULT_FAILED_CROSSING = 12  # fbc_fault FBC_FAULT_FAILED_CROSSING (controller li
 SUMMARY_KEYS: tuple[str, ...] = (
     "crossed", "success", "max_tracking_error_mm", "final_error_mm", "max_abs_torque_Nm",
     "saturated_fraction", "controller", "trajectory", "wall_time_s", "sim_time_s",
-    "failed_crossing_detected", "failed_crossing_latency_ms", "mode_estimate_final",
+    "failed_crossing_detected", "failed_crossing_latency_ms", "failed_crossing_latency_from",
+    "mode_estimate_final",
 )
 
 
@@ -95,22 +96,27 @@ def tracking_error_mm(log: Log) -> np.ndarray:
 
 def mode_summary(log: Log, band: float = 0.15) -> dict[str, Any]:
     """Assembly-mode keys of a summary: whether a failed crossing was detected (the
-    controller's fault 12), its latency after the true pose last left the band |kappa| < band
-    before the detection (kappa is the plant's true one in a co-simulation), and the last
-    estimate. Logs without mode_est (older bench logs) give None."""
+    controller's fault 12), its latency, and the last estimate. The latency runs from the true
+    pose last leaving the band |kappa| < band before the detection (kappa is the plant's true one
+    in a co-simulation; failed_crossing_latency_from = "band exit"), or, for a pose that never
+    entered the band (or is still in it at the detection), from the reference's last kappa = 0
+    crossing before it ("reference crossing"). Logs without mode_est (older bench logs) give None."""
     if "mode_est" not in log:
         return {"failed_crossing_detected": None, "failed_crossing_latency_ms": None,
-                "mode_estimate_final": None}
-    t, kappa = log["t"], np.abs(log["kappa"])
+                "failed_crossing_latency_from": None, "mode_estimate_final": None}
+    t, kappa, kr = log["t"], np.abs(log["kappa"]), log["kappa_ref"]
     hits = np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)
-    latency = None
+    latency, since = None, None
     if len(hits):
         k = int(hits[0])
         inside = np.flatnonzero(kappa[: k + 1] < band)
-        if len(inside):
-            latency = float(1e3 * (t[k] - t[min(int(inside[-1]) + 1, k)]))
+        sign_change = np.flatnonzero(np.sign(kr[1: k + 1]) != np.sign(kr[:k])) + 1
+        if len(inside) and inside[-1] < k:
+            latency, since = float(1e3 * (t[k] - t[int(inside[-1]) + 1])), "band exit"
+        elif len(sign_change):
+            latency, since = float(1e3 * (t[k] - t[int(sign_change[-1])])), "reference crossing"
     return {"failed_crossing_detected": bool(len(hits)), "failed_crossing_latency_ms": latency,
-            "mode_estimate_final": int(log["mode_est"][-1])}
+            "failed_crossing_latency_from": since, "mode_estimate_final": int(log["mode_est"][-1])}
 
 
 def summarize(log: Log, *, controller: str, trajectory: str, bounds: dict[str, float],

@@ -70,6 +70,7 @@ def controller_settings(s: Scenario, params: Params | None = None) -> dict[str, 
     c = s.controller
     return {"variant": c["variant"], "wn": c["wn"], "zeta": c["zeta"], "kappa_on": c["kappa_on"],
             "kappa_off": c["kappa_off"], "blend": c["blend"], "ff_advance": c["ff_advance"],
+            "following_error_max": c["following_error_max"],
             "tau_max": tau_max(s, params), "estimator": estimator_settings(s)}
 
 
@@ -109,6 +110,7 @@ class BindingController:
             cfg = cfg.with_changes(variant=settings["variant"], kappa_on=settings["kappa_on"],
                                    kappa_off=settings["kappa_off"], blend=settings["blend"],
                                    ff_advance=settings["ff_advance"],
+                                   following_error_max=settings["following_error_max"],
                                    tau_max=(settings["tau_max"],) * 2,
                                    mode_estimator=e["enabled"],
                                    mode={"window": e["window"], "sigma_q": e["sigma_q"],
@@ -116,8 +118,11 @@ class BindingController:
                                          "kappa_band": e["kappa_band"],
                                          "delay_steps": e["delay_steps"],
                                          "fit_extra": int(e["fit_extra"]),
-                                         "confirm": e["confirm"]},
+                                         "confirm": e["confirm"],
+                                         "certain_kappa": e["certain_kappa"]},
                                    mode_ref_margin=e["ref_margin"],
+                                   mode_certain_margin=e["certain_margin"],
+                                   mode_certain_horizon=e["certain_horizon"],
                                    failed_crossing_reaction=e["reaction"],
                                    passive_sensor=e["passive_sensor"])
             self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)

@@ -66,6 +66,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "kappa_off": F("float", 0.2, "ratio", 0.0, 1.0),
         "blend": F("bool", True),  # smooth blend of the models between the thresholds
         "ff_advance": F("float", 0.0, "time", 0.0, 0.1),  # feedforward read at t + ff_advance
+        "following_error_max": F("float", 0.1, "angle", 0.0, 10.0, lo_open=True),  # fault 5
     },
     "plant": {
         "fmi_version": F("int", 2, choices=(2, 3)),
@@ -104,7 +105,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "ref_margin": F("float", 0.05, "ratio", 0.0, 1.0),
         "reaction": F("str", "stop", choices=("stop", "hold")),
         "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
-        "fit_extra": F("int", 2, choices=(0, 1, 2)),  # 1 free gain, 2 free constant acceleration
+        "fit_extra": F("int", 2, choices=(0, 1, 2, 3)),  # 1 gain, 2 constant accel., 3 calibrated offset
+        "certain_kappa": F("float", 0.02, "ratio", 0.0, 1.0, lo_open=True),  # certainty bound floor
+        "certain_margin": F("float", 0.05, "ratio", 0.0, 1.0),  # ref past 0, mode certain: fault 12
+        "certain_horizon": F("float", 0.05, "time", 0.0, 10.0),  # ... unless |kappa| gets to 0 within
         "confirm": F("int", 3, lo=1, hi=200),  # decisive windows of one sign that decide
     },
     "montecarlo": {  # half-widths of the uniform draws of model_error

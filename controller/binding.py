@@ -57,19 +57,19 @@ class FbParams(C.Structure):
 class FbcModeConfig(C.Structure):
     _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
                 ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_extra", C.c_int),
-                ("confirm", C.c_int)]
+                ("confirm", C.c_int), ("certain_kappa", C.c_double)]
 
 
 class FbcModeOutput(C.Structure):
     _fields_ = [("mode", C.c_int), ("confidence", C.c_double), ("state", C.c_int),
                 ("llr", C.c_double), ("rss", D2), ("abs_kappa", C.c_double),
-                ("contradictions", C.c_ulong)]
+                ("contradictions", C.c_ulong), ("certain", C.c_int), ("tau_offset", D2)]
 
 
 REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
 CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
 MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_extra",
-               "confirm")
+               "confirm", "certain_kappa")
 
 
 class FbcConfig(C.Structure):
@@ -81,7 +81,8 @@ class FbcConfig(C.Structure):
                 ("stale_steps", C.c_int), ("stale_qd_ref_min", C.c_double),
                 ("mode_estimator", C.c_int), ("mode", FbcModeConfig),
                 ("mode_ref_margin", C.c_double), ("failed_crossing_reaction", C.c_int),
-                ("passive_sensor", C.c_int)]
+                ("passive_sensor", C.c_int), ("mode_certain_margin", C.c_double),
+                ("mode_certain_horizon", C.c_double)]
 
 
 class FbcOutput(C.Structure):
@@ -352,6 +353,8 @@ class Config:
     mode_ref_margin: float
     failed_crossing_reaction: str  # "stop" or "hold"
     passive_sensor: bool
+    mode_certain_margin: float
+    mode_certain_horizon: float
 
     @classmethod
     def default(cls, model: Params | None = None) -> "Config":
@@ -377,7 +380,9 @@ class Config:
                    mode_ref_margin=c.mode_ref_margin,
                    failed_crossing_reaction={v: k for k, v in REACTIONS.items()}.get(
                        c.failed_crossing_reaction, str(c.failed_crossing_reaction)),
-                   passive_sensor=bool(c.passive_sensor))
+                   passive_sensor=bool(c.passive_sensor),
+                   mode_certain_margin=c.mode_certain_margin,
+                   mode_certain_horizon=c.mode_certain_horizon)
 
     def with_changes(self, **changes) -> "Config":
         """A copy with some fields replaced (validated when used)."""
@@ -408,6 +413,8 @@ class Config:
         c.mode_estimator = 1 if self.mode_estimator else 0
         c.mode = mode_config_to_c(self.mode)
         c.mode_ref_margin = float(self.mode_ref_margin)
+        c.mode_certain_margin = float(self.mode_certain_margin)
+        c.mode_certain_horizon = float(self.mode_certain_horizon)
         if self.failed_crossing_reaction not in REACTIONS:
             raise ControllerError(f"config: failed_crossing_reaction = "
                                   f"{self.failed_crossing_reaction!r}: must be one of {sorted(REACTIONS)}")

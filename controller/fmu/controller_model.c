@@ -79,6 +79,9 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_MODEDECIDELLR: return &c->mode.decide_llr;
     case FBC_VR_MODEKAPPABAND: return &c->mode.kappa_band;
     case FBC_VR_MODEREFMARGIN: return &c->mode_ref_margin;
+    case FBC_VR_MODECERTAINMARGIN: return &c->mode_certain_margin;
+    case FBC_VR_MODECERTAINHORIZON: return &c->mode_certain_horizon;
+    case FBC_VR_MODECERTAINKAPPA: return &c->mode.certain_kappa;
     case FBC_VR_PLANTMODEL_GEOMETRY_D: return &p->d;
     case FBC_VR_PLANTMODEL_GEOMETRY_L1: return &p->l1;
     case FBC_VR_PLANTMODEL_GEOMETRY_L2: return &p->l2;

@@ -188,11 +188,17 @@ typedef struct {
     double decide_llr;  /* |log-likelihood ratio| that decides after a band passage; default 9.2 */
     double kappa_band;  /* |kappa| below which the modes are not told apart; default 0.15 */
     int delay_steps;    /* samples between a torque command and the plant; default 1 */
-    int fit_extra;      /* one more free parameter per axis in the window fit: 0 none, 1 a gain
-                           on the predicted motion (an inertia error), 2 a constant
-                           acceleration (a torque offset: friction, payload); default 2 */
+    int fit_extra;      /* the window fit: 0 plain, 1 a free gain on the predicted motion (an
+                           inertia error), 2 a free constant acceleration per axis (a torque
+                           offset: friction, payload), 3 plain with a torque offset per axis
+                           calibrated where the mode is known and frozen from the band on
+                           (the same in both hypotheses); default 2 */
     int confirm;        /* windows with |LLR| >= decide_llr of one sign, none of the other sign
                            between them, that a decision needs, >= 1; default 3 */
+    double certain_kappa; /* floor of the bound on |kappa| below which the mode may have changed
+                           (the bound adds 3x the largest |kappa| step of the last 3 samples, so a
+                           sign change between two samples is not missed); above it since the mode
+                           was last known, the mode is certain; in (0, kappa_band), default 0.02 */
 } fbc_mode_config;
 
 /** Estimate after one sample. */
@@ -205,6 +211,9 @@ typedef struct {
     double rss[2];      /* residual sums of squares of the window fits, modes +1 and -1 (rad^2) */
     double abs_kappa;   /* |kappa| of the measured q (the same on both branches) */
     unsigned long contradictions; /* samples where the window contradicted the held mode */
+    int certain;        /* 1: |kappa| has stayed above the certainty bound since the mode was last
+                           known (start, or a decision): the mode cannot have changed */
+    double tau_offset[2]; /* calibrated torque offset (N.m), fit_extra = 3; 0 otherwise */
 } fbc_mode_output;
 
 /** Estimator state: plain data of fixed size (embedded in the controller and its saved state). */
@@ -216,6 +225,8 @@ typedef struct {
     int head, count;                      /* ring of the last samples */
     double t[FBC_MODE_RING], q[FBC_MODE_RING][2];
     double acc[2][FBC_MODE_RING][2];      /* predicted qdd of interval j, per hypothesis */
+    double minv[2][FBC_MODE_RING][2][2];  /* d qdd / d tau of interval j (fit_extra = 3) */
+    double kappa_prev, kappa_steps[3];    /* last |kappa| and its last 3 steps (certainty bound) */
     double cmd[FBC_MODE_MAX_DELAY][2];    /* last torque commands, newest first */
     fbc_mode_output out;
 } fbc_mode_estimator;
@@ -316,6 +327,13 @@ typedef struct {
     int failed_crossing_reaction; /* fbc_reaction; default FBC_REACT_STOP */
     int passive_sensor;         /* 1: phi1 is measured (fbc_set_passive_angle before every step):
                                    the mode is read from it and the estimate cross-checked; default 0 */
+    double mode_certain_margin; /* failed crossing when the mode is certain (read, or the estimate's
+                                   |kappa| never near 0 since known) and the measured |kappa| >
+                                   mode.certain_kappa: the reference past kappa = 0 by this; >= 0,
+                                   default 0.05 */
+    double mode_certain_horizon; /* ... unless the measured |kappa| would reach 0 within this at
+                                   its rate over the last 5 samples (a late crossing); s, >= 0,
+                                   default 0.05 */
 } fbc_config;
 
 /** Output of one control step. */

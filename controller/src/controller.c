@@ -9,6 +9,8 @@
 
 #include "fivebar_controller.h"
 
+#define KAPPA_HIST 5 /* samples of measured |kappa| behind its rate (the certain rule) */
+
 struct fbc_controller {
     fbc_config cfg;
     const fbc_trajectory *traj;
@@ -26,6 +28,7 @@ struct fbc_controller {
     int holding;       /* hold reaction active */
     double hold_q[2], hold_C[2], hold_kappa;
     int hold_mode;
+    double akap[KAPPA_HIST], akap_t[KAPPA_HIST]; /* measured |kappa|, newest first (its rate) */
 };
 
 fbc_config fbc_config_default(void)
@@ -58,6 +61,8 @@ fbc_config fbc_config_default(void)
     c.mode_ref_margin = 0.05;
     c.failed_crossing_reaction = FBC_REACT_STOP;
     c.passive_sensor = 0;
+    c.mode_certain_margin = 0.05;
+    c.mode_certain_horizon = 0.05;
     return c;
 }
 
@@ -148,6 +153,8 @@ int fbc_config_check(const fbc_config *c, char *msg, size_t n)
         return -1;
     }
     if (check_pos("mode_ref_margin", c->mode_ref_margin, 0, msg, n) ||
+        check_pos("mode_certain_margin", c->mode_certain_margin, 0, msg, n) ||
+        check_pos("mode_certain_horizon", c->mode_certain_horizon, 0, msg, n) ||
         fbc_mode_config_check(&c->mode, msg, n))
         return -1;
     if (c->type1_min >= 1.0) {
@@ -237,6 +244,7 @@ void fbc_reset(fbc_controller *c)
     c->phi1_meas = NAN;
     c->disagreements = 0;
     c->holding = 0;
+    for (int i = 0; i < KAPPA_HIST; i++) c->akap[i] = c->akap_t[i] = NAN;
 }
 
 void fbc_set_passive_angle(fbc_controller *c, double phi1) { c->phi1_meas = phi1; }
@@ -355,14 +363,23 @@ static void hold_reference(const fbc_controller *c, fbc_reference *r, fbc_output
 }
 
 /* The mode the supervisor takes for the robot this step: read from the passive-joint sensor,
- * else estimated; 0 when unknown. Writes the mode outputs. -1 on a sensor fault. */
-static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output *o)
+ * else estimated; 0 when unknown. Writes the mode outputs; *sure: the mode is certain and the
+ * measured |kappa| above mode.certain_kappa (the early failed-crossing rule applies). -1 on a
+ * sensor fault. */
+static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output *o, int *sure)
 {
     const fbc_config *g = &c->cfg;
     int mode = 0;
+    *sure = 0;
+    double Cq[2], phq[2];
+    memmove(c->akap + 1, c->akap, sizeof c->akap[0] * (KAPPA_HIST - 1));
+    memmove(c->akap_t + 1, c->akap_t, sizeof c->akap_t[0] * (KAPPA_HIST - 1));
+    c->akap[0] = fb_dgm(&g->model, q, 1, Cq, phq) == FB_OK ? fabs(fb_kappa(phq)) : NAN;
+    c->akap_t[0] = t;
     if (g->mode_estimator) {
         const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, c->last_tau);
         mode = m->mode;
+        *sure = mode != 0 && m->certain;
         o->mode_est = m->mode;
         o->mode_conf = m->confidence;
         o->crossing_state = m->state;
@@ -381,6 +398,7 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
             const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
             const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
             o->mode_sensor = ep <= em ? 1 : -1;
+            *sure = fabs(fb_kappa(php)) > g->mode.certain_kappa; /* read: certain off the singularity */
         }
         if (g->mode_estimator && mode != 0 && o->mode_sensor != 0 && mode != o->mode_sensor)
             c->disagreements++;
@@ -388,7 +406,36 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
         o->mode_est = mode;
         o->mode_conf = mode != 0 ? 1.0 : 0.0;
     }
+    /* still on its way to kappa = 0 (it would get there within mode_certain_horizon at its
+     * |kappa| rate): a late crossing, not yet a failed one */
+    const double rate = (c->akap[0] - c->akap[KAPPA_HIST - 1]) /
+                        (c->akap_t[0] - c->akap_t[KAPPA_HIST - 1]);
+    if (isfinite(rate) && rate < 0.0 && c->akap[0] < -rate * g->mode_certain_horizon) *sure = 0;
     return mode;
+}
+
+/* Trip the failed-crossing fault (why: appended to the message); with the hold reaction
+ * start holding the pose in the robot's mode. 1 when the step must stop (reaction stop, or no
+ * hold possible), 0 when holding. */
+static int failed_crossing(fbc_controller *c, double t, const double q[2], int mode, int sure,
+                           const char *why, fbc_reference *r, fbc_output *o)
+{
+    const fbc_config *g = &c->cfg;
+    TRIP(c, FBC_FAULT_FAILED_CROSSING, "t = %g: robot in mode %+d (confidence %.3f, %s%s), "
+         "reference in mode %+d (kappa_ref = %.3f)%s; reaction: %s", t, mode, o->mode_conf,
+         g->passive_sensor ? "passive-joint sensor" : "estimated",
+         sure ? ", certain: |kappa| never near 0 since known" : "", r->kappa > 0.0 ? 1 : -1,
+         r->kappa, why, g->failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop");
+    if (g->failed_crossing_reaction != FBC_REACT_HOLD) return 1;
+    double C[2], phi[2];
+    if (fb_dgm(&g->model, q, mode, C, phi) != FB_OK) return 1; /* cannot hold: stop */
+    c->holding = 1;
+    c->hold_mode = mode;
+    c->hold_q[0] = q[0]; c->hold_q[1] = q[1];
+    c->hold_C[0] = C[0]; c->hold_C[1] = C[1];
+    c->hold_kappa = fb_kappa(phi);
+    hold_reference(c, r, o);
+    return 0;
 }
 
 static int all_finite(const double *v, int n)
@@ -439,24 +486,17 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
         return finish(c, o);
     }
     const int known = g->mode_estimator || g->passive_sensor;
-    const int mode = known ? robot_mode(c, t, q, o) : 0;
+    int sure = 0;
+    const int mode = known ? robot_mode(c, t, q, o, &sure) : 0;
     if (c->fault && !hold_active(c)) return finish(c, o);
-    if (known && mode != 0 && !c->holding && fabs(r.kappa) > g->mode.kappa_band + g->mode_ref_margin &&
-        mode != (r.kappa > 0.0 ? 1 : -1)) {
-        TRIP(c, FBC_FAULT_FAILED_CROSSING, "t = %g: robot in mode %+d (confidence %.3f, %s), "
-             "reference in mode %+d (kappa_ref = %.3f); reaction: %s", t, mode, o->mode_conf,
-             g->passive_sensor ? "passive-joint sensor" : "estimated", r.kappa > 0.0 ? 1 : -1,
-             r.kappa, g->failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop");
-        if (g->failed_crossing_reaction != FBC_REACT_HOLD) return finish(c, o);
-        double C[2], phi[2];
-        if (fb_dgm(par, q, mode, C, phi) != FB_OK) return finish(c, o); /* cannot hold: stop */
-        c->holding = 1;
-        c->hold_mode = mode;
-        c->hold_q[0] = q[0]; c->hold_q[1] = q[1];
-        c->hold_C[0] = C[0]; c->hold_C[1] = C[1];
-        c->hold_kappa = fb_kappa(phi);
-        hold_reference(c, &r, o);
-    }
+    /* failed crossing: the reference beyond the band by a margin in the other mode, or, with the
+     * mode certain, already past kappa = 0 by mode_certain_margin. Checked before the
+     * following error: a failed crossing is the cause of that error, named as such. */
+    const double band_margin = g->mode.kappa_band + g->mode_ref_margin;
+    const double margin = sure ? fmin(g->mode_certain_margin, band_margin) : band_margin;
+    const int other = known && mode != 0 && !c->holding && mode != (r.kappa > 0.0 ? 1 : -1);
+    if (other && fabs(r.kappa) > margin && failed_crossing(c, t, q, mode, sure, "", &r, o))
+        return finish(c, o);
     if (g->stale_steps > 0) {
         /* A joint whose reference moves faster than stale_qd_ref_min cannot keep the same
          * reading (not one count) for stale_steps steps: its sensor is frozen. On the
@@ -488,6 +528,15 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
             return finish(c, o);
         }
         if (fabs(o->error[i]) > g->following_error_max) {
+            /* the robot certainly in the other mode than the reference: that is the cause */
+            if (other && sure && !c->holding) {
+                char why[80];
+                snprintf(why, sizeof why, "; following error |q%d_ref - q%d| = %.3g", i + 1, i + 1,
+                         fabs(o->error[i]));
+                if (failed_crossing(c, t, q, mode, sure, why, &r, o)) return finish(c, o);
+                i = -1; /* holding: check again against the hold reference */
+                continue;
+            }
             TRIP(c, FBC_FAULT_FOLLOWING_ERROR, "t = %g: |q%d_ref - q%d| = %g exceeds %g", t, i + 1,
                  i + 1, fabs(o->error[i]), g->following_error_max);
             return finish(c, o);

@@ -11,7 +11,18 @@
  * The mode can only change where |kappa| (the same for both branches, known from q) is near
  * 0, so: outside that band the estimate is held (continuity); in it the estimate is 0
  * (undecided); after leaving it the window refills and the first decisive window (|LLR| >=
- * decide_llr) sets the new estimate, held until the next band passage. */
+ * decide_llr) sets the new estimate, held until the next band passage.
+ *
+ * Certainty: the mode can change only where kappa passes through 0. While the measured |kappa|
+ * stays above a bound (certain_kappa plus 3x the recent per-sample step of |kappa|, so a sign
+ * change between two samples is not missed) since the mode was last known, the mode is known,
+ * in the band too (out.certain = 1).
+ *
+ * fit_extra = 3: where the mode is known (held, outside the band) the window fit of that
+ * branch with a free constant acceleration per axis measures the model's torque offset
+ * (friction, payload): a recursive estimate with forgetting (gain CALIB_GAIN per sample). It is
+ * frozen from the band on and added, identical, to the torque of both hypotheses, whose fits
+ * are then plain (no free parameter that could absorb the other branch's dynamics). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,6 +41,7 @@ fbc_mode_config fbc_mode_config_default(void)
     c.delay_steps = 1;
     c.fit_extra = 2;
     c.confirm = 3;
+    c.certain_kappa = 0.02;
     return c;
 }
 
@@ -62,9 +74,15 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
                  FBC_MODE_MAX_WINDOW);
         return -1;
     }
-    if (c->fit_extra < 0 || c->fit_extra > 2) {
-        snprintf(msg, n, "mode.fit_extra = %d: must be 0 (none), 1 (gain) or 2 (acceleration)",
-                 c->fit_extra);
+    if (c->fit_extra < 0 || c->fit_extra > 3) {
+        snprintf(msg, n, "mode.fit_extra = %d: must be 0 (none), 1 (gain), 2 (acceleration) or 3 "
+                 "(calibrated offset)", c->fit_extra);
+        return -1;
+    }
+    if (!isfinite(c->certain_kappa) || !(c->certain_kappa > 0.0) ||
+        !(c->certain_kappa < c->kappa_band)) {
+        snprintf(msg, n, "mode.certain_kappa = %g: must be in (0, mode.kappa_band = %g)",
+                 c->certain_kappa, c->kappa_band);
         return -1;
     }
     return 0;
@@ -79,8 +97,14 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
     e->out.mode = e->held;
     e->out.confidence = 1.0; /* the start pose is known */
     e->out.state = FBC_CROSS_APPROACHING;
+    e->out.certain = 1;
+    e->kappa_prev = NAN;
     e->best_llr = INFINITY;
 }
+
+/* Per-sample gain of the torque-offset calibration (fit_extra = 3): a time constant of ~20
+ * samples, the default window (the windows overlap, so each offset is seen ~window times). */
+#define CALIB_GAIN 0.01
 
 /* Joint accelerations of hypothesis a at (q, qd) under tau; 0 on success. */
 static int predict(const fb_params *par, const double q[2], const double qd[2],
@@ -122,13 +146,15 @@ static int solve_small(int n, double A[3][3], double b[3])
 }
 
 /* Residual sum of squares of the measured window against hypothesis h (0: a = +1, 1: a = -1):
- * per axis, q_j ~ c0 + c1 t_j + s_j (+ c2 t_j^2 / 2 with fit_extra = 2, or c2 s_j instead of
- * s_j with fit_extra = 1) by least squares, s the double integral of the predicted
- * accelerations from the window's first sample (c0, c1: the unknown start angle and rate). */
-static double window_rss(const fbc_mode_estimator *e, int h)
+ * per axis, q_j ~ c0 + c1 t_j + s_j (+ c2 t_j^2 / 2 with fit 2, or c2 s_j instead of s_j with
+ * fit 1) by least squares, s the double integral of the predicted accelerations (plus the
+ * torque offset's, fit 3) from the window's first sample (c0, c1: the unknown start angle and
+ * rate). c2 (fit 2): the fitted constant acceleration per axis, when not NULL. */
+static double window_rss(const fbc_mode_estimator *e, int h, int fit, double c2[2])
 {
     const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
-    const int m = e->cfg.fit_extra ? 3 : 2;
+    const int m = fit == 1 || fit == 2 ? 3 : 2;
+    const double *off = e->out.tau_offset;
     double rss = 0.0;
     for (int ax = 0; ax < 2; ax++) {
         double s = 0.0, u = 0.0, A[3][3] = {{0}}, b[3] = {0}, yy = 0.0;
@@ -136,7 +162,7 @@ static double window_rss(const fbc_mode_estimator *e, int h)
         for (int k = 0; k < n; k++) {
             const int j = (first + k) % cap;
             const double tj = e->t[j] - t0;
-            const int gain = e->cfg.fit_extra == 1;
+            const int gain = fit == 1;
             const double x[3] = {1.0, tj, gain ? s : 0.5 * tj * tj};
             const double y = e->q[j][ax] - (gain ? 0.0 : s) - e->q[first][ax];
             for (int r = 0; r < m; r++) {
@@ -145,16 +171,20 @@ static double window_rss(const fbc_mode_estimator *e, int h)
             }
             yy += y * y;
             if (k + 1 < n) { /* advance to the next sample with the acceleration of interval j */
-                const double dt = e->t[(j + 1) % cap] - e->t[j], acc = e->acc[h][j][ax];
+                const double dt = e->t[(j + 1) % cap] - e->t[j];
+                const double acc = e->acc[h][j][ax] + (fit == 3 ? e->minv[h][j][ax][0] * off[0] +
+                                                       e->minv[h][j][ax][1] * off[1] : 0.0);
                 s += dt * u + 0.5 * dt * dt * acc;
                 u += dt * acc;
             }
         }
         double bb[3] = {b[0], b[1], b[2]};
+        if (c2) c2[ax] = 0.0;
         if (solve_small(m, A, bb) == 0) {
-            double fit = 0.0;
-            for (int r = 0; r < m; r++) fit += bb[r] * b[r];
-            rss += yy - fit;
+            double expl = 0.0;
+            for (int r = 0; r < m; r++) expl += bb[r] * b[r];
+            rss += yy - expl;
+            if (c2) c2[ax] = m == 3 ? bb[2] : 0.0;
         } else {
             rss += yy;
         }
@@ -163,6 +193,56 @@ static double window_rss(const fbc_mode_estimator *e, int h)
 }
 
 static double sigmoid(double x) { return 1.0 / (1.0 + exp(-x)); }
+
+/* Predictions of interval j (both hypotheses) at q_j with rate qd; with fit_extra = 3 also
+ * d qdd / d tau (qdd is affine in tau: the difference for a unit torque is exact). */
+static int predict_interval(fbc_mode_estimator *e, const fb_params *model, int j,
+                            const double qd[2], const double tau[2])
+{
+    for (int h = 0; h < 2; h++) {
+        const int a = h == 0 ? 1 : -1;
+        if (predict(model, e->q[j], qd, tau, a, e->acc[h][j]) != 0) return -1;
+        if (e->cfg.fit_extra != 3) continue;
+        for (int i = 0; i < 2; i++) {
+            const double tu[2] = {tau[0] + (i == 0), tau[1] + (i == 1)};
+            double qdd[2];
+            if (predict(model, e->q[j], qd, tu, a, qdd) != 0) return -1;
+            e->minv[h][j][0][i] = qdd[0] - e->acc[h][j][0];
+            e->minv[h][j][1][i] = qdd[1] - e->acc[h][j][1];
+        }
+    }
+    return 0;
+}
+
+/* fit_extra = 3, mode known: move the torque offset toward the one that leaves no constant
+ * acceleration in the held branch's window fit (dtau = M c2, M the inverse of d qdd / d tau at
+ * the window's last interval j). */
+static void calibrate(fbc_mode_estimator *e, int j)
+{
+    const int h = e->held > 0 ? 0 : 1;
+    double c2[2];
+    window_rss(e, h, 2, c2);
+    const double (*Mi)[2] = e->minv[h][j];
+    const double det = Mi[0][0] * Mi[1][1] - Mi[0][1] * Mi[1][0];
+    if (!(fabs(det) > 1e-300) || !isfinite(c2[0]) || !isfinite(c2[1])) return;
+    const double dt0 = (Mi[1][1] * c2[0] - Mi[0][1] * c2[1]) / det;
+    const double dt1 = (-Mi[1][0] * c2[0] + Mi[0][0] * c2[1]) / det;
+    e->out.tau_offset[0] += CALIB_GAIN * dt0;
+    e->out.tau_offset[1] += CALIB_GAIN * dt1;
+}
+
+/* Certainty: 0 once |kappa| comes within the bound of 0 (the mode may have changed there). */
+static void update_certainty(fbc_mode_estimator *e, double akap)
+{
+    if (isfinite(e->kappa_prev)) {
+        e->kappa_steps[2] = e->kappa_steps[1];
+        e->kappa_steps[1] = e->kappa_steps[0];
+        e->kappa_steps[0] = fabs(akap - e->kappa_prev);
+    }
+    e->kappa_prev = akap;
+    const double step = fmax(e->kappa_steps[0], fmax(e->kappa_steps[1], e->kappa_steps[2]));
+    if (akap <= e->cfg.certain_kappa + 3.0 * step) e->out.certain = 0;
+}
 
 const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
                                        const double q[2], const double tau_cmd_prev[2])
@@ -180,15 +260,17 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
     const int reach = fb_dgm(model, q, 1, C, phi) == FB_OK;
     const double akap = reach ? fabs(fb_kappa(phi)) : 0.0;
     e->out.abs_kappa = akap;
+    update_certainty(e, akap);
     if (!reach || akap < g->kappa_band) {
-        /* in the band: the hypotheses coincide; undecided until the window refills outside */
+        /* in the band: the hypotheses coincide; undecided until the window refills outside,
+         * unless the mode is certain (|kappa| never near 0 since it was known) */
         e->count = 0;
         e->streak = 0;
         e->passages += !e->in_band;
         e->in_band = 1;
-        e->held = 0;
-        e->out.mode = 0;
-        e->out.confidence = 0.0;
+        if (!e->out.certain) e->held = 0;
+        e->out.mode = e->held;
+        e->out.confidence = e->held == 0 ? 0.0 : (isinf(e->best_llr) ? 1.0 : sigmoid(e->best_llr));
         e->out.llr = 0.0;
         e->out.state = FBC_CROSS_IN_BAND;
         return &e->out;
@@ -202,25 +284,13 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
     e->q[k][1] = q[1];
     e->head = (k + 1) % cap;
     if (e->count < cap) e->count++;
-    if (e->count >= 3) {
-        const int j = (k - 1 + cap) % cap, i = (k - 2 + cap) % cap;
+    if (e->count >= 2) {
+        /* central rate at sample k-1; the first interval has only the one-sided one */
+        const int j = (k - 1 + cap) % cap, i = e->count >= 3 ? (k - 2 + cap) % cap : j;
         const double dt = e->t[k] - e->t[i];
         const double qd[2] = {(e->q[k][0] - e->q[i][0]) / dt, (e->q[k][1] - e->q[i][1]) / dt};
-        for (int h = 0; h < 2; h++)
-            if (predict(model, e->q[j], qd, tau_applied, h == 0 ? 1 : -1, e->acc[h][j]) != 0) {
-                e->count = 0; /* no prediction: start the window again */
-                break;
-            }
-    } else if (e->count == 2) {
-        /* the first interval has no central rate: use the one-sided one */
-        const int j = (k - 1 + cap) % cap;
-        const double dt = e->t[k] - e->t[j];
-        const double qd[2] = {(e->q[k][0] - e->q[j][0]) / dt, (e->q[k][1] - e->q[j][1]) / dt};
-        for (int h = 0; h < 2; h++)
-            if (predict(model, e->q[j], qd, tau_applied, h == 0 ? 1 : -1, e->acc[h][j]) != 0) {
-                e->count = 0;
-                break;
-            }
+        if (predict_interval(e, model, j, qd, tau_applied) != 0)
+            e->count = 0; /* no prediction: start the window again */
     }
     /* the window holds count samples; the newest has no acceleration yet, so fit the first
      * count - 1 (they all have one) */
@@ -233,10 +303,12 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         const int saved_head = e->head, saved_count = e->count;
         e->head = k; /* fit the window ending at sample k-1 */
         e->count = g->window + 1;
-        const double rp = window_rss(e, 0), rm = window_rss(e, 1);
+        /* the mode is known here: calibrate the torque offset first (fit_extra = 3) */
+        if (g->fit_extra == 3 && e->held != 0) calibrate(e, (k - 1 + cap) % cap);
+        const double rp = window_rss(e, 0, g->fit_extra, NULL), rm = window_rss(e, 1, g->fit_extra, NULL);
         e->head = saved_head;
         e->count = saved_count;
-        const int dof = 2 * (g->window + 1) - (g->fit_extra ? 6 : 4);
+        const int dof = 2 * (g->window + 1) - (g->fit_extra == 1 || g->fit_extra == 2 ? 6 : 4);
         const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
         const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
         e->out.llr = llr;
@@ -250,6 +322,7 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         if (e->held == 0 && abs(e->streak) >= g->confirm) {
             e->held = sgn;
             e->best_llr = fabs(llr);
+            e->out.certain = 1; /* the mode is known again: certain until |kappa| nears 0 */
         } else if (e->held != 0) {
             if (e->held * llr > e->best_llr) e->best_llr = e->held * llr;
             if (e->held * llr <= -g->decide_llr) e->contradictions++;

@@ -28,6 +28,11 @@ static void test_settings(void)
     b = c; b.mode.confirm = 0; tu_expect_bad_config(&b, "mode.confirm = 0");
     b = c; b.mode.sigma_q = -1; tu_expect_bad_config(&b, "mode.sigma_q = -1");
     b = c; b.mode.decide_llr = 0; tu_expect_bad_config(&b, "mode.decide_llr = 0");
+    b = c; b.mode.fit_extra = 4; tu_expect_bad_config(&b, "mode.fit_extra = 4");
+    b = c; b.mode.certain_kappa = 0; tu_expect_bad_config(&b, "mode.certain_kappa = 0");
+    b = c; b.mode.certain_kappa = 0.15; tu_expect_bad_config(&b, "mode.certain_kappa = 0.15");
+    b = c; b.mode_certain_margin = -1; tu_expect_bad_config(&b, "mode_certain_margin = -1");
+    b = c; b.mode_certain_horizon = NAN; tu_expect_bad_config(&b, "mode_certain_horizon = nan");
     CHECK(strcmp(fbc_crossing_state_name(FBC_CROSS_RETURNED), "returned") == 0, "state name");
     CHECK(strcmp(fbc_fault_name(FBC_FAULT_FAILED_CROSSING), "failed crossing") == 0, "fault name");
 }
@@ -38,8 +43,11 @@ static double quantize(double q, double res) { return res > 0 ? round(q / res) *
  * RK4 at 0.1 ms, sampled at 1 kHz with a 17-bit encoder; the estimator beside it. Returns the
  * number of samples whose decided estimate differed from the true mode; *final the last
  * estimate, *crossed whether the true mode changed. */
-static int run_plant(const fb_params *par, int mode0, const double tau[2], int delay, int n,
-                     int fit_extra, int *final, int *crossed, int *max_state)
+static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
+
+static int run_plant_offset(const fb_params *par, int mode0, const double tau[2],
+                            const double unknown[2], int delay, int n, int fit_extra, int *final,
+                            int *crossed, int *max_state)
 {
     const double res = 2 * M_PI / 131072.0, h = 1e-3;
     const double C0[2] = {0.0, 0.12};
@@ -60,17 +68,25 @@ static int run_plant(const fb_params *par, int mode0, const double tau[2], int d
     double line[8][2] = {{0}};
     int wrong = 0;
     *max_state = 0;
+    int was_in_band = 0;
     for (int k = 0; k < n; k++) {
         const double qm[2] = {quantize(p[0], res), quantize(p[1], res)};
         const double prev[2] = {k ? tau[0] : 0.0, k ? tau[1] : 0.0};
         const fbc_mode_output *o = fbc_mode_update(&e, par, k * h, qm, prev);
+        if (o->state == FBC_CROSS_IN_BAND && !was_in_band)
+            memcpy(offset_at_band, o->tau_offset, sizeof offset_at_band);
+        was_in_band |= o->state == FBC_CROSS_IN_BAND;
+        /* frozen from the band on until a decision */
+        if (was_in_band && o->mode == 0)
+            CHECK(o->tau_offset[0] == offset_at_band[0] && o->tau_offset[1] == offset_at_band[1],
+                  "offset moved while undecided at sample %d", k);
         const int truth = fb_kappa(p + 2) > 0 ? 1 : -1;
         wrong += o->mode != 0 && o->mode != truth;
         if (o->state > *max_state) *max_state = o->state;
         *final = o->mode;
         /* the command of this sample enters the delay line */
         for (int i = delay; i > 0; i--) { line[i][0] = line[i - 1][0]; line[i][1] = line[i - 1][1]; }
-        line[0][0] = tau[0]; line[0][1] = tau[1];
+        line[0][0] = tau[0] + unknown[0]; line[0][1] = tau[1] + unknown[1];
         const double ta[2] = {line[delay][0], line[delay][1]};
         for (int s = 0; s < 10; s++) { /* RK4 on (p, pd) */
             double k1[8], k2[8], k3[8], k4[8], x[8], a[4];
@@ -90,7 +106,38 @@ static int run_plant(const fb_params *par, int mode0, const double tau[2], int d
         }
     }
     *crossed = (fb_kappa(p + 2) > 0 ? 1 : -1) != mode0;
+    memcpy(offset_end, e.out.tau_offset, sizeof offset_end);
     return wrong;
+}
+
+static int run_plant(const fb_params *par, int mode0, const double tau[2], int delay, int n,
+                     int fit_extra, int *final, int *crossed, int *max_state)
+{
+    const double none[2] = {0, 0};
+    return run_plant_offset(par, mode0, tau, none, delay, n, fit_extra, final, crossed, max_state);
+}
+
+/* fit_extra = 3: a torque offset the estimator is not told of (friction of the plant) is
+ * measured on the approach, where the mode is known, frozen in the band and used in both
+ * hypotheses; the plain fit without it is fooled. */
+static void test_calibrated_offset(const fb_params *par)
+{
+    int final, crossed, st;
+    const double tq[2] = {0.1, -0.1}, unknown[2] = {0.01, 0.01};
+    for (int m = -1; m <= 1; m += 2) {
+        int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, &final, &crossed, &st);
+        CHECK(crossed, "mode %d: the torques must cross", m);
+        /* measured: within 45 % after the ~150-sample approach (gain 0.01 per sample, a
+         * 100-sample time constant): closer to the truth than no calibration */
+        for (int i = 0; i < 2; i++)
+            CHECK(fabs(offset_at_band[i] - unknown[i]) < fabs(unknown[i]),
+                  "mode %d: offset %d at the band %g, true %g", m, i + 1, offset_at_band[i], unknown[i]);
+        CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED,
+              "calibrated, mode %d: %d wrong samples, final %d, state %d", m, wrong, final, st);
+        /* without calibration it has nothing: the offset stays 0 */
+        run_plant_offset(par, m, tq, unknown, 1, 400, 0, &final, &crossed, &st);
+        CHECK(offset_end[0] == 0.0 && offset_end[1] == 0.0, "fit_extra 0 calibrates nothing");
+    }
 }
 
 static void test_estimator_on_model_data(const fb_params *par)
@@ -213,11 +260,101 @@ static void test_estimator_in_controller(const fb_params *par)
     fbc_trajectory_free(tr);
 }
 
+/* Step a controller for cfg along tr with the robot standing still at q (the passive-joint
+ * sensor, when on, reads q's +1 branch) until the first fault: its step (o holds it), or -1. */
+static int run_until_fault(const fbc_config *cfg, const fbc_trajectory *tr, size_t n,
+                           const double q[2], fbc_output *o)
+{
+    const double qd[2] = {0, 0};
+    double C[2], ph[2];
+    fb_dgm(&cfg->model, q, 1, C, ph);
+    fbc_controller *k = fbc_create(cfg, tr, msg, sizeof msg);
+    CHECK(k != NULL, "create: %s", msg);
+    int at = -1;
+    for (size_t s = 0; k && s < n && at < 0; s++) {
+        if (cfg->passive_sensor) fbc_set_passive_angle(k, ph[0]);
+        if (fbc_step(k, (double)s * 1e-3, q, qd, o)) at = (int)s;
+    }
+    if (k) fbc_destroy(k);
+    return at;
+}
+
+/* A reference from C = (0, 0.12) (mode +1) to (0, 0.03) through the Type 2 locus (y ~ 0.0845)
+ * and the robot standing still at its start pose: in mode +1 with certainty (|kappa| never
+ * near 0), so the crossing has failed once the reference is past kappa = 0. */
+static void test_certain_rule_and_precedence(const fb_params *par)
+{
+    const double Ca[2] = {0.0, 0.12}, Cb[2] = {0.0, 0.03};
+    const size_t n = tu_make_rows(par, Ca, Cb, 0.4, 1e-3, rows, MAXR);
+    fbc_trajectory *tr = fbc_trajectory_from_rows(rows, n, par, 1e-6, msg, sizeof msg);
+    CHECK(tr != NULL, "trajectory: %s", msg);
+    double r0[FBC_TRAJ_COLS], rk[FBC_TRAJ_COLS];
+    fbc_trajectory_row(tr, 0, r0);
+    const double q[2] = {r0[7], r0[8]};
+    fbc_config c = fbc_config_default();
+    c.stale_steps = 0;              /* the robot stands still on purpose */
+    c.following_error_max = 10.0;
+    fbc_output o;
+    for (int sensor = 0; sensor <= 1; sensor++) {
+        fbc_config g = c;
+        g.mode_estimator = !sensor;
+        g.passive_sensor = sensor;
+        const int at = run_until_fault(&g, tr, n, q, &o);
+        CHECK(at > 0 && o.fault == FBC_FAULT_FAILED_CROSSING && strstr(o.fault_message, "certain"),
+              "sensor %d: fault %d at %d: %s", sensor, o.fault, at, o.fault_message);
+        double rp[FBC_TRAJ_COLS];
+        fbc_trajectory_row(tr, (size_t)at, rk);
+        fbc_trajectory_row(tr, (size_t)at - 1, rp);
+        CHECK(rk[13] < -c.mode_certain_margin && rp[13] >= -c.mode_certain_margin,
+              "sensor %d: caught at the first step past -%g (kappa_ref %g, before %g)", sensor,
+              c.mode_certain_margin, rk[13], rp[13]);
+    }
+    /* without the certain rule (margin 1) only the band rule, later */
+    fbc_config late = c;
+    late.mode_estimator = 1;
+    late.mode_certain_margin = 1.0;
+    int at_late = run_until_fault(&late, tr, n, q, &o);
+    fbc_trajectory_row(tr, (size_t)at_late, rk);
+    CHECK(o.fault == FBC_FAULT_FAILED_CROSSING && rk[13] < -(c.mode.kappa_band + c.mode_ref_margin),
+          "band rule: fault %d kappa_ref %g", o.fault, rk[13]);
+    /* precedence: the following error limit set just above the largest error before the
+     * reference's kappa = 0 (and no margin rule): it is first exceeded with the reference in
+     * mode -1, the robot certainly in +1: that step names the failed crossing */
+    double e = 0.0;
+    size_t kz = 0;
+    for (; kz < n; kz++) {
+        fbc_trajectory_row(tr, kz, rk);
+        if (rk[13] < 0.0) break;
+        e = fmax(e, fmax(fabs(rk[7] - q[0]), fabs(rk[8] - q[1])));
+    }
+    fbc_config pre = late;
+    pre.mode_ref_margin = 0.8; /* no band rule either: only the following error can trip */
+    pre.following_error_max = 1.0001 * e;
+    int at = run_until_fault(&pre, tr, n, q, &o);
+    fbc_trajectory_row(tr, (size_t)at, rk);
+    CHECK(at >= (int)kz && rk[13] < 0.0,
+          "precedence set-up: fault at %d (crossing at %zu), kappa_ref %g", at, kz, rk[13]);
+    CHECK(o.fault == FBC_FAULT_FAILED_CROSSING && strstr(o.fault_message, "following error"),
+          "precedence: fault %d: %s", o.fault, o.fault_message);
+    pre.mode_estimator = 0; /* without the estimator the same step is a following error */
+    CHECK(run_until_fault(&pre, tr, n, q, &o) == at && o.fault == FBC_FAULT_FOLLOWING_ERROR, "estimator off: fault %d", o.fault);
+    /* a following error before the reference's crossing stays a following error */
+    pre.mode_estimator = 1;
+    pre.following_error_max = 0.5 * e;
+    at = run_until_fault(&pre, tr, n, q, &o);
+    fbc_trajectory_row(tr, (size_t)at, rk);
+    CHECK(o.fault == FBC_FAULT_FOLLOWING_ERROR && rk[13] > 0.0, "early error: fault %d kappa_ref %g",
+          o.fault, rk[13]);
+    fbc_trajectory_free(tr);
+}
+
 int main(void)
 {
     const fb_params par = fb_params_default();
     test_settings();
     test_estimator_on_model_data(&par);
+    test_calibrated_offset(&par);
+    test_certain_rule_and_precedence(&par);
     test_passive_sensor_and_reactions(&par);
     test_estimator_in_controller(&par);
     return tu_report("test_mode");

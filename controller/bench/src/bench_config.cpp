@@ -290,9 +290,12 @@ void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
     m.decide_llr = e.num_d("decide_llr", "ratio", 0, 1e6, m.decide_llr, true);
     m.kappa_band = e.num_d("kappa_band", "ratio", 0, 1, m.kappa_band, true);
     m.delay_steps = int(e.integer_d("delay_steps", 0, FBC_MODE_MAX_DELAY - 1, m.delay_steps));
-    m.fit_extra = int(e.integer_d("fit_extra", 0, 2, m.fit_extra));
+    m.fit_extra = int(e.integer_d("fit_extra", 0, 3, m.fit_extra));
     m.confirm = int(e.integer_d("confirm", 1, FBC_MODE_MAX_WINDOW, m.confirm));
+    m.certain_kappa = e.num_d("certain_kappa", "ratio", 0, 1, m.certain_kappa, true);
     k.mode_ref_margin = e.num_d("ref_margin", "ratio", 0, 1, k.mode_ref_margin);
+    k.mode_certain_margin = e.num_d("certain_margin", "ratio", 0, 1, k.mode_certain_margin);
+    k.mode_certain_horizon = e.num_d("certain_horizon", "time", 0, 10, k.mode_certain_horizon);
     const char *react = k.failed_crossing_reaction == FBC_REACT_HOLD ? "hold" : "stop";
     k.failed_crossing_reaction = e.str("reaction", {"stop", "hold"}, react) == "hold" ? FBC_REACT_HOLD
                                                                                      : FBC_REACT_STOP;

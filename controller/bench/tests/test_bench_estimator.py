@@ -112,7 +112,7 @@ BAD_ESTIMATOR = {
     "decide": (_estimator(decide_llr=-1.0), ["[estimator] decide_llr = -1.0", "out of range"]),
     "delay": (_estimator(delay_steps=8), ["[estimator] delay_steps = 8", "out of range [0, 7]"]),
     "confirm": (_estimator(confirm=0), ["[estimator] confirm = 0", "out of range [1, 200]"]),
-    "fit_extra": (_estimator(fit_extra=3), ["[estimator] fit_extra = 3", "out of range [0, 2]"]),
+    "fit_extra": (_estimator(fit_extra=4), ["[estimator] fit_extra = 4", "out of range [0, 3]"]),
     "ref margin": (_estimator(ref_margin=2.0), ["[estimator] ref_margin = 2.0", "out of range"]),
     "sigma unit": (_estimator(sigma_q="1 mm"), ["[estimator] sigma_q", "unit 'mm' is wrong"]),
     "reaction": (_estimator(reaction="brake"), ["[estimator] reaction = \"brake\"", "stop, hold"]),
