@@ -30,7 +30,8 @@ from typing import Any
 from .scenario import REPO_ROOT
 
 FIGURES_FILE = REPO_ROOT / "docs" / "figures" / "figures.json"
-DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md", REPO_ROOT / "trajectories" / "README.md")
+DOCS = (REPO_ROOT / "README.md", REPO_ROOT / "co_sim" / "README.md", REPO_ROOT / "trajectories" / "README.md",
+        REPO_ROOT / "controller" / "README.md")
 IMAGE_DOCS = (REPO_ROOT / "README.md", *sorted(REPO_ROOT.glob("*/README.md")))   # may show docs/figures/*
 MONTECARLO_FULL = REPO_ROOT / "results" / "montecarlo"    # `make montecarlo` (else the demo's small one)
 SUMMARY_KEYS = ("crossed", "success", "max_tracking_error_mm", "max_abs_torque_Nm", "saturated_fraction")
@@ -133,7 +134,31 @@ def _failed_crossings(results: Path) -> dict[str, Any]:
             "stopped_otherwise": sum(not c["detected"] and c["first_fault_code"] != 0 for c in failed),
             "latencies_ms": sorted(c["latency_ms"] for c in failed if c["detected"]),
             "false_alarms": sum(c["false_alarm"] for c in on),
-            "mc_crossed": mc["crossed"], "mc_false_alarms": mc["false_alarms"]}
+            "mc_crossed": mc["crossed"], "mc_false_alarms": mc["false_alarms"],
+            "rows": [{"cause": c["cause"], "version": c["version"], **{k: c["on"][k] for k in (
+                "failed", "detected", "latency_ms", "latency_from", "false_alarm", "first_fault_code")},
+                "sensor": c["sensor"], "wide_estimator": c["wide_estimator"],
+                "wide_sensor": c["wide_sensor"]} for c in cases]}
+
+
+def _fault_cell(d: dict[str, Any]) -> str:
+    """First fault code and the failed-crossing latency (b: from the band exit, r: from the
+    reference's kappa = 0)."""
+    if d["latency_ms"] is None:
+        return str(d["first_fault_code"])
+    return f"{d['first_fault_code']} ({d['latency_ms']:.0f} ms {'b' if d['latency_from'] == 'band exit' else 'r'})"
+
+
+def render_failed_crossings(f: dict[str, Any]) -> str:
+    return _table(("cause", "version", "failed (truth)", "estimator: first fault (latency)", "false alarm",
+                   "passive-joint sensor", "following error limit 1 rad: estimator / sensor"),
+                  [[r["cause"], r["version"], "yes" if r["failed"] else "no",
+                    _fault_cell({**r, "latency_ms": r["latency_ms"] if r["detected"] else None}),
+                    "yes" if r["false_alarm"] else "no", _fault_cell(r["sensor"]),
+                    f"{_fault_cell(r['wide_estimator'])} / {_fault_cell(r['wide_sensor'])}"]
+                   for r in f["rows"]]
+                  ) + (f"\n\nMonte Carlo of nominal crossings (`make demo`): {f['mc_false_alarms']} false "
+                       f"alarm(s) among {f['mc_crossed']} crossings.")
 
 
 def _failed_crossings_cells(f: dict[str, Any]) -> list[str]:
@@ -373,7 +398,8 @@ def render_blocks(figs: dict[str, Any]) -> dict[str, str]:
     rows = [row.cells(figs[row.key]) for row in EXPERIMENTS if row.key in figs]
     return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key]),
             "planner": render_planner(figs[PLANNER.key]), "ideal-torques": render_ideal(figs[IDEAL.key]),
-            "workspace": render_workspace(figs["experiment_5"]), "plant-crossings": render_plant(figs[PLANT.key])}
+            "workspace": render_workspace(figs["experiment_5"]), "plant-crossings": render_plant(figs[PLANT.key]),
+            "failed-crossings": render_failed_crossings(figs["experiment_6"])}
 
 
 def collect(results: Path) -> dict[str, Any]:

@@ -52,7 +52,7 @@ def synthetic(plant_dir: Path, mode0: int, tau: tuple[float, float], stop: float
         for k in range(int(round(stop / H))):
             t = k * H
             o = e.update(t, (p.get("q[1]"), p.get("q[2]")), prev)
-            rows.append((t, p.get("kappa"), o.mode, o.confidence, o.state, o.abs_kappa))
+            rows.append((t, p.get("kappa"), o.mode, o.confidence, o.state, o.abs_kappa, o.certain))
             prev = tau                       # this sample's command
             line.append(tau)
             applied = line.pop(0)            # what reaches the plant now
@@ -62,7 +62,7 @@ def synthetic(plant_dir: Path, mode0: int, tau: tuple[float, float], stop: float
         p.free()
     a = np.array(rows)
     return {"t": a[:, 0], "kappa": a[:, 1], "mode": a[:, 2].astype(int), "conf": a[:, 3],
-            "state": a[:, 4].astype(int), "abs_kappa": a[:, 5]}
+            "state": a[:, 4].astype(int), "abs_kappa": a[:, 5], "certain": a[:, 6].astype(int)}
 
 
 def decision(r: dict, band: float, mode_after: int) -> dict:

@@ -70,16 +70,19 @@ def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):
 
 
 def test_passive_joint_sensor_reads_the_mode():
-    """With an encoder on distal joint 1 the mode is read: the fall-back is caught as soon as
-    the reference is beyond the band, with confidence 1, and no estimator is needed."""
+    """With an encoder on distal joint 1 the mode is read (certain off the singularity): the
+    fall-back is caught once the reference is certain_margin past kappa = 0, within 20 ms of the
+    reference's crossing, with confidence 1, and no estimator is needed."""
     s = fc.case_scenario(FALLS_BACK, False).with_changes("estimator", passive_sensor=True)
     log, sm = (r := simulate(s)).log, r.summary
     assert sm["failed_crossing_detected"] is True
     k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
     assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1 and log["mode_conf"][k] == 1.0
-    assert abs(log["kappa_ref"][k]) > s.estimator["kappa_band"] + s.estimator["ref_margin"]
-    assert abs(log["kappa_ref"][k - 1]) <= s.estimator["kappa_band"] + s.estimator["ref_margin"], \
-        "caught at the first step the supervisor looks"
+    assert -log["kappa_ref"][k] > s.estimator["certain_margin"]
+    assert abs(log["kappa_ref"][k]) < s.estimator["kappa_band"] + s.estimator["ref_margin"], \
+        "before the band rule would"
+    assert sm["failed_crossing_latency_from"] == "reference crossing"
+    assert sm["failed_crossing_latency_ms"] <= 20.0
 
 
 @pytest.mark.parametrize("fmi_version", [2, 3])
@@ -107,3 +110,46 @@ def test_bad_disturbances_are_named(table, needle):
     raw["disturbance"] = [table]
     with pytest.raises(sc.ScenarioError, match=needle.replace("[", r"\[").replace("]", r"\]")):
         sc.parse(raw, "t.toml", base_dir=fc.SCEN_DIR)
+
+
+UNDERPOWERED = [c for c in fc.CASES if c.version == "falls back" and not c.push_N and not c.loss_axis]
+
+
+@pytest.mark.parametrize("case", UNDERPOWERED, ids=lambda c: c.cause)
+def test_underpowered_fall_back_is_stopped_by_fault_5_before_the_reference_crosses(case):
+    """Why fault 12 cannot name these: the following error trips while the reference itself is
+    still in the start mode (no mode differs yet)."""
+    log = simulate(fc.case_scenario(case, True)).log
+    k = int(np.flatnonzero(log["fault_code"] != 0)[0])
+    assert log["fault_code"][k] == 5
+    assert log["kappa_ref"][k] > 0 and log["kappa"][k] > 0 and log["mode_est"][k] == 1
+
+
+@pytest.mark.parametrize("sensor", [False, True], ids=["estimator", "sensor"])
+@pytest.mark.parametrize("case", UNDERPOWERED, ids=lambda c: c.cause)
+def test_certain_rule_names_the_fall_back_within_20_ms(case, sensor):
+    """With the following-error limit out of the way, the robot that never came near kappa = 0
+    is certainly in its start mode: fault 12 once the reference is certain_margin past 0."""
+    s = fc.case_scenario(case, not sensor, passive_sensor=sensor,
+                         following_error_max=fc.WIDE_FOLLOWING_ERROR)
+    log, sm = (r := simulate(s)).log, r.summary
+    assert sm["first_fault_code"] == FAULT_FAILED_CROSSING
+    k = int(np.flatnonzero(log["fault_code"] != 0)[0])
+    assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1 and log["mode_conf"][k] == 1.0
+    assert np.min(np.abs(log["kappa"][:k + 1])) > 0.2, "never near kappa = 0"
+    assert sm["failed_crossing_latency_from"] == "reference crossing"
+    assert sm["failed_crossing_latency_ms"] <= 20.0
+
+
+LATE = next(c for c in fc.CASES if c.loss_axis and c.version == "falls back")
+
+
+def test_a_late_crossing_is_not_stopped_by_the_certain_rule():
+    """Axis 1 without torque for 30 ms makes the robot lag until the reference is 0.15 past
+    kappa = 0, and then it crosses: the horizon (it would reach 0 within 50 ms at its rate)
+    keeps the certain rule from stopping it; without the horizon it would."""
+    s = fc.case_scenario(LATE, True, following_error_max=fc.WIDE_FOLLOWING_ERROR)
+    log, sm = (r := simulate(s)).log, r.summary
+    assert sm["failed_crossing_detected"] is False and np.sign(log["kappa"][-1]) == -1
+    r0 = simulate(s.with_changes("estimator", certain_horizon=0.0))
+    assert r0.summary["failed_crossing_detected"] is True, "the horizon is what lets it cross"

@@ -227,6 +227,7 @@ typedef struct {
     double acc[2][FBC_MODE_RING][2];      /* predicted qdd of interval j, per hypothesis */
     double minv[2][FBC_MODE_RING][2][2];  /* d qdd / d tau of interval j (fit_extra = 3) */
     double kappa_prev, kappa_steps[3];    /* last |kappa| and its last 3 steps (certainty bound) */
+    double cal_A[2][2], cal_b[2];         /* running normal equations of the offset (fit_extra 3) */
     double cmd[FBC_MODE_MAX_DELAY][2];    /* last torque commands, newest first */
     fbc_mode_output out;
 } fbc_mode_estimator;

@@ -18,9 +18,9 @@
  * change between two samples is not missed) since the mode was last known, the mode is known,
  * in the band too (out.certain = 1).
  *
- * fit_extra = 3: where the mode is known (held, outside the band) the window fit of that
- * branch with a free constant acceleration per axis measures the model's torque offset
- * (friction, payload): a recursive estimate with forgetting (gain CALIB_GAIN per sample). It is
+ * fit_extra = 3: where the mode is known (held, outside the band) the motion that branch's
+ * prediction leaves unexplained measures the model's torque offset per axis (friction,
+ * payload): recursive least squares with forgetting (CALIB_GAIN per sample). It is
  * frozen from the band on and added, identical, to the torque of both hypotheses, whose fits
  * are then plain (no free parameter that could absorb the other branch's dynamics). */
 #include <math.h>
@@ -102,9 +102,12 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
     e->best_llr = INFINITY;
 }
 
-/* Per-sample gain of the torque-offset calibration (fit_extra = 3): a time constant of ~20
- * samples, the default window (the windows overlap, so each offset is seen ~window times). */
-#define CALIB_GAIN 0.01
+/* Forgetting of the torque-offset calibration (fit_extra = 3) per sample: a memory of ~33
+ * samples. Measured (experiment 6 + its 200-sample Monte Carlo): 0.003 / 0.01 / 0.02 / 0.03 /
+ * 0.05 gave 11 / 6 / 2 / 0 / 0 Monte Carlo false alarms and 0 / 0 / 1 / 1 / 1 on the 8
+ * scenarios. */
+#define CALIB_GAIN 0.03
+#define CALIB_RIDGE 1e-3
 
 /* Joint accelerations of hypothesis a at (q, qd) under tau; 0 on success. */
 static int predict(const fb_params *par, const double q[2], const double qd[2],
@@ -122,7 +125,7 @@ static int predict(const fb_params *par, const double q[2], const double qd[2],
     return 0;
 }
 
-/* Solve the n x n (n <= 3) symmetric system A x = b by Gaussian elimination; -1 if singular. */
+/* Solve the n x n (n <= 3) system A x = b by Gaussian elimination; -1 if singular. */
 static int solve_small(int n, double A[3][3], double b[3])
 {
     for (int c = 0; c < n; c++) {
@@ -173,7 +176,7 @@ static double window_rss(const fbc_mode_estimator *e, int h, int fit, double c2[
             if (k + 1 < n) { /* advance to the next sample with the acceleration of interval j */
                 const double dt = e->t[(j + 1) % cap] - e->t[j];
                 const double acc = e->acc[h][j][ax] + (fit == 3 ? e->minv[h][j][ax][0] * off[0] +
-                                                       e->minv[h][j][ax][1] * off[1] : 0.0);
+                                                           e->minv[h][j][ax][1] * off[1] : 0.0);
                 s += dt * u + 0.5 * dt * dt * acc;
                 u += dt * acc;
             }
@@ -214,21 +217,84 @@ static int predict_interval(fbc_mode_estimator *e, const fb_params *model, int j
     return 0;
 }
 
-/* fit_extra = 3, mode known: move the torque offset toward the one that leaves no constant
- * acceleration in the held branch's window fit (dtau = M c2, M the inverse of d qdd / d tau at
- * the window's last interval j). */
-static void calibrate(fbc_mode_estimator *e, int j)
+/* fit_extra = 3, mode known: recursive least squares with forgetting of a constant torque
+ * offset per axis on the held branch: over the window, the motion a unit offset on each axis
+ * would add (double integral of d qdd / d tau) against the motion the prediction leaves
+ * unexplained, both with the free start angle and rate per axis projected out; the window's
+ * normal equations are added to the running ones, forgotten by 1 - CALIB_GAIN per sample.
+ * (Also tried, measured in experiment 6: a share of the model's friction and a gain on the
+ * predicted acceleration as further parameters; they absorbed the other branch's dynamics.) */
+static void calibrate(fbc_mode_estimator *e)
 {
     const int h = e->held > 0 ? 0 : 1;
-    double c2[2];
-    window_rss(e, h, 2, c2);
-    const double (*Mi)[2] = e->minv[h][j];
-    const double det = Mi[0][0] * Mi[1][1] - Mi[0][1] * Mi[1][0];
-    if (!(fabs(det) > 1e-300) || !isfinite(c2[0]) || !isfinite(c2[1])) return;
-    const double dt0 = (Mi[1][1] * c2[0] - Mi[0][1] * c2[1]) / det;
-    const double dt1 = (-Mi[1][0] * c2[0] + Mi[0][0] * c2[1]) / det;
-    e->out.tau_offset[0] += CALIB_GAIN * dt0;
-    e->out.tau_offset[1] += CALIB_GAIN * dt1;
+    const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
+    enum { np = 2 };
+    double S[FBC_MODE_RING][2][np], Y[FBC_MODE_RING][2], tt[FBC_MODE_RING];
+    double s[2][np] = {{0}}, u[2][np] = {{0}}, sy[2] = {0}, uy[2] = {0};
+    for (int k = 0; k < n; k++) {
+        const int j = (first + k) % cap;
+        tt[k] = e->t[j] - e->t[first];
+        for (int ax = 0; ax < 2; ax++) {
+            for (int p = 0; p < np; p++) S[k][ax][p] = s[ax][p];
+            Y[k][ax] = e->q[j][ax] - e->q[first][ax] - sy[ax];
+        }
+        if (k + 1 == n) break;
+        const double dt = e->t[(j + 1) % cap] - e->t[j];
+        for (int ax = 0; ax < 2; ax++) {
+            const double a = e->acc[h][j][ax];
+            sy[ax] += dt * uy[ax] + 0.5 * dt * dt * a;
+            uy[ax] += dt * a;
+            for (int p = 0; p < np; p++) { /* p: the torque axis of the offset */
+                const double ap = e->minv[h][j][ax][p];
+                s[ax][p] += dt * u[ax][p] + 0.5 * dt * dt * ap;
+                u[ax][p] += dt * ap;
+            }
+        }
+    }
+    /* project [1, t] out of every column, per axis */
+    double T[2][2] = {{0}};
+    T[0][0] = n;
+    for (int k = 0; k < n; k++) { T[0][1] += tt[k]; T[1][1] += tt[k] * tt[k]; }
+    T[1][0] = T[0][1];
+    const double det = T[0][0] * T[1][1] - T[0][1] * T[1][0];
+    if (!(fabs(det) > 1e-300)) return;
+    double Aw[np][np] = {{0}}, bw[np] = {0};
+    for (int ax = 0; ax < 2; ax++)
+        for (int c = -1; c < np; c++) { /* c = -1: Y; else column c */
+            double m0 = 0.0, m1 = 0.0;
+            for (int k = 0; k < n; k++) {
+                const double v = c < 0 ? Y[k][ax] : S[k][ax][c];
+                m0 += v;
+                m1 += v * tt[k];
+            }
+            const double a0 = (T[1][1] * m0 - T[0][1] * m1) / det, a1 = (T[0][0] * m1 - T[1][0] * m0) / det;
+            for (int k = 0; k < n; k++) {
+                double *v = c < 0 ? &Y[k][ax] : &S[k][ax][c];
+                *v -= a0 + a1 * tt[k];
+            }
+        }
+    for (int k = 0; k < n; k++)
+        for (int ax = 0; ax < 2; ax++)
+            for (int p = 0; p < np; p++) {
+                bw[p] += S[k][ax][p] * Y[k][ax];
+                for (int q = 0; q < np; q++) Aw[p][q] += S[k][ax][p] * S[k][ax][q];
+            }
+    double A[3][3], b[3];
+    for (int p = 0; p < np; p++) {
+        e->cal_b[p] = (1.0 - CALIB_GAIN) * e->cal_b[p] + bw[p];
+        for (int q = 0; q < np; q++) e->cal_A[p][q] = (1.0 - CALIB_GAIN) * e->cal_A[p][q] + Aw[p][q];
+    }
+    /* a small ridge (relative to each diagonal): a direction the motion does not excite stays
+     * near 0 */
+    for (int p = 0; p < np; p++) {
+        b[p] = e->cal_b[p];
+        for (int q = 0; q < np; q++) A[p][q] = e->cal_A[p][q] + (p == q ? CALIB_RIDGE * e->cal_A[p][p] : 0.0);
+    }
+    if (solve_small(np, A, b) != 0) return;
+    for (int p = 0; p < np; p++)
+        if (!isfinite(b[p])) return;
+    e->out.tau_offset[0] = b[0];
+    e->out.tau_offset[1] = b[1];
 }
 
 /* Certainty: 0 once |kappa| comes within the bound of 0 (the mode may have changed there). */
@@ -304,7 +370,7 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         e->head = k; /* fit the window ending at sample k-1 */
         e->count = g->window + 1;
         /* the mode is known here: calibrate the torque offset first (fit_extra = 3) */
-        if (g->fit_extra == 3 && e->held != 0) calibrate(e, (k - 1 + cap) % cap);
+        if (g->fit_extra == 3 && e->held != 0) calibrate(e);
         const double rp = window_rss(e, 0, g->fit_extra, NULL), rm = window_rss(e, 1, g->fit_extra, NULL);
         e->head = saved_head;
         e->count = saved_count;

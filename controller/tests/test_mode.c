@@ -127,16 +127,18 @@ static void test_calibrated_offset(const fb_params *par)
     for (int m = -1; m <= 1; m += 2) {
         int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, &final, &crossed, &st);
         CHECK(crossed, "mode %d: the torques must cross", m);
-        /* measured: within 45 % after the ~150-sample approach (gain 0.01 per sample, a
-         * 100-sample time constant): closer to the truth than no calibration */
+        /* measured: within 17 % at the band (the estimator's discretization and the 17-bit
+         * quantization against the RK4 plant) */
         for (int i = 0; i < 2; i++)
-            CHECK(fabs(offset_at_band[i] - unknown[i]) < fabs(unknown[i]),
+            CHECK(fabs(offset_at_band[i] - unknown[i]) < 0.25 * fabs(unknown[i]),
                   "mode %d: offset %d at the band %g, true %g", m, i + 1, offset_at_band[i], unknown[i]);
         CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED,
               "calibrated, mode %d: %d wrong samples, final %d, state %d", m, wrong, final, st);
         /* without calibration it has nothing: the offset stays 0 */
-        run_plant_offset(par, m, tq, unknown, 1, 400, 0, &final, &crossed, &st);
+        wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 0, &final, &crossed, &st);
         CHECK(offset_end[0] == 0.0 && offset_end[1] == 0.0, "fit_extra 0 calibrates nothing");
+        /* measured: the plain fit is fooled by the offset from mode -1 (217 wrong samples) */
+        if (m < 0) CHECK(wrong > 0, "plain fit with the unknown offset, mode -1: never wrong?");
     }
 }
 

@@ -62,12 +62,20 @@ def test_at_rest_the_start_mode_is_kept(plant_dir):
 
 
 def test_band_edge(plant_dir):
-    """Inside |kappa| < band the estimate is undecided (0, confidence 0, state in band);
-    just outside it is never wrong."""
+    """Inside |kappa| < band the estimate is undecided (0, confidence 0, state in band) once
+    |kappa| has come within the certainty bound of 0; before that the start mode is certain
+    and kept (the mode cannot have changed); just outside the band it is never wrong."""
     r = synthetic(plant_dir, 1, (0.02, -0.02), 0.8, fit_extra=0)
     inside = r["abs_kappa"] < BAND
-    assert inside.any() and np.all(r["mode"][inside] == 0) and np.all(r["conf"][inside] == 0.0)
     assert np.all(r["state"][inside] == 1)
+    lost = int(np.flatnonzero(r["certain"] == 0)[0])
+    assert r["abs_kappa"][lost] < 0.02 + 0.03 and r["abs_kappa"][lost - 1] > 0.02, \
+        "certainty lost at the bound (0.02 + 3 steps of |kappa|)"
+    assert np.all(np.sign(r["kappa"][:lost]) == 1), "still in the start mode while certain"
+    certain_in = inside & (np.arange(len(inside)) < lost)
+    assert certain_in.any() and np.all(r["mode"][certain_in] == 1) and np.all(r["conf"][certain_in] == 1.0)
+    undecided = inside & (np.arange(len(inside)) >= lost)
+    assert undecided.any() and np.all(r["mode"][undecided] == 0) and np.all(r["conf"][undecided] == 0.0)
     near = (np.abs(r["kappa"]) > BAND) & (np.abs(r["kappa"]) < BAND + 0.05)
     assert near.any()
     check_never_wrong(r)

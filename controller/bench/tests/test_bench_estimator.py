@@ -88,8 +88,9 @@ def test_failed_crossing_trips_fault_12_on_the_bench(robust: Path, tmp_path: Pat
     assert np.sign(log["kappa"][i]) == start
     line = next(ln for ln in run.stderr.splitlines() if "fault 12" in ln)
     assert f"t = {log['t'][i]:.4f} s" in line, line  # the time, the estimate, its confidence
-    assert f"robot in mode {start:+d} (confidence {log['mode_conf'][i - 1]:.3f}, estimated)" \
-        in line, line
+    # never near kappa = 0: the mode is certain, caught once the reference is past 0 by the margin
+    assert f"robot in mode {start:+d} (confidence {log['mode_conf'][i - 1]:.3f}, estimated, " \
+        "certain" in line, line
     # without the estimator the same run is not stopped for a failed crossing
     cfg["estimator"]["enabled"] = False
     off = run_bench(write_toml(tmp_path / "off.toml", cfg), robust, tmp_path / "off.csv")
@@ -114,6 +115,10 @@ BAD_ESTIMATOR = {
     "confirm": (_estimator(confirm=0), ["[estimator] confirm = 0", "out of range [1, 200]"]),
     "fit_extra": (_estimator(fit_extra=4), ["[estimator] fit_extra = 4", "out of range [0, 3]"]),
     "ref margin": (_estimator(ref_margin=2.0), ["[estimator] ref_margin = 2.0", "out of range"]),
+    "certain kappa": (_estimator(certain_kappa=0.0), ["[estimator] certain_kappa = 0.0", "out of range (0"]),
+    "certain kappa vs band": (_estimator(certain_kappa=0.5), ["mode.certain_kappa = 0.5", "kappa_band"]),
+    "certain margin": (_estimator(certain_margin=2.0), ["[estimator] certain_margin = 2.0", "out of range"]),
+    "certain horizon": (_estimator(certain_horizon="11 s"), ["[estimator] certain_horizon", "out of range"]),
     "sigma unit": (_estimator(sigma_q="1 mm"), ["[estimator] sigma_q", "unit 'mm' is wrong"]),
     "reaction": (_estimator(reaction="brake"), ["[estimator] reaction = \"brake\"", "stop, hold"]),
 }
