@@ -18,7 +18,8 @@ def test_every_doc_block_is_what_figures_json_renders():
     assert df.check() == []
     expected = {"README.md": {"experiments", "band-study", "workspace", "ideal-torques"},
                 "co_sim/README.md": {"experiments", "band-study", "ideal-torques"},
-                "trajectories/README.md": {"planner", "workspace", "ideal-torques"}}
+                "trajectories/README.md": {"planner", "workspace", "ideal-torques"},
+                "controller/README.md": {"failed-crossings"}}
     for doc in df.DOCS:
         assert expected[str(doc.relative_to(df.REPO_ROOT))] <= set(df.blocks_in(doc.read_text())), doc
 
