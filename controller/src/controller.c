@@ -371,13 +371,10 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
     const fbc_config *g = &c->cfg;
     int mode = 0;
     *sure = 0;
-    double Cq[2], phq[2];
-    memmove(c->akap + 1, c->akap, sizeof c->akap[0] * (KAPPA_HIST - 1));
-    memmove(c->akap_t + 1, c->akap_t, sizeof c->akap_t[0] * (KAPPA_HIST - 1));
-    c->akap[0] = fb_dgm(&g->model, q, 1, Cq, phq) == FB_OK ? fabs(fb_kappa(phq)) : NAN;
-    c->akap_t[0] = t;
+    double akap = NAN; /* measured |kappa| (the same on both branches) */
     if (g->mode_estimator) {
         const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, c->last_tau);
+        akap = m->abs_kappa;
         mode = m->mode;
         *sure = mode != 0 && m->certain;
         o->mode_est = m->mode;
@@ -398,7 +395,8 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
             const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
             const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
             o->mode_sensor = ep <= em ? 1 : -1;
-            *sure = fabs(fb_kappa(php)) > g->mode.certain_kappa; /* read: certain off the singularity */
+            akap = fabs(fb_kappa(php));
+            *sure = akap > g->mode.certain_kappa; /* read: certain off the singularity */
         }
         if (g->mode_estimator && mode != 0 && o->mode_sensor != 0 && mode != o->mode_sensor)
             c->disagreements++;
@@ -408,6 +406,10 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
     }
     /* still on its way to kappa = 0 (it would get there within mode_certain_horizon at its
      * |kappa| rate): a late crossing, not yet a failed one */
+    memmove(c->akap + 1, c->akap, sizeof c->akap[0] * (KAPPA_HIST - 1));
+    memmove(c->akap_t + 1, c->akap_t, sizeof c->akap_t[0] * (KAPPA_HIST - 1));
+    c->akap[0] = akap;
+    c->akap_t[0] = t;
     const double rate = (c->akap[0] - c->akap[KAPPA_HIST - 1]) /
                         (c->akap_t[0] - c->akap_t[KAPPA_HIST - 1]);
     if (isfinite(rate) && rate < 0.0 && c->akap[0] < -rate * g->mode_certain_horizon) *sure = 0;
