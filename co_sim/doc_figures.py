@@ -138,7 +138,7 @@ def _failed_crossings(results: Path) -> dict[str, Any]:
             "rows": [{"cause": c["cause"], "version": c["version"], **{k: c["on"][k] for k in (
                 "failed", "detected", "latency_ms", "latency_from", "false_alarm", "first_fault_code")},
                 "sensor": c["sensor"], "wide_estimator": c["wide_estimator"],
-                "wide_sensor": c["wide_sensor"]} for c in cases]}
+                "wide_sensor": c["wide_sensor"], "certain_lead": c["certain_lead"]} for c in cases]}
 
 
 def _fault_cell(d: dict[str, Any]) -> str:
@@ -151,11 +151,13 @@ def _fault_cell(d: dict[str, Any]) -> str:
 
 def render_failed_crossings(f: dict[str, Any]) -> str:
     return _table(("cause", "version", "failed (truth)", "estimator: first fault (latency)", "false alarm",
-                   "passive-joint sensor", "following error limit 1 rad: estimator / sensor"),
+                   "passive-joint sensor", "following error limit 1 rad: estimator / sensor",
+                   "reference past kappa = 0, robot certain"),
                   [[r["cause"], r["version"], "yes" if r["failed"] else "no",
                     _fault_cell({**r, "latency_ms": r["latency_ms"] if r["detected"] else None}),
                     "yes" if r["false_alarm"] else "no", _fault_cell(r["sensor"]),
-                    f"{_fault_cell(r['wide_estimator'])} / {_fault_cell(r['wide_sensor'])}"]
+                    f"{_fault_cell(r['wide_estimator'])} / {_fault_cell(r['wide_sensor'])}",
+                    f"{r['certain_lead']:.3f}"]
                    for r in f["rows"]]
                   ) + (f"\n\nMonte Carlo of nominal crossings (`make demo`): {f['mc_false_alarms']} false "
                        f"alarm(s) among {f['mc_crossed']} crossings.")

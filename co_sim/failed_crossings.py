@@ -104,6 +104,20 @@ def truth(log: Log) -> dict[str, Any]:
             "belief": int(log["mode_est"][end] or log["mode_est"][max(end - 1, 0)])}
 
 
+def certain_lead(log: Log, certain_kappa: float) -> float:
+    """How far the reference's kappa got past 0 (into the other mode) while the robot was still
+    certainly in its start mode: its true |kappa| above the estimator's certainty bound
+    (certain_kappa + 3x the largest |kappa| step of the last 3 samples) since the start. The
+    certain rule's margin must exceed this on a crossing that succeeds."""
+    a, kr = np.abs(log["kappa"]), log["kappa_ref"]
+    steps = np.abs(np.diff(a, prepend=a[0]))
+    recent = np.maximum(steps, np.maximum(np.roll(steps, 1), np.roll(steps, 2)))
+    lost = np.flatnonzero(a <= certain_kappa + 3 * recent)
+    end = int(lost[0]) if len(lost) else len(a)
+    other = np.sign(kr[:end]) == -np.sign(log["kappa"][0])
+    return float(np.max(np.abs(kr[:end][other]))) if other.any() else 0.0
+
+
 def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
     """Run a case with the estimator on and off; the per-scenario figures of experiment 6."""
     row: dict[str, Any] = {"cause": case.cause, "version": case.version}
@@ -139,11 +153,17 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
                      "first_fault_code": sm["first_fault_code"]}
     # what fault 12 alone sees: the following-error fault out of the way
     for key, est, sens in (("wide_estimator", True, False), ("wide_sensor", False, True)):
-        sm = simulate(case_scenario(case, est, passive_sensor=sens,
-                                    following_error_max=WIDE_FOLLOWING_ERROR, **settings)).summary
+        s = case_scenario(case, est, passive_sensor=sens,
+                          following_error_max=WIDE_FOLLOWING_ERROR, **settings)
+        res = simulate(s)
+        sm = res.summary
         row[key] = {"first_fault_code": sm["first_fault_code"],
                     "latency_ms": sm["failed_crossing_latency_ms"],
                     "latency_from": sm["failed_crossing_latency_from"]}
+    # the same without the certain rule (margin 1): how far the reference leads a robot that is
+    # still certain, unstopped
+    s = case_scenario(case, False, following_error_max=WIDE_FOLLOWING_ERROR, **settings)
+    row["certain_lead"] = certain_lead(simulate(s).log, s.estimator["certain_kappa"])
     return row
 
 
@@ -236,8 +256,8 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
              "first fault | peak demanded torque (N.m) | true final mode | estimate at fault/end | "
              "estimator off: first fault / belief / peak torque | passive-joint sensor: first fault "
              f"(latency) | following error limit {WIDE_FOLLOWING_ERROR:g} rad: estimator / sensor first "
-             "fault (latency) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "fault (latency) | reference past kappa = 0 while the robot is certain (no fault 5/12) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         a, b = r["on"], r["off"]
         lines.append(f"| {r['cause']} | {r['version']} | {_f(a['failed'])} | {_f(a['detected'])} | "
@@ -247,7 +267,8 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
                      f"{b['belief']:+d} / {_f(b['peak_torque_Nm'])} | "
                      f"{r['sensor']['first_fault_code']} ({_lat(r['sensor'])}) | "
                      f"{r['wide_estimator']['first_fault_code']} ({_lat(r['wide_estimator'])}) / "
-                     f"{r['wide_sensor']['first_fault_code']} ({_lat(r['wide_sensor'])}) |")
+                     f"{r['wide_sensor']['first_fault_code']} ({_lat(r['wide_sensor'])}) | "
+                     f"{r['certain_lead']:.3f} |")
     lines += ["", "Fault codes: 0 none, 5 following error, 12 failed crossing.", "",
               "![failed crossings](failed_crossings.png)", ""]
     if montecarlo_samples > 0:

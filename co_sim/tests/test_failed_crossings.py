@@ -153,3 +153,14 @@ def test_a_late_crossing_is_not_stopped_by_the_certain_rule():
     assert sm["failed_crossing_detected"] is False and np.sign(log["kappa"][-1]) == -1
     r0 = simulate(s.with_changes("estimator", certain_horizon=0.0))
     assert r0.summary["failed_crossing_detected"] is True, "the horizon is what lets it cross"
+
+
+@pytest.mark.parametrize("case", [c for c in fc.CASES if c.version == "barely crosses"],
+                         ids=lambda c: c.cause)
+def test_certain_margin_exceeds_the_lead_of_crossings_that_succeed(case):
+    """On a crossing that succeeds, the reference never gets certain_margin past kappa = 0
+    while the robot is still certainly in its start mode (else the rule would stop it)."""
+    s = fc.case_scenario(case, False, following_error_max=fc.WIDE_FOLLOWING_ERROR)
+    log = simulate(s).log
+    assert np.sign(log["kappa"][-1]) == np.sign(log["kappa_ref"][-1]), "it crosses"
+    assert fc.certain_lead(log, s.estimator["certain_kappa"]) < s.estimator["certain_margin"]
