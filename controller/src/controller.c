@@ -493,24 +493,28 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
             return finish(c, o);
         }
     }
-    const double b1b2 = fbc_b1b2_distance(par, q);
-    if (b1b2 < g->b1b2_min) {
-        TRIP(c, FBC_FAULT_B1B2, "t = %g: |B1B2| = %g m below %g m", t, b1b2, g->b1b2_min);
+    /* both DGM branches from one elbow computation, which also gives |B1B2|
+     * (fbc_b1b2_distance's value); the angles of the chosen branch only */
+    fb_dgm_pair d;
+    const fb_status sd = fb_dgm_both(par, q, &d);
+    if (d.s < g->b1b2_min) {
+        TRIP(c, FBC_FAULT_B1B2, "t = %g: |B1B2| = %g m below %g m", t, d.s, g->b1b2_min);
         return finish(c, o);
     }
     /* Measured pose: the DGM branch closest to the reference C (q alone cannot
      * tell the assembly mode; both branches have the same |kappa|). */
-    double Cp[2], Cm[2], php[2], phm[2];
-    fb_status sp = fb_dgm(par, q, 1, Cp, php), sm = fb_dgm(par, q, -1, Cm, phm);
-    if (sp != FB_OK || sm != FB_OK) {
-        TRIP(c, sp == FB_ERR_DEGENERATE ? FBC_FAULT_B1B2 : FBC_FAULT_UNREACHABLE,
-             "t = %g: DGM of q = (%g, %g): %s", t, q[0], q[1], fb_status_text(sp));
+    if (sd != FB_OK) {
+        TRIP(c, sd == FB_ERR_DEGENERATE ? FBC_FAULT_B1B2 : FBC_FAULT_UNREACHABLE,
+             "t = %g: DGM of q = (%g, %g): %s", t, q[0], q[1], fb_status_text(sd));
         return finish(c, o);
     }
+    const double *Cp = d.C[0], *Cm = d.C[1];
     const double dp = hypot(Cp[0] - r.x, Cp[1] - r.y), dm = hypot(Cm[0] - r.x, Cm[1] - r.y);
     /* the robot's mode when known (hold: the mode of the fault), else the closest branch */
     const int branch = c->holding ? c->hold_mode : (mode != 0 ? mode : (dp <= dm ? 1 : -1));
-    const double *Cmeas = branch > 0 ? Cp : Cm, *phi = branch > 0 ? php : phm;
+    const double *Cmeas = branch > 0 ? Cp : Cm;
+    double phi[2];
+    fb_dgm_angles(&d, branch, phi);
     if (!known) o->mode_est = branch;
     const double p[4] = {q[0], q[1], phi[0], phi[1]};
     o->x = Cmeas[0]; o->y = Cmeas[1]; o->kappa = fb_kappa(phi);
@@ -529,12 +533,8 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
     const double w = known && mode == 0 && !c->holding ? 0.0 : full_weight(c, fabs(o->kappa));
     double tf[2] = {0.0, 0.0}, ts[2] = {0.0, 0.0};
     if (w > 0.0) {
-        double phid[2], phidd[2];
-        fb_status st = fb_passive_velocity(par, p, qd, phid);
-        const double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
-        if (st == FB_OK) st = fb_passive_acceleration(par, p, pd, v, phidd);
-        const double pdd[4] = {v[0], v[1], phidd[0], phidd[1]};
-        if (st == FB_OK) st = fbc_tau_full(par, p, pd, pdd, tf);
+        double pd[4], pdd[4]; /* passive rates and the torque from one constraint Jacobian */
+        const fb_status st = fb_inverse_dynamics_joints(par, p, qd, v, pd, pdd, tf);
         if (st != FB_OK) {
             TRIP(c, FBC_FAULT_MODEL, "t = %g: full model at kappa = %g: %s", t, o->kappa,
                  fb_status_text(st));

@@ -61,6 +61,18 @@ void fb_elbows(const fb_params *par, const double q[2], double B1[2], double B2[
 fb_status fb_dgm(const fb_params *par, const double q[2], int assembly_mode,
                  double C[2], double phi[2]);
 
+/** Both assembly modes of the DGM from one elbow computation (fb_dgm's arithmetic: the same
+ *  bits). C[0] is the pose of mode +1, C[1] of mode -1; s = |B1B2| (fbc_b1b2_distance). */
+typedef struct {
+    double B1[2], B2[2], s, C[2][2];
+} fb_dgm_pair;
+
+/** Fill d for actuated angles q; the status of fb_dgm (the same for both modes). */
+fb_status fb_dgm_both(const fb_params *par, const double q[2], fb_dgm_pair *d);
+
+/** The passive angles phi of mode a = +-1 of a pair from fb_dgm_both (a not checked). */
+void fb_dgm_angles(const fb_dgm_pair *d, int assembly_mode, double phi[2]);
+
 /** Inverse geometric model: q and phi from C with working modes w = +-1. */
 fb_status fb_igm(const fb_params *par, const double C[2], const int working_mode[2],
                  double q[2], double phi[2]);
@@ -113,6 +125,13 @@ fb_status fb_passive_acceleration(const fb_params *par, const double p[4], const
  *  lambda may be NULL. Fails (FB_ERR_SINGULAR) when |det Phi_phi| < 1e-300. */
 fb_status fb_inverse_dynamics(const fb_params *par, const double p[4], const double pd[4],
                               const double pdd[4], double tau[2], double lambda[2]);
+
+/** The full model from the actuated joints alone: fb_passive_velocity, fb_passive_acceleration
+ *  and fb_inverse_dynamics in one, sharing one constraint Jacobian (the same bits as the three
+ *  calls). pd, pdd: the full rates and accelerations; their status (FB_ERR_SINGULAR at Type 2). */
+fb_status fb_inverse_dynamics_joints(const fb_params *par, const double p[4], const double qd[2],
+                                     const double qdd[2], double pd[4], double pdd[4],
+                                     double tau[2]);
 
 #ifdef __cplusplus
 }

@@ -84,14 +84,13 @@ void fb_elbows(const fb_params *par, const double q[2], double B1[2], double B2[
     B2[1] = par->l1 * sin(q[1]);
 }
 
-fb_status fb_dgm(const fb_params *par, const double q[2], int a, double C[2], double phi[2])
+fb_status fb_dgm_both(const fb_params *par, const double q[2], fb_dgm_pair *d)
 {
-    if (!isfinite(q[0]) || !isfinite(q[1])) return FB_ERR_NONFINITE;
-    if (a != 1 && a != -1) return FB_ERR_BAD_MODE;
-    double B1[2], B2[2];
-    fb_elbows(par, q, B1, B2);
+    const double *B1 = d->B1, *B2 = d->B2;
+    fb_elbows(par, q, d->B1, d->B2);
     double ex = B2[0] - B1[0], ey = B2[1] - B1[1];
-    double s = hypot(ex, ey);
+    double s = d->s = hypot(ex, ey); /* set on every path (NaN for a non-finite q) */
+    if (!isfinite(q[0]) || !isfinite(q[1])) return FB_ERR_NONFINITE;
     if (s < 1e-12 * par->l1) return FB_ERR_DEGENERATE;
     double hh = par->l2 * par->l2 - 0.25 * s * s;
     if (hh < 0.0) {
@@ -103,10 +102,31 @@ fb_status fb_dgm(const fb_params *par, const double q[2], int a, double C[2], do
     }
     double h = sqrt(hh);
     /* C = (B1 + B2)/2 + a h ez x (B2 - B1)/s */
-    C[0] = 0.5 * (B1[0] + B2[0]) - a * h * ey / s;
-    C[1] = 0.5 * (B1[1] + B2[1]) + a * h * ex / s;
-    phi[0] = atan2(C[1] - B1[1], C[0] - B1[0]);
-    phi[1] = atan2(C[1] - B2[1], C[0] - B2[0]);
+    for (int k = 0; k < 2; k++) {
+        const int a = k == 0 ? 1 : -1;
+        d->C[k][0] = 0.5 * (B1[0] + B2[0]) - a * h * ey / s;
+        d->C[k][1] = 0.5 * (B1[1] + B2[1]) + a * h * ex / s;
+    }
+    return FB_OK;
+}
+
+void fb_dgm_angles(const fb_dgm_pair *d, int a, double phi[2])
+{
+    const double *C = d->C[a > 0 ? 0 : 1];
+    phi[0] = atan2(C[1] - d->B1[1], C[0] - d->B1[0]);
+    phi[1] = atan2(C[1] - d->B2[1], C[0] - d->B2[0]);
+}
+
+fb_status fb_dgm(const fb_params *par, const double q[2], int a, double C[2], double phi[2])
+{
+    if (!isfinite(q[0]) || !isfinite(q[1])) return FB_ERR_NONFINITE;
+    if (a != 1 && a != -1) return FB_ERR_BAD_MODE;
+    fb_dgm_pair d;
+    fb_status st = fb_dgm_both(par, q, &d);
+    if (st != FB_OK) return st;
+    C[0] = d.C[a > 0 ? 0 : 1][0];
+    C[1] = d.C[a > 0 ? 0 : 1][1];
+    fb_dgm_angles(&d, a, phi);
     return FB_OK;
 }
 
@@ -159,13 +179,21 @@ void fb_constraint_jacobian(const fb_params *par, const double p[4], double J[2]
     J[1][2] = l2 * cos(p[2]);  J[1][3] = -l2 * cos(p[3]);
 }
 
+/* gamma from the Jacobian's entries (+-l cos, +-l sin: a negation is exact, so these are the
+ * bits of -l1 cos(q1) w0 + l1 cos(q2) w1 - l2 cos(phi1) w2 + l2 cos(phi2) w3 and its sine twin) */
+static void gamma_of_jacobian(const double J[2][4], const double pd[4], double gamma[2])
+{
+    const double w0 = pd[0] * pd[0], w1 = pd[1] * pd[1], w2 = pd[2] * pd[2], w3 = pd[3] * pd[3];
+    gamma[0] = (-J[1][0]) * w0 + (-J[1][1]) * w1 - J[1][2] * w2 + (-J[1][3]) * w3;
+    gamma[1] = J[0][0] * w0 + J[0][1] * w1 - (-J[0][2]) * w2 + J[0][3] * w3;
+}
+
 void fb_constraint_gamma(const fb_params *par, const double p[4], const double pd[4],
                          double gamma[2])
 {
-    const double l1 = par->l1, l2 = par->l2;
-    const double w0 = pd[0] * pd[0], w1 = pd[1] * pd[1], w2 = pd[2] * pd[2], w3 = pd[3] * pd[3];
-    gamma[0] = -l1 * cos(p[0]) * w0 + l1 * cos(p[1]) * w1 - l2 * cos(p[2]) * w2 + l2 * cos(p[3]) * w3;
-    gamma[1] = -l1 * sin(p[0]) * w0 + l1 * sin(p[1]) * w1 - l2 * sin(p[2]) * w2 + l2 * sin(p[3]) * w3;
+    double J[2][4];
+    fb_constraint_jacobian(par, p, J);
+    gamma_of_jacobian(J, pd, gamma);
 }
 
 /* Per-leg inertia coefficients: a (qi qi), b (phi_i phi_i), k (coupling, times cos(qi - phi_i)). */
@@ -243,33 +271,47 @@ static fb_status solve_phi_block(const double J[2][4], int trans, const double r
     return FB_OK;
 }
 
-fb_status fb_passive_velocity(const fb_params *par, const double p[4], const double qd[2],
-                              double phid[2])
+/* Phi_phi phid = -Phi_q qd */
+static fb_status passive_velocity_of(const double J[2][4], const double qd[2], double phid[2])
 {
-    double J[2][4];
-    fb_constraint_jacobian(par, p, J);
     double r[2] = {-(J[0][0] * qd[0] + J[0][1] * qd[1]), -(J[1][0] * qd[0] + J[1][1] * qd[1])};
     return solve_phi_block(J, 0, r, phid);
 }
 
-fb_status fb_passive_acceleration(const fb_params *par, const double p[4], const double pd[4],
-                                  const double qdd[2], double phidd[2])
+/* Phi_phi phidd = -(Phi_q qdd + gamma) */
+static fb_status passive_acceleration_of(const double J[2][4], const double pd[4],
+                                         const double qdd[2], double phidd[2])
 {
-    double J[2][4], g[2];
-    fb_constraint_jacobian(par, p, J);
-    fb_constraint_gamma(par, p, pd, g);
+    double g[2];
+    gamma_of_jacobian(J, pd, g);
     double r[2] = {-(J[0][0] * qdd[0] + J[0][1] * qdd[1] + g[0]),
                    -(J[1][0] * qdd[0] + J[1][1] * qdd[1] + g[1])};
     return solve_phi_block(J, 0, r, phidd);
 }
 
-fb_status fb_inverse_dynamics(const fb_params *par, const double p[4], const double pd[4],
-                              const double pdd[4], double tau[2], double lambda_out[2])
+fb_status fb_passive_velocity(const fb_params *par, const double p[4], const double qd[2],
+                              double phid[2])
 {
-    double M[4][4], h[4], J[2][4], W[4];
+    double J[2][4];
+    fb_constraint_jacobian(par, p, J);
+    return passive_velocity_of(J, qd, phid);
+}
+
+fb_status fb_passive_acceleration(const fb_params *par, const double p[4], const double pd[4],
+                                  const double qdd[2], double phidd[2])
+{
+    double J[2][4];
+    fb_constraint_jacobian(par, p, J);
+    return passive_acceleration_of(J, pd, qdd, phidd);
+}
+
+static fb_status inverse_dynamics_of(const fb_params *par, const double p[4], const double J[2][4],
+                                     const double pd[4], const double pdd[4], double tau[2],
+                                     double lambda_out[2])
+{
+    double M[4][4], h[4], W[4];
     fb_mass_matrix(par, p, M);
     fb_bias(par, p, pd, h);
-    fb_constraint_jacobian(par, p, J);
     for (int r = 0; r < 4; r++) {
         W[r] = h[r];
         for (int c = 0; c < 4; c++) W[r] += M[r][c] * pdd[c];
@@ -282,4 +324,26 @@ fb_status fb_inverse_dynamics(const fb_params *par, const double p[4], const dou
         tau[i] = W[i] + J[0][i] * lambda[0] + J[1][i] * lambda[1] + fb_friction(par, pd[i]);
     if (lambda_out) { lambda_out[0] = lambda[0]; lambda_out[1] = lambda[1]; }
     return FB_OK;
+}
+
+fb_status fb_inverse_dynamics(const fb_params *par, const double p[4], const double pd[4],
+                              const double pdd[4], double tau[2], double lambda_out[2])
+{
+    double J[2][4];
+    fb_constraint_jacobian(par, p, J);
+    return inverse_dynamics_of(par, p, J, pd, pdd, tau, lambda_out);
+}
+
+fb_status fb_inverse_dynamics_joints(const fb_params *par, const double p[4], const double qd[2],
+                                     const double qdd[2], double pd[4], double pdd[4],
+                                     double tau[2])
+{
+    double J[2][4], phid[2] = {NAN, NAN}, phidd[2] = {NAN, NAN};
+    fb_constraint_jacobian(par, p, J);
+    fb_status st = passive_velocity_of(J, qd, phid);
+    pd[0] = qd[0]; pd[1] = qd[1]; pd[2] = phid[0]; pd[3] = phid[1];
+    if (st == FB_OK) st = passive_acceleration_of(J, pd, qdd, phidd);
+    pdd[0] = qdd[0]; pdd[1] = qdd[1]; pdd[2] = phidd[0]; pdd[3] = phidd[1];
+    if (st == FB_OK) st = inverse_dynamics_of(par, p, J, pd, pdd, tau, NULL);
+    return st;
 }

@@ -57,6 +57,95 @@ static double ke_points(const fb_params *par, const double p[4], const double pd
     return T;
 }
 
+
+#include <string.h>
+
+/* The DGM as written before fb_dgm_both (one branch, its own elbows and atan2s): the shared
+ * computation must give these bits. */
+static fb_status dgm_reference(const fb_params *par, const double q[2], int a, double C[2], double phi[2])
+{
+    double B1[2], B2[2];
+    fb_elbows(par, q, B1, B2);
+    double ex = B2[0] - B1[0], ey = B2[1] - B1[1];
+    double s = hypot(ex, ey);
+    if (s < 1e-12 * par->l1) return FB_ERR_DEGENERATE;
+    double hh = par->l2 * par->l2 - 0.25 * s * s;
+    if (hh < 0.0) {
+        if (s > 2.0 * par->l2 * (1.0 + FB_DGM_STRETCH_TOL)) return FB_ERR_UNREACHABLE;
+        hh = 0.0;
+    }
+    double h = sqrt(hh);
+    C[0] = 0.5 * (B1[0] + B2[0]) - a * h * ey / s;
+    C[1] = 0.5 * (B1[1] + B2[1]) + a * h * ex / s;
+    phi[0] = atan2(C[1] - B1[1], C[0] - B1[0]);
+    phi[1] = atan2(C[1] - B2[1], C[0] - B2[0]);
+    return FB_OK;
+}
+
+/* gamma as written before it was taken from the Jacobian's entries */
+static void gamma_reference(const fb_params *par, const double p[4], const double pd[4], double g[2])
+{
+    const double l1 = par->l1, l2 = par->l2;
+    const double w0 = pd[0] * pd[0], w1 = pd[1] * pd[1], w2 = pd[2] * pd[2], w3 = pd[3] * pd[3];
+    g[0] = -l1 * cos(p[0]) * w0 + l1 * cos(p[1]) * w1 - l2 * cos(p[2]) * w2 + l2 * cos(p[3]) * w3;
+    g[1] = -l1 * sin(p[0]) * w0 + l1 * sin(p[1]) * w1 - l2 * sin(p[2]) * w2 + l2 * sin(p[3]) * w3;
+}
+
+static int same_bits(const double *a, const double *b, int n) { return memcmp(a, b, n * sizeof *a) == 0; }
+
+/* The shared computations (both DGM branches at once, the full model from one Jacobian) give
+ * bit for bit what the separate calls give, at random q (reachable or not, near stretched). */
+static void check_shared_computations(const fb_params *par)
+{
+    int n_ok = 0, n_fail = 0;
+    for (int trial = 0; trial < 20000; trial++) {
+        double q[2] = {urand(-M_PI, M_PI), urand(-M_PI, M_PI)};
+        if (trial % 4 == 0) { /* elbows close to 2 l2 apart: the stretched branch */
+            const double ys = sqrt(par->l1 * par->l1 - (par->l2 - 0.5 * par->d) * (par->l2 - 0.5 * par->d));
+            const double x1 = -par->l2 * (1.0 + urand(-2e-4, 2e-4));
+            q[0] = atan2(ys, x1 + 0.5 * par->d);
+            q[1] = M_PI - q[0] + urand(-1e-5, 1e-5);
+        }
+        fb_dgm_pair d;
+        const fb_status st = fb_dgm_both(par, q, &d);
+        double B1[2], B2[2];
+        fb_elbows(par, q, B1, B2);
+        CHECK(d.s == hypot(B2[0] - B1[0], B2[1] - B1[1]), "|B1B2| of fb_dgm_both %.17g", d.s);
+        for (int k = 0; k < 2; k++) {
+            const int a = k == 0 ? 1 : -1;
+            double C[2], phi[2], Cr[2], phir[2];
+            const fb_status sr = dgm_reference(par, q, a, Cr, phir);
+            CHECK(st == sr, "q = (%.17g, %.17g) mode %d: status %d, reference %d", q[0], q[1], a, st, sr);
+            CHECK(fb_dgm(par, q, a, C, phi) == sr, "fb_dgm status at q = (%.17g, %.17g)", q[0], q[1]);
+            if (sr != FB_OK) { n_fail++; continue; }
+            n_ok++;
+            fb_dgm_angles(&d, a, phi);
+            CHECK(same_bits(d.C[k], Cr, 2) && same_bits(phi, phir, 2),
+                  "fb_dgm_both mode %d at q = (%.17g, %.17g) differs from the one-branch DGM", a, q[0], q[1]);
+            CHECK(same_bits(C, Cr, 2), "fb_dgm mode %d at q = (%.17g, %.17g) differs", a, q[0], q[1]);
+            /* the full model from the actuated joints */
+            const double p[4] = {q[0], q[1], phir[0], phir[1]};
+            const double qd[2] = {urand(-5, 5), urand(-5, 5)}, qdd[2] = {urand(-50, 50), urand(-50, 50)};
+            double phid[2], phidd[2], tau[2], pd[4], pdd[4], tauj[2], g[2], gr[2];
+            fb_status s1 = fb_passive_velocity(par, p, qd, phid);
+            const double pd_r[4] = {qd[0], qd[1], phid[0], phid[1]};
+            fb_constraint_gamma(par, p, pd_r, g);
+            gamma_reference(par, p, pd_r, gr);
+            CHECK(same_bits(g, gr, 2), "gamma differs from its cos/sin formula at q = (%.17g, %.17g)", q[0], q[1]);
+            if (s1 == FB_OK) s1 = fb_passive_acceleration(par, p, pd_r, qdd, phidd);
+            const double pdd_r[4] = {qdd[0], qdd[1], phidd[0], phidd[1]};
+            if (s1 == FB_OK) s1 = fb_inverse_dynamics(par, p, pd_r, pdd_r, tau, NULL);
+            const fb_status s2 = fb_inverse_dynamics_joints(par, p, qd, qdd, pd, pdd, tauj);
+            CHECK(s1 == s2, "fb_inverse_dynamics_joints status %d, separate calls %d", s2, s1);
+            if (s1 == FB_OK)
+                CHECK(same_bits(pd, pd_r, 4) && same_bits(pdd, pdd_r, 4) && same_bits(tau, tauj, 2),
+                      "fb_inverse_dynamics_joints at q = (%.17g, %.17g): tau %.17g %.17g vs %.17g %.17g",
+                      q[0], q[1], tauj[0], tauj[1], tau[0], tau[1]);
+        }
+    }
+    CHECK(n_ok > 10000 && n_fail > 1000, "shared-computation samples: %d reachable, %d not", n_ok, n_fail);
+}
+
 int main(void)
 {
     srand(12345);
@@ -190,6 +279,8 @@ int main(void)
         (void)B2;
         CHECK(fb_dgm(&par, q_far, 1, Cs, phs) == FB_ERR_UNREACHABLE, "elbows 2 l2 (1 + 1e-3) apart accepted");
     }
+
+    check_shared_computations(&par);
 
     printf("mechanics: %d passed, %d failed\n", checks - failures, failures);
     return failures ? 1 : 0;
