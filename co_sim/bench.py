@@ -1,8 +1,11 @@
 """bench-cosim: closed-loop real-time factor through fmpy and Monte Carlo throughput.
 
     .venv/bin/python -m co_sim.bench [--repeat 3] [--samples 40] [--out build/bench/cosim.md]
+    .venv/bin/python -m co_sim.bench --montecarlo-only [--pairs 5] [--samples 400]
 
-Prints a markdown block (also written to --out) for BENCHMARKS.md.
+Prints a markdown block (also written to --out) for BENCHMARKS.md. --montecarlo-only: the
+Monte Carlo throughput alone, steady state (warm workers), 1 and 2 workers alternated --pairs
+times, with the per-sample breakdown measured in-process.
 """
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ from pathlib import Path
 from . import scenario as sc
 from .fmu import Fmu
 from .master import CONTROLLER_FMUS, PLANT_FMU, PLANT_INPUTS, PLANT_OUTPUTS, simulate
-from .montecarlo import sweep
+from .montecarlo import run_sample, sweep
 
 
 def plant_only(fmu: Path, log: dict, start: dict) -> float:
@@ -37,12 +40,123 @@ def plant_only(fmu: Path, log: dict, start: dict) -> float:
 SCEN = Path(__file__).resolve().parent / "scenarios" / "robust-multimodel.toml"
 
 
+def _warm_worker(scenario_path: str, out_file: str) -> None:
+    """One sample in a worker: its imports, the FMU extraction and library loading done."""
+    run_sample(scenario_path, 0, {"inertia": 0.0, "payload": 0.0, "friction": 0.0}, 0, out_file)
+
+
+def steady_throughput(workers: int, samples: int) -> tuple[float, float]:
+    """Samples per second of a sweep on a LocalCluster whose workers are warm (each ran one
+    sample first: imports, FMU extraction), from the sweep's call to its last sample (the
+    aggregate's table and plot, a fixed cost after the samples, excluded); and that aggregate's
+    time. Returns (samples/s, aggregate s)."""
+    from distributed import Client, LocalCluster
+
+    d = Path(tempfile.mkdtemp(prefix="cosim-mc-"))
+    try:
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            client.run(_warm_worker, str(SCEN), str(d / "warm.json"))
+            last = [0.0]
+            t0 = time.perf_counter()
+            sweep([SCEN], d / "sweep", samples, scheduler=cluster.scheduler_address, progress=False,
+                  on_sample=lambda name, i: last.__setitem__(0, time.perf_counter()))
+            t_end = time.perf_counter()
+        return samples / (last[0] - t0), t_end - last[0]
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def sample_breakdown(n: int = 30) -> dict[str, float]:
+    """Where one warm sample's time goes (ms), in-process: the parts are timed by wrapping the
+    functions simulate calls; 'loop' is simulate's own stepping loop (plant + controller +
+    sensor/actuator models + row building)."""
+    from . import master, scenario as scen, trajectory_file
+
+    parts: dict[str, float] = {}
+    orig = {}
+
+    def wrap(mod, name: str, key: str) -> None:
+        f = orig[(mod, name)] = getattr(mod, name)
+
+        def timed(*a, **k):
+            t = time.perf_counter()
+            try:
+                return f(*a, **k)
+            finally:
+                parts[key] = parts.get(key, 0.0) + time.perf_counter() - t
+        setattr(mod, name, timed)
+
+    d = Path(tempfile.mkdtemp(prefix="cosim-mc-"))
+    ranges = {"inertia": 0.1, "payload": 0.1, "friction": 0.1}
+    try:
+        run_sample(str(SCEN), 0, ranges, 1, str(d / "warm.json"))
+        for mod, name, key in ((master, "Fmu", "plant FMU instantiate"),
+                               (master, "make_controller", "controller create"),
+                               (scen, "load", "scenario TOML"),
+                               (trajectory_file, "read", "trajectory CSV read"),
+                               (master, "simulate", "simulate (all)")):
+            wrap(mod, name, key)
+        loop = 0.0
+        t0 = time.perf_counter()
+        for i in range(n):
+            loop += run_sample(str(SCEN), i, ranges, 1, str(d / f"s{i}.json"))["loop_time_s"]
+        total = time.perf_counter() - t0
+    finally:
+        for (mod, name), f in orig.items():
+            setattr(mod, name, f)
+        shutil.rmtree(d, ignore_errors=True)
+    out = {k: v / n * 1e3 for k, v in parts.items()}
+    out["loop (plant + controller stepping)"] = loop / n * 1e3
+    out["sample (all)"] = total / n * 1e3
+    inner = sum(out[k] for k in ("plant FMU instantiate", "controller create", "loop (plant + controller stepping)"))
+    traj = out.get("trajectory CSV read", 0.0)
+    out["rest of simulate (params, summary, log arrays)"] = out["simulate (all)"] - inner - traj
+    out["outside simulate (scenario, draw, JSON write)"] = out["sample (all)"] - out["simulate (all)"]
+    return out
+
+
+def montecarlo_only(pairs: int, samples: int) -> list[str]:
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    aggs: list[float] = []
+    loads = [os.getloadavg()[0]]
+    for _ in range(pairs):
+        for w in (1, 2):
+            r, agg = steady_throughput(w, samples)
+            rates[w].append(r)
+            aggs.append(agg)
+        loads.append(os.getloadavg()[0])
+    ratios = [b / a for a, b in zip(rates[1], rates[2])]
+    lines = [f"Monte Carlo steady state ({samples} samples of {SCEN.name} per sweep, warm workers, "
+             f"1 and 2 workers alternated {pairs} times; load average {min(loads):.1f}-{max(loads):.1f}):", "",
+             "| workers | samples/s median | min-max | runs |", "|---|---|---|---|"]
+    for w in (1, 2):
+        v = rates[w]
+        lines.append(f"| {w} | {statistics.median(v):.1f} | {min(v):.1f}-{max(v):.1f} | "
+                     f"{' / '.join(f'{x:.1f}' for x in v)} |")
+    lines += ["", f"2 / 1 workers, pair by pair: median {statistics.median(ratios):.2f}x "
+              f"({min(ratios):.2f}-{max(ratios):.2f}x); aggregate (table + plot, after the samples, not "
+              f"counted): {statistics.median(aggs):.2f} s", "",
+              "One warm sample in-process (ms, 30 samples):", "", "| part | ms |", "|---|---|"]
+    for k, v in sample_breakdown().items():
+        lines.append(f"| {k} | {v:.2f} |")
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--samples", type=int, default=400)
     ap.add_argument("--out", default=str(sc.REPO_ROOT / "build" / "bench" / "cosim.md"))
+    ap.add_argument("--montecarlo-only", action="store_true", help="steady-state Monte Carlo throughput only")
+    ap.add_argument("--pairs", type=int, default=5, help="with --montecarlo-only: 1/2-worker pairs")
     a = ap.parse_args()
+    if a.montecarlo_only:
+        text = "\n".join(montecarlo_only(a.pairs, a.samples)) + "\n"
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.out).with_name("montecarlo-throughput.md").write_text(text)
+        print(text)
+        return
     base = sc.load(SCEN)
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
              f"scenario {SCEN.name} ({base.trajectory_name} trajectory, 1 kHz).", "",

@@ -51,6 +51,30 @@ def _unzip(path: Path, resources: dict[str, Path] | None = None) -> tuple[str, A
     return _UNZIPPED[key]
 
 
+# Loaded FMU binaries kept per process for the next instance of the same extracted FMU:
+# fmpy's slave object (the dlopen'ed library and its wrapped functions; building one costs
+# ~4 ms, a tenth of a Monte Carlo sample). Freeing an Fmu frees its component only and puts
+# the slave here; an instance never shares a component.
+_IDLE_SLAVES: dict[tuple[str, str], list[Any]] = {}
+
+
+def _slave(cls: type, kw: dict[str, Any]) -> Any:
+    """An idle loaded slave of this extracted FMU, else a new one."""
+    idle = _IDLE_SLAVES.get((kw["unzipDirectory"], cls.__name__))
+    if idle:
+        slave = idle.pop()
+        slave.instanceName = kw["instanceName"]
+        return slave
+    return cls(**kw)
+
+
+def _release(slave: Any, fmi3: bool) -> None:
+    """Free the slave's component and keep its library loaded for the next instance."""
+    (slave.fmi3FreeInstance if fmi3 else slave.fmi2FreeInstance)(slave.component)
+    slave.component = None
+    _IDLE_SLAVES.setdefault((slave.unzipDirectory, type(slave).__name__), []).append(slave)
+
+
 @atexit.register
 def _cleanup() -> None:
     for d, _ in _UNZIPPED.values():
@@ -83,10 +107,10 @@ class Fmu:
         self.fmi3 = self.version.startswith("3")
         self.messages: list[str] = []  # the FMU's log, kept (not printed) for error reports
         if self.fmi3:
-            self.slave: Any = FMU3Slave(**kw)
+            self.slave: Any = _slave(FMU3Slave, kw)
             self.slave.instantiate(logMessage=self._log3)
         else:
-            self.slave = FMU2Slave(**kw)
+            self.slave = _slave(FMU2Slave, kw)
             cb = fmi2.fmi2CallbackFunctions()
             cb.logger = fmi2.fmi2CallbackLoggerTYPE(self._log2)
             cb.allocateMemory = fmi2.defaultCallbacks.allocateMemory
@@ -104,7 +128,7 @@ class Fmu:
                 self.slave.enterInitializationMode()
             self.slave.exitInitializationMode()
         except FMICallException as e:
-            self.slave.freeInstance()
+            _release(self.slave, self.fmi3)
             raise FmuError(f"FMU {self.path}: initialization failed ({e}): {self.last_messages()}") from None
         real = ctypes.c_double
         vr_t = ctypes.c_uint32 if self.fmi3 else ctypes.c_uint
@@ -206,7 +230,8 @@ class Fmu:
         return self.outputs()
 
     def free(self) -> None:
-        """Terminate and free the instance (safe to call twice)."""
+        """Terminate and free the instance (safe to call twice); the loaded library stays for
+        the process's next instance of this FMU."""
         if self.terminated:
             return
         self.terminated = True
@@ -214,4 +239,4 @@ class Fmu:
             self.slave.terminate()
         except Exception:  # an instance in error state may refuse terminate; free anyway
             pass
-        self.slave.freeInstance()
+        _release(self.slave, self.fmi3)

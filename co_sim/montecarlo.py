@@ -85,9 +85,13 @@ def check_fingerprints(out_dir: Path, scens: Sequence[scenario_mod.Scenario],
 def run_sample(scenario_path: str, index: int, ranges: dict[str, float], seed: int,
                out_file: str) -> dict[str, Any]:
     """Run sample `index` of a scenario and write its summary atomically (a Dask task)."""
+    return _run_loaded(scenario_mod.load(scenario_path), index, ranges, seed, out_file)
+
+
+def _run_loaded(s: scenario_mod.Scenario, index: int, ranges: dict[str, float], seed: int,
+                out_file: str) -> dict[str, Any]:
     from .master import simulate  # imported in the worker
 
-    s = scenario_mod.load(scenario_path)
     err = draw(ranges, seed, index)
     summary = simulate(s.with_model_error(err)).summary
     summary["sample"] = index
@@ -104,8 +108,9 @@ def run_batch(scenario_path: str, indices: list[int], ranges: dict[str, float], 
               out_files: list[str]) -> list[int]:
     """Run several samples of one scenario in one Dask task (each written as it finishes):
     fewer, longer tasks keep the scheduler's per-task work off the cores the workers need."""
+    s = scenario_mod.load(scenario_path)  # once per batch
     for index, out_file in zip(indices, out_files):
-        run_sample(scenario_path, index, ranges, seed, out_file)
+        _run_loaded(s, index, ranges, seed, out_file)
     return indices
 
 

@@ -136,3 +136,25 @@ def test_plant_failure_is_a_fault_and_stops(tmp_path: Path, line_traj: Path, pla
     assert len(r.log["t"]) == 100 and r.log["fault_code"][-1] == master.FAULT_PLANT
     assert not r.summary["success"] and r.summary["first_fault_code"] == master.FAULT_PLANT
     assert "fmi2DoStep" in r.summary["plant_error"]
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_reused_fmu_library_gives_the_fresh_instance_results(tmp_path: Path, line_traj: Path,
+                                                             plant_fmu2: Path, plant_fmu3: Path,
+                                                             fmi_version: int) -> None:
+    """A run whose plant and controller FMUs come from the process's loaded libraries (the
+    Monte Carlo workers' case) gives bit for bit the run of freshly loaded ones, also after a
+    run with other model errors on the same libraries."""
+    s = line_scenario(tmp_path, line_traj, plant={"fmi_version": fmi_version},
+                      model_error={"inertia": 0.2, "payload": -0.15, "friction": 0.3})
+    other = s.with_model_error(sc.ModelError(inertia=-0.3, payload=0.2, friction=-0.2))
+    fmu_mod._IDLE_SLAVES.clear()  # this process loads the libraries anew
+    fresh = simulate(s, implementation="fmu")
+    idle = [sl for v in fmu_mod._IDLE_SLAVES.values() for sl in v]
+    assert len(idle) == 2  # the plant's and the controller's, kept loaded
+    simulate(other, implementation="fmu")
+    reused = simulate(s, implementation="fmu")
+    assert sorted(map(id, idle)) == sorted(id(sl) for v in fmu_mod._IDLE_SLAVES.values() for sl in v)
+    for c in lg.COLUMNS + ("q1_meas", "q2_meas"):
+        np.testing.assert_array_equal(reused.log[c], fresh.log[c], err_msg=c)
+    assert not np.array_equal(simulate(other, implementation="fmu").log["tau1"], fresh.log["tau1"])

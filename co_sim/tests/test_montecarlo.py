@@ -116,3 +116,23 @@ def test_resume_with_other_inputs_is_refused(tmp_path: Path, line_traj: Path, pl
     (out / "line-mm" / "sweep.json").unlink()               # samples of unknown origin
     with pytest.raises(montecarlo.SweepError, match=r"no sweep.json"):
         montecarlo.sweep([scen], out, samples=2, workers=1, progress=False)
+
+
+def test_batch_in_a_warm_worker_equals_samples_run_alone(tmp_path: Path, line_traj: Path,
+                                                         plant_fmu2: Path) -> None:
+    """A batch (the scenario loaded once, the FMU libraries loaded by the first sample and
+    reused) writes the same summaries as each sample run alone in a fresh process."""
+    scen = str(scenario(tmp_path, line_traj, "line-mm", "multimodel"))
+    ranges = {"inertia": 0.3, "payload": 0.3, "friction": 0.3}
+    idx = [0, 5, 3]
+    montecarlo.run_batch(scen, idx, ranges, 7, [str(tmp_path / f"b{i}.json") for i in idx])
+    timing = {"wall_time_s", "loop_time_s", "real_time_factor", "loop_real_time_factor"}
+    for i in idx[1:]:
+        code = ("import sys; from co_sim import montecarlo; montecarlo.run_sample(sys.argv[1], int(sys.argv[2]), "
+                f"{ranges!r}, 7, sys.argv[3])")
+        subprocess.run([sys.executable, "-c", code, scen, str(i), str(tmp_path / f"a{i}.json")], cwd=REPO_ROOT,
+                       check=True, timeout=120)
+        a, b = (json.loads((tmp_path / f"{k}{i}.json").read_text()) for k in "ab")
+        assert set(a) == set(b) and {k: v for k, v in a.items() if k not in timing} == \
+            {k: v for k, v in b.items() if k not in timing}, f"sample {i}"
+    assert json.loads((tmp_path / "b5.json").read_text()) != json.loads((tmp_path / "b3.json").read_text())
