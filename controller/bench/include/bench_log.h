@@ -67,6 +67,9 @@ int bench_log_format(const bench_record *r, char *buf, size_t len);
  *  or NULL when [p, end) is too short. */
 char *bench_format_double(char *p, char *end, double x);
 
+/** Write x at p in decimal (the text of "%d"); returns the end, or NULL when [p, end) is too short. */
+char *bench_format_int(char *p, char *end, int x);
+
 #ifdef __cplusplus
 }
 #endif

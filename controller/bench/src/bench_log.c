@@ -60,9 +60,9 @@ int bench_log_format(const bench_record *r, char *buf, size_t len) {
         *p++ = ',';
     }
     for (size_t i = 0; i < sizeof iv / sizeof iv[0]; ++i) {
-        int n = snprintf(p, (size_t)(end - p), "%d,", iv[i]);
-        if (n < 0 || n >= end - p) return -1;
-        p += n;
+        p = bench_format_int(p, end, iv[i]);
+        if (!p || p == end) return -1;
+        *p++ = ',';
     }
     for (size_t i = 0; i < sizeof tv / sizeof tv[0]; ++i) {
         p = bench_format_double(p, end, tv[i]);

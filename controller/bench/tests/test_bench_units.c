@@ -2,6 +2,7 @@
  * the log ring, CAN frame codec and UDP loopback, CiA 402 decoding and scaling. */
 #define _GNU_SOURCE
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -230,6 +231,19 @@ static void test_log(void) {
         CHECK(memcmp(&v[2], &x[i], sizeof(double)) == 0, "round trip of %.17g: %.17g", x[i], v[2]);
     }
     CHECK(bench_log_format(&r, line, 40) == -1, "short buffer not refused");
+    /* the integer columns: the text of "%d" (negative and extreme codes too) */
+    const int iv[][3] = {{0, 0, 0}, {1, 12, -1}, {INT_MIN, INT_MAX, -7}};
+    for (size_t i = 0; i < sizeof iv / sizeof iv[0]; ++i) {
+        r.saturated = iv[i][0];
+        r.fault_code = iv[i][1];
+        r.mode_est = iv[i][2];
+        CHECK(bench_log_format(&r, line, sizeof line) > 0, "format ints %zu", i);
+        p = line;
+        for (int j = 0; j < 20; ++j) p = strchr(p, ',') + 1;
+        char want[64];
+        snprintf(want, sizeof want, "%d,%d,%d,", iv[i][0], iv[i][1], iv[i][2]);
+        CHECK(strncmp(p, want, strlen(want)) == 0, "integer columns '%.40s', want '%s'", p, want);
+    }
 }
 
 static void test_can(void) {
