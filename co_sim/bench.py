@@ -21,7 +21,7 @@ from pathlib import Path
 from . import scenario as sc
 from .fmu import Fmu
 from .master import CONTROLLER_FMUS, PLANT_FMU, PLANT_INPUTS, PLANT_OUTPUTS, simulate
-from .montecarlo import run_sample, sweep
+from .montecarlo import local_cluster, run_sample, sweep
 
 
 def plant_only(fmu: Path, log: dict, start: dict) -> float:
@@ -50,19 +50,21 @@ def steady_throughput(workers: int, samples: int) -> tuple[float, float]:
     sample first: imports, FMU extraction), from the sweep's call to its last sample (the
     aggregate's table and plot, a fixed cost after the samples, excluded); and that aggregate's
     time. Returns (samples/s, aggregate s)."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     d = Path(tempfile.mkdtemp(prefix="cosim-mc-"))
     try:
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+        with local_cluster(workers) as cluster, Client(cluster) as client:
             client.run(_warm_worker, str(SCEN), str(d / "warm.json"))
-            last = [0.0]
-            t0 = time.perf_counter()
+            last = [0.0, 0.0]
+            t0, c0 = time.perf_counter(), time.process_time()
+
+            def done(name: str, i: int) -> None:
+                last[:] = time.perf_counter(), time.process_time()
             sweep([SCEN], d / "sweep", samples, scheduler=cluster.scheduler_address, progress=False,
-                  on_sample=lambda name, i: last.__setitem__(0, time.perf_counter()))
+                  on_sample=done)
             t_end = time.perf_counter()
-        return samples / (last[0] - t0), t_end - last[0]
+        return samples / (last[0] - t0), t_end - last[0], (last[1] - c0) / samples
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -119,21 +121,24 @@ def sample_breakdown(n: int = 30) -> dict[str, float]:
 def montecarlo_only(pairs: int, samples: int) -> list[str]:
     rates: dict[int, list[float]] = {1: [], 2: []}
     aggs: list[float] = []
+    cpu: dict[int, list[float]] = {1: [], 2: []}
     loads = [os.getloadavg()[0]]
     for _ in range(pairs):
         for w in (1, 2):
-            r, agg = steady_throughput(w, samples)
+            r, agg, c = steady_throughput(w, samples)
             rates[w].append(r)
             aggs.append(agg)
+            cpu[w].append(c)
         loads.append(os.getloadavg()[0])
     ratios = [b / a for a, b in zip(rates[1], rates[2])]
     lines = [f"Monte Carlo steady state ({samples} samples of {SCEN.name} per sweep, warm workers, "
              f"1 and 2 workers alternated {pairs} times; load average {min(loads):.1f}-{max(loads):.1f}):", "",
-             "| workers | samples/s median | min-max | runs |", "|---|---|---|---|"]
+             "| workers | samples/s median | min-max | runs | client + scheduler CPU per sample (ms) |",
+             "|---|---|---|---|---|"]
     for w in (1, 2):
         v = rates[w]
         lines.append(f"| {w} | {statistics.median(v):.1f} | {min(v):.1f}-{max(v):.1f} | "
-                     f"{' / '.join(f'{x:.1f}' for x in v)} |")
+                     f"{' / '.join(f'{x:.1f}' for x in v)} | {statistics.median(cpu[w]) * 1e3:.2f} |")
     lines += ["", f"2 / 1 workers, pair by pair: median {statistics.median(ratios):.2f}x "
               f"({min(ratios):.2f}-{max(ratios):.2f}x); aggregate (table + plot, after the samples, not "
               f"counted): {statistics.median(aggs):.2f} s", "",
@@ -184,8 +189,6 @@ def main() -> None:
             p = statistics.median(plant_only(PLANT_FMU[fmi], res.log, q0) for _ in range(a.repeat))
             lines.append(f"| FMI {fmi} | {impl} | {sim:.3f} | {w:.3f} | {sim / w:.1f}x | {lp:.3f} | "
                          f"{sim / lp:.1f}x | {p:.3f} |")
-    from distributed import LocalCluster
-
     lines += ["", f"Monte Carlo throughput ({a.samples} samples of {SCEN.name}; the LocalCluster's "
               "start-up is timed apart):", "",
               "| workers | cluster start-up (s) | sweep (s) | samples/s |", "|---|---|---|---|"]
@@ -193,8 +196,7 @@ def main() -> None:
         d = Path(tempfile.mkdtemp(prefix="cosim-bench-"))
         try:
             t0 = time.perf_counter()
-            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                              dashboard_address=None) as cluster:
+            with local_cluster(workers) as cluster:
                 up = time.perf_counter() - t0
                 t1 = time.perf_counter()
                 sweep([SCEN], d, a.samples, scheduler=cluster.scheduler_address, progress=False)

@@ -114,6 +114,23 @@ def run_batch(scenario_path: str, indices: list[int], ranges: dict[str, float], 
     return indices
 
 
+# The local cluster's periodic work, off the cores the samples need: the event-loop tick
+# (20 ms by default, in every process), work stealing (balancing that queued, equal-sized
+# batches hardly need) and the dashboard's system monitor. Measured (co_sim.bench
+# --montecarlo-only): the client + scheduler CPU per sample falls from ~2.4-3.5 ms to ~1.2-1.7 ms.
+CLUSTER_CONFIG = {"distributed.admin.tick.interval": "500ms", "distributed.scheduler.work-stealing": False,
+                  "distributed.admin.system-monitor.interval": "2s"}
+
+
+def local_cluster(workers: int) -> Any:
+    """A Dask LocalCluster of single-threaded worker processes with CLUSTER_CONFIG."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(CLUSTER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 def batch_size(tasks: int, workers: int) -> int:
     """Samples per Dask task: about 8 tasks per worker (load balance), at most 16 samples."""
     return max(1, min(16, tasks // (8 * max(1, workers))))
@@ -153,7 +170,7 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
           workers: int = 2, scheduler: str | None = None, progress: bool = True,
           on_sample: Callable[[str, int], None] | None = None) -> dict[str, Any]:
     """Run (or finish) a sweep; returns the aggregate written to DIR/montecarlo.json."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     out = Path(out_dir)
     scens, ranges, seed, n = plan(scenario_paths, out, samples)
@@ -167,8 +184,7 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
         if scheduler:
             client = Client(scheduler)
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = local_cluster(workers)
             client = Client(cluster)
         try:
             size = batch_size(len(todo), workers)
