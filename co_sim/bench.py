@@ -45,6 +45,20 @@ def _warm_worker(scenario_path: str, out_file: str) -> None:
     run_sample(scenario_path, 0, {"inertia": 0.0, "payload": 0.0, "friction": 0.0}, 0, out_file)
 
 
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of this process's children: the cluster's nannies and workers."""
+    import psutil
+
+    total = 0.0
+    for p in psutil.Process().children(recursive=True):
+        try:
+            t = p.cpu_times()
+            total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
 def steady_throughput(workers: int, samples: int) -> tuple[float, float]:
     """Samples per second of a sweep on a LocalCluster whose workers are warm (each ran one
     sample first: imports, FMU extraction), from the sweep's call to its last sample (the
@@ -57,6 +71,7 @@ def steady_throughput(workers: int, samples: int) -> tuple[float, float]:
         with local_cluster(workers) as cluster, Client(cluster) as client:
             client.run(_warm_worker, str(SCEN), str(d / "warm.json"))
             last = [0.0, 0.0]
+            kids0 = _children_cpu()
             t0, c0 = time.perf_counter(), time.process_time()
 
             def done(name: str, i: int) -> None:
@@ -64,7 +79,8 @@ def steady_throughput(workers: int, samples: int) -> tuple[float, float]:
             sweep([SCEN], d / "sweep", samples, scheduler=cluster.scheduler_address, progress=False,
                   on_sample=done)
             t_end = time.perf_counter()
-        return samples / (last[0] - t0), t_end - last[0], (last[1] - c0) / samples
+            kids = _children_cpu() - kids0
+        return samples / (last[0] - t0), t_end - last[0], (last[1] - c0) / samples, kids / samples
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -122,23 +138,32 @@ def montecarlo_only(pairs: int, samples: int) -> list[str]:
     rates: dict[int, list[float]] = {1: [], 2: []}
     aggs: list[float] = []
     cpu: dict[int, list[float]] = {1: [], 2: []}
+    wcpu: dict[int, list[float]] = {1: [], 2: []}
     loads = [os.getloadavg()[0]]
     for _ in range(pairs):
         for w in (1, 2):
-            r, agg, c = steady_throughput(w, samples)
+            r, agg, c, k = steady_throughput(w, samples)
             rates[w].append(r)
             aggs.append(agg)
             cpu[w].append(c)
+            wcpu[w].append(k)
         loads.append(os.getloadavg()[0])
     ratios = [b / a for a, b in zip(rates[1], rates[2])]
     lines = [f"Monte Carlo steady state ({samples} samples of {SCEN.name} per sweep, warm workers, "
              f"1 and 2 workers alternated {pairs} times; load average {min(loads):.1f}-{max(loads):.1f}):", "",
-             "| workers | samples/s median | min-max | runs | client + scheduler CPU per sample (ms) |",
-             "|---|---|---|---|---|"]
+             "| workers | samples/s median | min-max | runs | client + scheduler CPU per sample (ms) | "
+             "workers + nannies CPU per sample (ms) |", "|---|---|---|---|---|---|"]
     for w in (1, 2):
         v = rates[w]
         lines.append(f"| {w} | {statistics.median(v):.1f} | {min(v):.1f}-{max(v):.1f} | "
-                     f"{' / '.join(f'{x:.1f}' for x in v)} | {statistics.median(cpu[w]) * 1e3:.2f} |")
+                     f"{' / '.join(f'{x:.1f}' for x in v)} | {statistics.median(cpu[w]) * 1e3:.2f} | "
+                     f"{statistics.median(wcpu[w]) * 1e3:.2f} |")
+    # two cores: 1 worker runs at one sample per worker-CPU; 2 workers share both cores with the
+    # client and scheduler, so at best 2 / (all CPU per sample)
+    w1, all2 = statistics.median(wcpu[1]), statistics.median(wcpu[2]) + statistics.median(cpu[2])
+    lines += ["", f"CPU bound on 2 cores (load-independent): 2 x {w1 * 1e3:.1f} / {all2 * 1e3:.1f} ms = "
+              f"{2 * w1 / all2:.2f}x (1 worker: one sample per worker CPU of a sample; 2 workers: two cores "
+              "for the workers' and the client's and scheduler's CPU per sample)"]
     lines += ["", f"2 / 1 workers, pair by pair: median {statistics.median(ratios):.2f}x "
               f"({min(ratios):.2f}-{max(ratios):.2f}x); aggregate (table + plot, after the samples, not "
               f"counted): {statistics.median(aggs):.2f} s", "",
