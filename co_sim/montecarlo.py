@@ -117,7 +117,7 @@ def run_batch(scenario_path: str, indices: list[int], ranges: dict[str, float], 
 # The local cluster's periodic work, off the cores the samples need: the event-loop tick
 # (20 ms by default, in every process), work stealing (balancing that queued, equal-sized
 # batches hardly need) and the dashboard's system monitor. Measured (co_sim.bench
-# --montecarlo-only): the client + scheduler CPU per sample falls from ~2.4-3.5 ms to ~1.2-1.7 ms.
+# --montecarlo-only, BENCHMARKS.md): 35-50 % less client + scheduler CPU per sample.
 CLUSTER_CONFIG = {"distributed.admin.tick.interval": "500ms", "distributed.scheduler.work-stealing": False,
                   "distributed.admin.system-monitor.interval": "2s"}
 
