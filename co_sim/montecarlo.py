@@ -85,9 +85,13 @@ def check_fingerprints(out_dir: Path, scens: Sequence[scenario_mod.Scenario],
 def run_sample(scenario_path: str, index: int, ranges: dict[str, float], seed: int,
                out_file: str) -> dict[str, Any]:
     """Run sample `index` of a scenario and write its summary atomically (a Dask task)."""
+    return _run_loaded(scenario_mod.load(scenario_path), index, ranges, seed, out_file)
+
+
+def _run_loaded(s: scenario_mod.Scenario, index: int, ranges: dict[str, float], seed: int,
+                out_file: str) -> dict[str, Any]:
     from .master import simulate  # imported in the worker
 
-    s = scenario_mod.load(scenario_path)
     err = draw(ranges, seed, index)
     summary = simulate(s.with_model_error(err)).summary
     summary["sample"] = index
@@ -104,9 +108,27 @@ def run_batch(scenario_path: str, indices: list[int], ranges: dict[str, float], 
               out_files: list[str]) -> list[int]:
     """Run several samples of one scenario in one Dask task (each written as it finishes):
     fewer, longer tasks keep the scheduler's per-task work off the cores the workers need."""
+    s = scenario_mod.load(scenario_path)  # once per batch
     for index, out_file in zip(indices, out_files):
-        run_sample(scenario_path, index, ranges, seed, out_file)
+        _run_loaded(s, index, ranges, seed, out_file)
     return indices
+
+
+# The local cluster's periodic work, off the cores the samples need: the event-loop tick
+# (20 ms by default, in every process), work stealing (balancing that queued, equal-sized
+# batches hardly need) and the dashboard's system monitor. Measured (co_sim.bench
+# --montecarlo-only, BENCHMARKS.md): 35-50 % less client + scheduler CPU per sample.
+CLUSTER_CONFIG = {"distributed.admin.tick.interval": "500ms", "distributed.scheduler.work-stealing": False,
+                  "distributed.admin.system-monitor.interval": "2s"}
+
+
+def local_cluster(workers: int) -> Any:
+    """A Dask LocalCluster of single-threaded worker processes with CLUSTER_CONFIG."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(CLUSTER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
 
 
 def batch_size(tasks: int, workers: int) -> int:
@@ -148,7 +170,7 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
           workers: int = 2, scheduler: str | None = None, progress: bool = True,
           on_sample: Callable[[str, int], None] | None = None) -> dict[str, Any]:
     """Run (or finish) a sweep; returns the aggregate written to DIR/montecarlo.json."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     out = Path(out_dir)
     scens, ranges, seed, n = plan(scenario_paths, out, samples)
@@ -162,8 +184,7 @@ def sweep(scenario_paths: Sequence[str | Path], out_dir: str | Path, samples: in
         if scheduler:
             client = Client(scheduler)
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = local_cluster(workers)
             client = Client(cluster)
         try:
             size = batch_size(len(todo), workers)

@@ -54,9 +54,10 @@ static char *put_real(char *p, char *end, double x) {
 }
 
 static char *put_int(char *p, char *end, int x) {
-    if (!p) return NULL;
-    int n = snprintf(p, (size_t)(end - p), "%d,", x);
-    return n < 0 || n >= end - p ? NULL : p + n;
+    if (p) p = bench_format_int(p, end, x);
+    if (!p || p == end) return NULL;
+    *p++ = ',';
+    return p;
 }
 
 int bench_log_format(const bench_record *r, char *buf, size_t len) {
