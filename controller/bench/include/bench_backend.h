@@ -42,6 +42,7 @@ typedef struct {
     double bus_latency;   /* SYNC sent -> last TPDO of this cycle received (s); -1 when no bus */
     unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window):
                              q, qd are then those of the last cycle complete on both axes */
+    char stale_why[192];  /* when stale: node, cycle and what arrived (the first stale axis) */
     double x, y, kappa, phi[2];
 } bench_meas;
 

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "bench_bus.h"
 #include "bench_can.h"
 #include "bench_config.h"
 
@@ -35,8 +36,14 @@ typedef struct {
     int status_seen;            /* a statusword arrived since the start-up */
     int32_t position, velocity; /* raw: position units, velocity units of 0x606C */
     int16_t torque;             /* per-mille of rated torque (full layout only) */
-    unsigned fresh;             /* TPDOs of this cycle received since the last SYNC (bit k: TPDO k+1) */
-    int missed;                 /* consecutive cycles without this cycle's TPDOs */
+    bench_pdo_layout layout;    /* its PDOs (bench_bus.h) */
+    unsigned fresh;             /* cyclic TPDOs received in this cycle's window (bit k: TPDO k+1) */
+    uint8_t in_window[BENCH_MAX_TPDO]; /* frames of cyclic TPDO k+1 in this window (more than 1: one is old) */
+    int late_pending;           /* cyclic TPDOs received while no window was open (discarded) */
+    int late;                   /* of those, the ones drained at this cycle's SYNC */
+    uint32_t late_cycle;        /* the window they came after */
+    int recovering;             /* the last cycle was stale or late frames came: wait to the window's end */
+    int missed;                 /* consecutive cycles without a valid set of this cycle's TPDOs */
     uint32_t cycle;             /* the SYNC cycle whose TPDOs the values are */
     int64_t last_heartbeat_ns;
     int heartbeat_seen, booted;
@@ -60,7 +67,8 @@ typedef struct {
     double period;
     cia402_drive d[2];
     unsigned fresh_need;        /* the fresh bits a complete cycle has (layout) */
-    uint32_t cycle;             /* SYNCs sent */
+    uint32_t cycle;             /* SYNCs sent: cycle k's window opens with SYNC k */
+    int window_open;            /* between a SYNC and the end of its collect: a cyclic TPDO is that cycle's */
     int64_t sync_ns;            /* when the last SYNC was sent */
     int64_t complete_ns;        /* when this cycle's last TPDO arrived, 0 until then */
     int64_t next_heartbeat_ns;  /* the master's own heartbeat (0x700 + master_node_id) */
@@ -114,14 +122,24 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
  *  drives disabled, 0x6060 = 10 confirmed again. 0, or a BENCH_FAULT_* and msg. */
 int cia402_home(cia402_master *m, int free_running, char *msg, size_t msg_len);
 
-/** Send SYNC (and the master's heartbeat when due) and clear the fresh flags. 0, or BENCH_FAULT_BACKEND. */
+/** Drain what came since the last window (late cyclic TPDOs are counted and discarded), send
+ *  SYNC and open the next cycle's window. 0, or BENCH_FAULT_BACKEND. */
 int cia402_sync(cia402_master *m, char *msg, size_t msg_len);
 
-/** Receive frames until both drives sent both TPDOs or until deadline_ns, then check
- *  heartbeats, EMCY, drive states and lost PDOs. 0, or a BENCH_FAULT_* and msg. */
+/** Cycle k's window: receive frames until both drives sent their cyclic TPDOs or until
+ *  deadline_ns (to deadline_ns when a drive is recovering from a stale or late cycle, so that
+ *  a second frame in the window is seen), then check heartbeats, EMCY, drive states and lost
+ *  PDOs. A drive's data is cycle k's (d->cycle = k) only when each cyclic TPDO arrived exactly
+ *  once in the window; a frame after the window closed is late and discarded (never taken as
+ *  the next cycle's). 0, or a BENCH_FAULT_* and msg. */
 int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len);
 
-/** Send both RPDOs: the drives' controlwords and the target torques (N.m). */
+/** Why drive i has no valid data of this cycle ("node 1: cycle 812: TPDO1: nothing arrived in
+ *  the window"); "" when it has. After cia402_collect. */
+void cia402_stale_reason(const cia402_master *m, int i, char *buf, size_t len);
+
+/** Send both RPDOs: the drives' controlwords and the target torques (N.m); then the master's
+ *  heartbeat when due (after the RPDOs: outside the TPDO window, from the control loop). */
 int cia402_send_rpdo(cia402_master *m, const double tau[2], char *msg, size_t msg_len);
 
 /** Expedited SDO download of 'size' bytes (1, 2 or 4) to node; 0 or -1 with msg. */

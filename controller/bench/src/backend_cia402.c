@@ -32,8 +32,11 @@ typedef struct {
 static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     memset(me, 0, sizeof *me);
     me->bus_latency = c->m.complete_ns ? (double)(c->m.complete_ns - c->m.sync_ns) * 1e-9 : -1.0;
-    for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle they answer */
-        if (c->m.d[i].cycle != c->m.cycle) me->stale |= 1u << i;
+    for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle whose window they came in */
+        if (c->m.d[i].cycle != c->m.cycle) {
+            if (!me->stale) cia402_stale_reason(&c->m, i, me->stale_why, sizeof me->stale_why);
+            me->stale |= 1u << i;
+        }
     if (!me->stale || !c->have_snap) {
         for (int i = 0; i < 2; ++i) {
             c->snap_pos[i] = c->m.d[i].position;
@@ -96,7 +99,7 @@ static int cia_read_initial(bench_backend *b, bench_meas *me, char *msg, size_t 
         int64_t t = bench_now_ns();
         int rc = cycle(c, 0, 0, msg, msg_len);
         if (rc) return rc;
-        if (c->m.d[0].fresh == c->m.fresh_need && c->m.d[1].fresh == c->m.fresh_need) {
+        if (c->m.d[0].cycle == c->m.cycle && c->m.d[1].cycle == c->m.cycle) {
             rc = convert(c, me, msg, msg_len);
             c->have_prev[0] = c->have_prev[1] = 0; /* not a sample: the difference starts in the loop */
             return rc;

@@ -1,4 +1,4 @@
-/* CAN bus budget (see bench_bus.h). */
+/* CAN bus budget and the PDO layout (see bench_bus.h). */
 #include "bench_bus.h"
 
 #include <math.h>
@@ -9,34 +9,100 @@
 
 int bench_can_frame_bits(int n) { return 47 + 8 * n + (34 + 8 * n - 1) / 4; }
 
+/* mapping entries: index, subindex, bits */
+#define OBJ(index, sub, bits) ((uint32_t)(index) << 16 | (uint32_t)(sub) << 8 | (uint32_t)(bits))
+#define STATUSWORD OBJ(0x6041, 0, 16)
+#define MODE_DISPLAY OBJ(0x6061, 0, 8)
+#define POSITION OBJ(0x6064, 0, 32)
+#define VELOCITY OBJ(0x606C, 0, 32)
+#define TORQUE OBJ(0x6077, 0, 16)
+
+void bench_pdo_layout_of(const bench_cia402_config *c, int axis, bench_pdo_layout *l) {
+    (void)axis; /* both drives alike today; an axis-specific object is one more entry below */
+    static const bench_pdo_layout compact = {
+        /* position + velocity on SYNC (8 bytes, full: no room for a counter); the statusword
+         * and the mode display on change */
+        .n_tpdo = 2,
+        .tpdo = {{1, 2, {POSITION, VELOCITY}}, {0, 2, {STATUSWORD, MODE_DISPLAY}}},
+        .rpdo = {1, 2, {OBJ(0x6040, 0, 16), OBJ(0x6071, 0, 16)}},
+    };
+    static const bench_pdo_layout full = {
+        .n_tpdo = 2,
+        .tpdo = {{1, 3, {STATUSWORD, POSITION, MODE_DISPLAY}}, {1, 2, {VELOCITY, TORQUE}}},
+        .rpdo = {1, 2, {OBJ(0x6040, 0, 16), OBJ(0x6071, 0, 16)}},
+    };
+    *l = c->pdo_layout == 0 ? compact : full;
+}
+
+int bench_pdo_bytes(const bench_pdo *p) {
+    int bits = 0;
+    for (int k = 0; k < p->n; ++k) bits += (int)(p->map[k] & 0xFFu);
+    return bits / 8;
+}
+
+/* How many frames sent at most once per `every` seconds can fall into a window of w seconds. */
+static int at_most(double w, double every) { return 1 + (int)floor(w / every); }
+
 int bench_bus_budget_compute(const bench_cia402_config *c, double period, bench_bus_budget *b,
                              char *msg, size_t msg_len) {
-    const int sync = bench_can_frame_bits(0), rpdo = bench_can_frame_bits(4), hb = bench_can_frame_bits(1);
-    int tpdo_bits, n_tpdo, largest;
-    double event_bits = 0;
-    if (c->pdo_layout == 0) { /* compact: position + velocity on SYNC, statusword + mode on change */
-        tpdo_bits = 2 * bench_can_frame_bits(8);
-        n_tpdo = 2;
-        largest = bench_can_frame_bits(8);
-        double every = fmax(period, c->status_inhibit); /* at most one per inhibit time */
-        event_bits = 2 * bench_can_frame_bits(3) * period / every;
-    } else { /* full: statusword + position + mode, velocity + torque, both on SYNC */
-        tpdo_bits = 2 * bench_can_frame_bits(7) + 2 * bench_can_frame_bits(6);
-        n_tpdo = 4;
-        largest = bench_can_frame_bits(7);
+    const int sync = bench_can_frame_bits(0), hb = bench_can_frame_bits(1);
+    const double W = c->tpdo_window * period;
+    double cyclic_bits = 0, event_window_bits = 0, event_share_bits = 0, rpdo_bits = 0;
+    int n_cyclic = 0, n_event = 0, has_event = 0;
+    for (int i = 0; i < 2; ++i) {
+        bench_pdo_layout l;
+        bench_pdo_layout_of(c, i, &l);
+        rpdo_bits += bench_can_frame_bits(bench_pdo_bytes(&l.rpdo));
+        for (int k = 0; k < l.n_tpdo; ++k) {
+            const int bits = bench_can_frame_bits(bench_pdo_bytes(&l.tpdo[k]));
+            if (l.tpdo[k].on_sync) {
+                cyclic_bits += bits;
+                n_cyclic++;
+                continue;
+            }
+            has_event = 1;
+            if (c->status_inhibit <= 0) continue; /* refused below */
+            const int n = at_most(W, c->status_inhibit);
+            event_window_bits += n * bits;
+            n_event += n;
+            event_share_bits += bits * period / fmax(period, c->status_inhibit);
+        }
     }
-    const double heartbeat_bits = hb * period / c->master_heartbeat_period + 2.0 * hb * period / c->heartbeat_period;
-    b->frames_per_cycle = 1 + n_tpdo + 2;
-    b->bits_per_cycle = sync + tpdo_bits + 2 * rpdo + event_bits + heartbeat_bits;
+    const int n_hb = 2 * at_most(W, c->heartbeat_period); /* the drives' heartbeats */
+    const double heartbeat_share = hb * period / c->master_heartbeat_period + 2.0 * hb * period / c->heartbeat_period;
+    b->n_cyclic = n_cyclic;
+    b->n_event = n_event;
+    b->n_heartbeat = n_hb;
+    b->frames_per_cycle = 1 + n_cyclic + 2;
+    b->bits_per_cycle = sync + cyclic_bits + rpdo_bits + event_share_bits + heartbeat_share;
     b->load = b->bits_per_cycle / (c->bit_rate * period);
-    /* the SYNC waits for at most one frame already on the wire; the TPDOs follow it */
-    b->window_s = (largest + sync + tpdo_bits) / c->bit_rate;
-    b->window_limit_s = c->tpdo_window * period;
+    /* Every drive frame that can come in one window ends before the last cyclic TPDO in the
+     * worst case: a drive needs time after the SYNC to queue its TPDOs, so even frames of lower
+     * priority (higher COB-ID: on-change TPDOs, heartbeats) win the bus meanwhile. The master
+     * sends nothing in the window (its heartbeat follows the RPDOs), so no other frame is on
+     * the wire when the SYNC is due: the RPDOs and the heartbeat end before it (checked). */
+    b->window_s = (sync + cyclic_bits + event_window_bits + n_hb * hb) / c->bit_rate;
+    b->window_limit_s = W;
+    b->after_s = (rpdo_bits + hb) / c->bit_rate;
+    b->after_limit_s = period - W;
     b->load_limit = BUS_LOAD_LIMIT;
+    if (has_event && c->status_inhibit <= 0) {
+        snprintf(msg, msg_len, "status_inhibit = 0: the on-change statusword TPDO has no bound per cycle (a "
+                 "statusword bit such as 11, internal limit active, may toggle every cycle): give an inhibit "
+                 "time of at least the period");
+        return -1;
+    }
     if (b->window_s > b->window_limit_s) {
-        snprintf(msg, msg_len, "SYNC to the last TPDO takes up to %.0f us at %.0f kbit/s (%d TPDOs of the %s "
-                 "layout), more than tpdo_window x period = %.0f us", b->window_s * 1e6, c->bit_rate * 1e-3,
-                 n_tpdo, c->pdo_layout ? "full" : "compact", b->window_limit_s * 1e6);
+        snprintf(msg, msg_len, "SYNC to the last TPDO takes up to %.0f us at %.0f kbit/s (SYNC, %d TPDOs on SYNC, "
+                 "%d on change, %d drive heartbeats in one window, %s layout), more than tpdo_window x period = "
+                 "%.0f us", b->window_s * 1e6, c->bit_rate * 1e-3, n_cyclic, n_event, n_hb,
+                 c->pdo_layout ? "full" : "compact", b->window_limit_s * 1e6);
+        return -1;
+    }
+    if (b->after_s > b->after_limit_s) {
+        snprintf(msg, msg_len, "the RPDOs and the master heartbeat take %.0f us at %.0f kbit/s after the TPDO "
+                 "window, more than the %.0f us between the window's end (tpdo_window = %g) and the next SYNC",
+                 b->after_s * 1e6, c->bit_rate * 1e-3, b->after_limit_s * 1e6, c->tpdo_window);
         return -1;
     }
     if (b->load > b->load_limit) {
@@ -50,7 +116,9 @@ int bench_bus_budget_compute(const bench_cia402_config *c, double period, bench_
 
 void bench_bus_budget_format(const bench_cia402_config *c, const bench_bus_budget *b, char *buf, size_t len) {
     snprintf(buf, len, "bus %.0f kbit/s, %s layout: %d frames per cycle, %.0f bits worst case, load %.1f %% "
-             "(limit %.0f %%), SYNC to last TPDO %.0f us (limit %.0f us)", c->bit_rate * 1e-3,
-             c->pdo_layout ? "full" : "compact", b->frames_per_cycle, b->bits_per_cycle, b->load * 100,
-             b->load_limit * 100, b->window_s * 1e6, b->window_limit_s * 1e6);
+             "(limit %.0f %%), SYNC to last TPDO %.0f us worst case (SYNC + %d TPDOs on SYNC + %d on change + "
+             "%d heartbeats; limit %.0f us), RPDOs + master heartbeat %.0f us after it (limit %.0f us)",
+             c->bit_rate * 1e-3, c->pdo_layout ? "full" : "compact", b->frames_per_cycle, b->bits_per_cycle,
+             b->load * 100, b->load_limit * 100, b->window_s * 1e6, b->n_cyclic, b->n_event, b->n_heartbeat,
+             b->window_limit_s * 1e6, b->after_s * 1e6, b->after_limit_s * 1e6);
 }

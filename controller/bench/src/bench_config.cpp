@@ -464,7 +464,7 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::
     d.sdo_timeout = c.num_d("sdo_timeout", "time", 1e-3, 60, 0.2);
     d.enable_timeout = c.num_d("enable_timeout", "time", 1e-3, 60, 1.0);
     d.tpdo_timeout = c.num_d("tpdo_timeout", "time", 1e-5, 10, 0.1);
-    d.tpdo_window = c.num_d("tpdo_window", "ratio", 0, 1, 0.5, true);
+    d.tpdo_window = c.num_d("tpdo_window", "ratio", 0, 1, 0.7, true);
     if (d.tpdo_window >= 1) c.fail("tpdo_window", ": must be below 1 (a share of the period)");
     d.tpdo_max_missed = int(c.integer_d("tpdo_max_missed", 1, 1000, 3));
     d.fault_reset = c.boolean("fault_reset", false) ? 1 : 0;

@@ -125,6 +125,23 @@ static int32_t rd_i32(const uint8_t *p) {
 }
 static uint16_t rd_u16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 
+/* A cyclic TPDO (bit 1 << k: TPDO k+1) belongs to the window it arrives in: counted there, its
+ * data stored when it is the window's first; with no window open it is late (it answers a SYNC
+ * whose window has closed) and discarded, never taken as the next cycle's. */
+static int take_cyclic(cia402_master *m, cia402_drive *d, unsigned bit) {
+    if (!m->window_open) {
+        d->late_pending++;
+        return 0;
+    }
+    int k = 0;
+    while ((1u << k) != bit) ++k;
+    uint8_t *n = &d->in_window[k];
+    if (*n < 255) ++*n;
+    if (*n > 1) return 0; /* a second one: the axis is stale this cycle (cia402_collect) */
+    d->fresh |= bit;
+    return 1;
+}
+
 /* Bookkeeping of one received frame (PDOs, heartbeat, EMCY). Compact layout: TPDO1 =
  * position + velocity (on SYNC), TPDO2 = statusword + mode display (on change); full layout:
  * TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque (both on SYNC). */
@@ -132,25 +149,25 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
     unsigned fn = f->id & 0x780u, node = f->id & 0x7Fu;
     cia402_drive *d = drive_of(m, node);
     if (!d || node == 0) return;
-    const int compact = m->cfg.pdo_layout == 0;
-    if (fn == COB_TPDO1 && compact && f->len >= 8) {
-        d->position = rd_i32(f->data);
-        d->velocity = rd_i32(f->data + 4);
-        d->fresh |= 1u;
-    } else if (fn == COB_TPDO2 && compact && f->len >= 3) {
-        d->statusword = rd_u16(f->data);
-        d->mode_display = (int8_t)f->data[2];
-        d->status_seen = 1;
-    } else if (fn == COB_TPDO1 && !compact && f->len >= 7) {
-        d->statusword = rd_u16(f->data);
-        d->position = rd_i32(f->data + 2);
-        d->mode_display = (int8_t)f->data[6];
-        d->status_seen = 1;
-        d->fresh |= 1u;
-    } else if (fn == COB_TPDO2 && !compact && f->len >= 6) {
-        d->velocity = rd_i32(f->data);
-        d->torque = (int16_t)rd_u16(f->data + 4);
-        d->fresh |= 2u;
+    const int k = fn >= COB_TPDO1 && fn <= 0x480u && !(fn & 0x7Fu) ? (int)((fn - COB_TPDO1) >> 8) : -1;
+    if (k >= 0 && k < d->layout.n_tpdo) {
+        const bench_pdo *p = &d->layout.tpdo[k];
+        if (f->len < bench_pdo_bytes(p)) return;
+        if (p->on_sync && !take_cyclic(m, d, 1u << k)) return;
+        /* each mapped object from its place in the frame (the layout of bench_bus.c) */
+        const uint8_t *at = f->data;
+        for (int e = 0; e < p->n; ++e) {
+            const uint16_t index = (uint16_t)(p->map[e] >> 16);
+            switch (index) {
+            case 0x6041: d->statusword = rd_u16(at); d->status_seen = 1; break;
+            case 0x6061: d->mode_display = (int8_t)at[0]; break;
+            case 0x6064: d->position = rd_i32(at); break;
+            case 0x606C: d->velocity = rd_i32(at); break;
+            case 0x6077: d->torque = (int16_t)rd_u16(at); break;
+            default: break;
+            }
+            at += (p->map[e] & 0xFFu) / 8;
+        }
     } else if (fn == COB_HEARTBEAT && f->len >= 1) {
         d->nmt_state = f->data[0] & 0x7F;
         d->last_heartbeat_ns = bench_now_ns();
@@ -168,8 +185,7 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
     } else {
         return;
     }
-    if (d->fresh == m->fresh_need && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need &&
-        !m->complete_ns)
+    if (m->window_open && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need && !m->complete_ns)
         m->complete_ns = bench_now_ns();
 }
 
@@ -354,37 +370,39 @@ static int disable_default_pdos(cia402_master *m, int n, char *msg, size_t msg_l
     return 0;
 }
 
-/* The PDO layout (bench_bus.h): mapping written with the PDO disabled, enabled last. */
-static int map_pdos(cia402_master *m, int n, char *msg, size_t msg_len) {
-    const uint32_t nortr = 0x40000000u; /* COB-ID bit 30: no RTR (bit 31 clear: valid) */
-    const uint32_t r1 = COB_RPDO1 + (unsigned)n, t1 = COB_TPDO1 + (unsigned)n, t2 = COB_TPDO2 + (unsigned)n;
-    const sdo_item rpdo[] = {
-        {0x1400, 2, 1, 1}, {0x1600, 0, 0, 1}, {0x1600, 1, 0x60400010, 4}, {0x1600, 2, 0x60710010, 4},
-        {0x1600, 0, 2, 1}};
-    /* RPDO deadline monitoring (CiA 301: an RPDO's event timer), only when configured: a drive
-     * without it would abort the write */
-    const sdo_item deadline[] = {{0x1400, 5, (uint32_t)lround(m->cfg.rpdo_timeout * 1e3), 2}};
-    const sdo_item enable[] = {{0x1400, 1, r1, 4}};
-    if (write_all(m, n, rpdo, sizeof rpdo / sizeof rpdo[0], msg, msg_len) != 0) return -1;
-    if (m->cfg.rpdo_timeout > 0 && write_all(m, n, deadline, 1, msg, msg_len) != 0) return -1;
-    if (write_all(m, n, enable, 1, msg, msg_len) != 0) return -1;
-    if (m->cfg.pdo_layout == 0) {
-        const uint16_t inhibit = (uint16_t)lround(m->cfg.status_inhibit * 1e4);    /* 100 us units */
-        const uint16_t timer = (uint16_t)lround(m->cfg.status_event_timer * 1e3);  /* ms */
-        const sdo_item t[] = {
-            {0x1800, 2, 1, 1}, {0x1A00, 0, 0, 1}, {0x1A00, 1, 0x60640020, 4}, {0x1A00, 2, 0x606C0020, 4},
-            {0x1A00, 0, 2, 1}, {0x1800, 1, nortr | t1, 4},
-            {0x1801, 2, 255, 1}, {0x1801, 3, inhibit, 2}, {0x1801, 5, timer, 2}, {0x1A01, 0, 0, 1},
-            {0x1A01, 1, 0x60410010, 4}, {0x1A01, 2, 0x60610008, 4}, {0x1A01, 0, 2, 1},
-            {0x1801, 1, nortr | t2, 4}};
-        return write_all(m, n, t, sizeof t / sizeof t[0], msg, msg_len);
+/* One PDO's mapping (CiA 301 order): transmission type and, for an on-change TPDO, inhibit time
+ * and event timer, with the PDO still disabled; mapping count 0, the entries, the count; then
+ * the COB-ID with bit 31 clear (valid), on a TPDO with bit 30 set (no RTR). */
+static int map_pdo(cia402_master *m, int n, uint16_t comm, const bench_pdo *p, uint32_t cob, int tpdo,
+                   char *msg, size_t msg_len) {
+    const uint16_t map = (uint16_t)(comm + 0x200);
+    const uint8_t type = p->on_sync ? 1 : 255;
+    if (cia402_sdo_write(m, n, comm, 2, type, 1, msg, msg_len) != 0) return -1;
+    if (!p->on_sync) {
+        const sdo_item ev[] = {{comm, 3, (uint16_t)lround(m->cfg.status_inhibit * 1e4), 2},   /* 100 us */
+                               {comm, 5, (uint16_t)lround(m->cfg.status_event_timer * 1e3), 2}}; /* ms */
+        if (write_all(m, n, ev, 2, msg, msg_len) != 0) return -1;
     }
-    const sdo_item t[] = {
-        {0x1800, 2, 1, 1}, {0x1A00, 0, 0, 1}, {0x1A00, 1, 0x60410010, 4}, {0x1A00, 2, 0x60640020, 4},
-        {0x1A00, 3, 0x60610008, 4}, {0x1A00, 0, 3, 1}, {0x1800, 1, nortr | t1, 4},
-        {0x1801, 2, 1, 1}, {0x1A01, 0, 0, 1}, {0x1A01, 1, 0x606C0020, 4}, {0x1A01, 2, 0x60770010, 4},
-        {0x1A01, 0, 2, 1}, {0x1801, 1, nortr | t2, 4}};
-    return write_all(m, n, t, sizeof t / sizeof t[0], msg, msg_len);
+    if (cia402_sdo_write(m, n, map, 0, 0, 1, msg, msg_len) != 0) return -1;
+    for (int e = 0; e < p->n; ++e)
+        if (cia402_sdo_write(m, n, map, (uint8_t)(e + 1), p->map[e], 4, msg, msg_len) != 0) return -1;
+    if (cia402_sdo_write(m, n, map, 0, (uint32_t)p->n, 1, msg, msg_len) != 0) return -1;
+    if (!tpdo && m->cfg.rpdo_timeout > 0 && /* RPDO deadline monitoring (CiA 301: its event timer),
+                                              only when configured: a drive without it would abort */
+        cia402_sdo_write(m, n, comm, 5, (uint32_t)lround(m->cfg.rpdo_timeout * 1e3), 2, msg, msg_len) != 0)
+        return -1;
+    return cia402_sdo_write(m, n, comm, 1, (tpdo ? 0x40000000u : 0) | cob, 4, msg, msg_len);
+}
+
+/* The PDO layout (bench_bus.h): each mapping written with the PDO disabled, enabled last. */
+static int map_pdos(cia402_master *m, const cia402_drive *d, char *msg, size_t msg_len) {
+    const int n = d->node;
+    if (map_pdo(m, n, 0x1400, &d->layout.rpdo, COB_RPDO1 + (unsigned)n, 0, msg, msg_len) != 0) return -1;
+    for (int k = 0; k < d->layout.n_tpdo; ++k)
+        if (map_pdo(m, n, (uint16_t)(0x1800 + k), &d->layout.tpdo[k], COB_TPDO1 + 0x100u * (unsigned)k + (unsigned)n,
+                    1, msg, msg_len) != 0)
+            return -1;
+    return 0;
 }
 
 /* The config's vendor writes for node n, each read back. */
@@ -419,7 +437,7 @@ static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, siz
     if (disable_default_pdos(m, n, msg, msg_len) != 0) return -1;
     /* vendor objects (motor data, units, limits) before what depends on them is read */
     if (vendor_writes(m, n, msg, msg_len) != 0) return -1;
-    if (map_pdos(m, n, msg, msg_len) != 0) return -1;
+    if (map_pdos(m, d, msg, msg_len) != 0) return -1;
     const uint32_t consumer = c->drive_heartbeat_timeout > 0
                                   ? ((uint32_t)c->master_node_id << 16) | (uint32_t)lround(c->drive_heartbeat_timeout * 1e3)
                                   : 0;
@@ -526,8 +544,10 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
     m->bus = bus;
     m->cfg = *cfg;
     m->period = period;
-    m->fresh_need = cfg->pdo_layout == 0 ? 1u : 3u;
     for (int i = 0; i < 2; ++i) {
+        bench_pdo_layout_of(cfg, i, &m->d[i].layout);
+        for (int k = 0; k < m->d[i].layout.n_tpdo; ++k)
+            if (m->d[i].layout.tpdo[k].on_sync) m->fresh_need |= 1u << k;
         m->d[i].node = cfg->node_id[i];
         m->d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
     }
@@ -594,52 +614,83 @@ int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
         snprintf(msg, msg_len, "bus: %s", m->bus->error);
         return BENCH_FAULT_BACKEND;
     }
-    m->d[0].fresh = m->d[1].fresh = 0;
+    for (int i = 0; i < 2; ++i) {
+        cia402_drive *d = &m->d[i];
+        d->late = d->late_pending;
+        d->late_cycle = m->cycle;
+        d->late_pending = 0;
+        /* after a stale cycle or a late frame, a second frame may come in this window: wait for
+         * the window's end before trusting the axis */
+        d->recovering = d->late > 0 || d->cycle != m->cycle;
+        d->fresh = 0;
+        memset(d->in_window, 0, sizeof d->in_window);
+    }
     m->complete_ns = 0;
     bench_can_frame f = {.id = COB_SYNC, .len = 0};
+    m->cycle++; /* from the send on, a cyclic TPDO is this cycle's */
+    m->window_open = 1;
     m->sync_ns = bench_now_ns();
     if (m->bus->send(m->bus, &f) != 0) {
+        m->window_open = 0;
         snprintf(msg, msg_len, "SYNC: %s", m->bus->error);
         return BENCH_FAULT_BACKEND;
-    }
-    m->cycle++;
-    /* the master's heartbeat comes from the control loop: it stops when the loop stops */
-    if (m->sync_ns >= m->next_heartbeat_ns) {
-        bench_can_frame hb = {.id = COB_HEARTBEAT + (unsigned)m->cfg.master_node_id, .len = 1,
-                              .data = {NMT_OPERATIONAL}};
-        if (m->bus->send(m->bus, &hb) != 0) {
-            snprintf(msg, msg_len, "master heartbeat: %s", m->bus->error);
-            return BENCH_FAULT_BACKEND;
-        }
-        const int64_t hp = (int64_t)llround(m->cfg.master_heartbeat_period * 1e9);
-        m->next_heartbeat_ns = m->next_heartbeat_ns + hp > m->sync_ns ? m->next_heartbeat_ns + hp : m->sync_ns + hp;
     }
     return 0;
 }
 
+/* Drive d has each cyclic TPDO exactly once in this window. */
+static int window_valid(const cia402_master *m, const cia402_drive *d) {
+    for (int k = 0; k < BENCH_MAX_TPDO; ++k)
+        if (d->in_window[k] > 1) return 0;
+    return d->fresh == m->fresh_need;
+}
+
+void cia402_stale_reason(const cia402_master *m, int i, char *buf, size_t len) {
+    const cia402_drive *d = &m->d[i];
+    if (len) buf[0] = 0;
+    if (d->cycle == m->cycle) return;
+    int k = 0; /* the first cyclic TPDO not right */
+    while (k + 1 < d->layout.n_tpdo && (!d->layout.tpdo[k].on_sync || d->in_window[k] == 1)) ++k;
+    char what[96], late[128] = "";
+    if (d->in_window[k] == 0)
+        snprintf(what, sizeof what, "TPDO%d: nothing arrived in the window", k + 1);
+    else
+        snprintf(what, sizeof what, "TPDO%d: %u frames in one window (one answers an earlier SYNC)", k + 1,
+                 (unsigned)d->in_window[k]);
+    if (d->late)
+        snprintf(late, sizeof late, "; %d late frame%s after cycle %u's window closed, discarded", d->late,
+                 d->late > 1 ? "s" : "", (unsigned)d->late_cycle);
+    snprintf(buf, len, "node %d: cycle %u: %s%s", d->node, (unsigned)m->cycle, what, late);
+}
+
 int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len) {
     for (;;) {
-        if (m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need) break;
+        const int wait_all = m->d[0].recovering || m->d[1].recovering;
+        if (!wait_all && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need) break;
         int64_t left = deadline_ns - bench_now_ns();
-        if (left <= 0) break; /* the window is closed: what comes now is late (drained at the next SYNC) */
+        if (left <= 0) break;
         bench_can_frame f;
         int r = m->bus->recv(m->bus, &f, left);
         if (r < 0) {
+            m->window_open = 0;
             snprintf(msg, msg_len, "bus: %s", m->bus->error);
             return BENCH_FAULT_BACKEND;
         }
         if (r == 1) handle(m, &f);
     }
+    m->window_open = 0; /* what comes now is late (drained at the next SYNC, discarded) */
     int64_t now = bench_now_ns();
     for (int i = 0; i < 2; ++i) {
         cia402_drive *d = &m->d[i];
         cia402_state s = cia402_decode(d->statusword);
-        if (d->fresh == m->fresh_need) {
+        const int valid = window_valid(m, d);
+        if (valid) {
             d->missed = 0;
             d->cycle = m->cycle;
         } else if (++d->missed >= m->cfg.tpdo_max_missed) {
-            snprintf(msg, msg_len, "node %d: TPDO%s missing or late for %d consecutive cycles", d->node,
-                     (d->fresh & 1u) ? "2" : "1", d->missed);
+            char why[256];
+            cia402_stale_reason(m, i, why, sizeof why);
+            snprintf(msg, msg_len, "%s: missing or late for %d consecutive cycles", why, d->missed);
             return BENCH_FAULT_PDO_LOST;
         }
         if (require_enabled && (s == CIA402_FAULT || s == CIA402_FAULT_REACTION)) {
@@ -672,7 +723,7 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
                      "torque): the drive changed its mode", d->node, d->mode_display);
             return BENCH_FAULT_DRIVE_STATE;
         }
-        if (require_enabled && d->fresh == m->fresh_need && s != CIA402_OPERATION_ENABLED) {
+        if (require_enabled && valid && s != CIA402_OPERATION_ENABLED) {
             snprintf(msg, msg_len, "node %d: drive left Operation Enabled, now %s (statusword 0x%04X)",
                      d->node, cia402_state_name(s), d->statusword);
             return BENCH_FAULT_DRIVE_STATE;
@@ -694,6 +745,19 @@ int cia402_send_rpdo(cia402_master *m, const double tau[2], char *msg, size_t ms
             snprintf(msg, msg_len, "node %d: RPDO: %s", d->node, m->bus->error);
             return BENCH_FAULT_BACKEND;
         }
+    }
+    /* the master's heartbeat comes from the control loop (it stops when the loop stops), after
+     * the RPDOs: never in the TPDO window the bus budget reserves for the drives */
+    const int64_t now = bench_now_ns();
+    if (now >= m->next_heartbeat_ns) {
+        bench_can_frame hb = {.id = COB_HEARTBEAT + (unsigned)m->cfg.master_node_id, .len = 1,
+                              .data = {NMT_OPERATIONAL}};
+        if (m->bus->send(m->bus, &hb) != 0) {
+            snprintf(msg, msg_len, "master heartbeat: %s", m->bus->error);
+            return BENCH_FAULT_BACKEND;
+        }
+        const int64_t hp = (int64_t)llround(m->cfg.master_heartbeat_period * 1e9);
+        m->next_heartbeat_ns = m->next_heartbeat_ns + hp > now ? m->next_heartbeat_ns + hp : now + hp;
     }
     return 0;
 }

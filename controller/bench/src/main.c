@@ -333,6 +333,10 @@ int main(int argc, char **argv) {
             if (m.stale) { /* the backend gave the last cycle complete on every axis */
                 st.total.stale++;
                 st.window.stale++;
+                char note[256]; /* known on the first miss: node, cycle, what arrived */
+                snprintf(note, sizeof note, "t = %.4f s: stale, the law holds the last complete cycle: %s", t,
+                         m.stale_why);
+                bench_log_note(lg, note);
             }
             if (!done && phase == RUN) {
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);

@@ -21,33 +21,54 @@ on the wall clock, which passes slower than bus time here).
 from __future__ import annotations
 
 import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from .harness import base_config, check_log_complete, crossed, drives_for, run_bench, write_toml
+from .harness import (BENCH, base_config, check_log_complete, crossed, drives_for, free_udp_ports,
+                      run_bench, write_toml)
 
-WINDOW = 0.5  # tpdo_window, as the shipped cia402.toml
+WINDOW = 0.7  # tpdo_window, as the shipped cia402.toml
 
 
-def _run(tmp: Path, traj: Path, bit_rate: int, cfg: dict) -> tuple:
-    cfg["cia402"].update(bit_rate=1000000, tpdo_window=WINDOW)
-    extra = ["--bit-rate", str(bit_rate), "--bus-clock", "--tpdo-window", str(WINDOW)]
+def validator_window_us(tmp: Path, cfg: dict) -> float:
+    """The validator's worst case from SYNC to the last TPDO (bench_bus.c), as `fivebar-bench
+    --check` prints it before it opens the bus (no drives here: the boot then times out)."""
+    dry = {k: dict(v) for k, v in cfg.items()}
+    dry["cia402"].update(zip(("udp_port", "udp_peer_port"), free_udp_ports(2)), boot_timeout="10 ms")
+    p = subprocess.run([str(BENCH), "--check", "--config", str(write_toml(tmp / "dry.toml", dry))],
+                       capture_output=True, text=True, timeout=30)
+    m = re.search(r"SYNC to last TPDO (\d+) us worst case", p.stdout)
+    assert m, (p.stdout, p.stderr)
+    return float(m[1])
+
+
+def _run(tmp: Path, traj: Path, bit_rate: int, cfg: dict, window: float = WINDOW) -> tuple:
+    cfg["cia402"].update(bit_rate=1000000, tpdo_window=window)
+    extra = ["--bit-rate", str(bit_rate), "--bus-clock", "--tpdo-window", str(window)]
     with drives_for(tmp, cfg, traj, extra) as d:
         run = run_bench(write_toml(tmp / "bus.toml", cfg), traj, tmp / "bus.csv")
         events = d.stop()
     return run, events[-1]
 
 
-def test_1khz_default_layout_fits_the_window_in_bus_time(crossing: Path, tmp_path: Path) -> None:
-    run, end = _run(tmp_path, crossing, 1000000, base_config("cia402", "free"))
+# the shipped layout (625 us of 700 us), and the full layout near the limit (665 us of 700 us)
+@pytest.mark.parametrize("layout", ["compact", "full"])
+def test_1khz_layout_fits_the_window_in_bus_time(crossing: Path, tmp_path: Path, layout: str) -> None:
+    cfg = base_config("cia402", "free")
+    cfg["cia402"]["pdo_layout"] = layout
+    run, end = _run(tmp_path, crossing, 1000000, cfg)
     assert run.returncode == 0, run.stderr
     log = check_log_complete(run)
     assert crossed(log)
     assert end["event"] == "exit" and end["bus_late_count"] == 0, end.get("bus_late")
     w = np.array(end["bus_windows_us"])
     assert len(w) >= len(log["t"]), (len(w), len(log["t"]))  # every loop cycle was judged
-    assert w.max() <= WINDOW * 1000.0, w.max()
+    # the validator's bound holds what the bus measured, and it is below the window
+    bound = validator_window_us(tmp_path, cfg)
+    assert w.max() <= bound <= WINDOW * 1000.0, (w.max(), bound)
     stats = [ln for ln in run.trailer() if ln.startswith("stats cycles")][0]
     assert re.search(r"\bstale 0\b", stats), stats
 

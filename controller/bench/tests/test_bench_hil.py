@@ -109,7 +109,8 @@ def test_hil_fault_stops_safely(crossing: Path, tmp_path: Path, name: str) -> No
     if name == "drive fault":
         # the statusword TPDO is event-driven with an inhibit time (wall clock): within it, the
         # EMCY is the first sign of the fault (fault 106, also a safe stop); without, Fault is
-        cfg["cia402"]["status_inhibit"] = "0 ms"
+        # (no inhibit: the bus budget has no bound for the statusword TPDO, run anyway)
+        cfg["cia402"].update(status_inhibit="0 ms", bus_check="warn")
     if name == "late TPDOs":
         cfg["cia402"]["tpdo_timeout"] = "50 ms"  # the TPDO window when running free
     if name == "heartbeat loss":  # wall-clock supervision: short, the run takes > 0.15 s

@@ -60,10 +60,14 @@ def test_refused_before_any_enable(crossing: Path, tmp_path: Path, name: str) ->
 
 
 def test_over_budget_layout_refused_before_the_bus(crossing: Path, tmp_path: Path) -> None:
-    """Two TPDOs per drive at 1 kHz on 1 Mbit/s: SYNC to the last TPDO is 660 us, more than
-    half the period; the same compact layout at 500 kbit/s carries 109 % load."""
-    for keys, words in (({"pdo_layout": "full"}, ["660 us", "more than tpdo_window x period = 500 us"]),
-                        ({"bit_rate": 500000}, ["920 us"])):
+    """At 1 kHz on 1 Mbit/s: two TPDOs per drive take up to 665 us from SYNC to the last one,
+    more than a window of half the period; the compact layout with a statusword inhibit below
+    the window counts 4 on-change TPDOs per drive in it (1135 us); at 500 kbit/s it takes
+    1250 us."""
+    for keys, words in (({"pdo_layout": "full", "tpdo_window": 0.5},
+                         ["665 us", "more than tpdo_window x period = 500 us"]),
+                        ({"status_inhibit": "0.2 ms"}, ["1135 us", "8 on change"]),
+                        ({"bit_rate": 500000}, ["1250 us"])):
         cfg = base_config("cia402", "free")
         cfg["cia402"].update(keys, udp_port=40000, udp_peer_port=40001)
         run = run_bench(write_toml(tmp_path / "b.toml", cfg), crossing, tmp_path / "b.csv")

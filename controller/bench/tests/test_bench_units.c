@@ -317,18 +317,40 @@ static void test_bus_budget(void) {
     char msg[512];
     CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
     bench_bus_budget b;
-    /* the shipped layout at 1 kHz, 1 Mbit/s: SYNC + 2 x 135 + 2 x 95 bits and the share of the
-     * statusword and heartbeat frames; window = one blocking frame + SYNC + 2 TPDOs = 460 us */
+    /* the shipped layout at 1 kHz, 1 Mbit/s, tpdo_window 0.7: the worst-case window is the SYNC
+     * (55 bits), both 8-byte TPDOs (2 x 135), both on-change statusword TPDOs (3 bytes, 2 x 85:
+     * once per 10 ms inhibit each, here in the same cycle) and both drive heartbeats (2 x 65)
+     * = 625 us of 700 us; after it the RPDOs (2 x 95) and the master heartbeat (65) = 255 us of
+     * the 300 us before the next SYNC */
     CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) == 0, "default layout: %s", msg);
-    CHECK(fabs(b.window_s - 460e-6) < 1e-12, "window %g", b.window_s);
+    CHECK(fabs(b.window_s - 625e-6) < 1e-12 && fabs(b.window_limit_s - 700e-6) < 1e-12, "window %g of %g",
+          b.window_s, b.window_limit_s);
+    CHECK(b.n_cyclic == 2 && b.n_event == 2 && b.n_heartbeat == 2, "frames %d %d %d", b.n_cyclic, b.n_event,
+          b.n_heartbeat);
+    CHECK(fabs(b.after_s - 255e-6) < 1e-12 && fabs(b.after_limit_s - 300e-6) < 1e-12, "after %g of %g",
+          b.after_s, b.after_limit_s);
     CHECK(b.load < 0.6 && b.load > 0.5, "load %g", b.load);
+    bench_cia402_config k = c.cia402;
+    k.status_inhibit = 0.2e-3; /* an inhibit below the window: 4 statusword TPDOs per drive fit in it */
+    CHECK(bench_bus_budget_compute(&k, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "1135 us") &&
+          strstr(msg, "8 on change"), "inhibit 0.2 ms: %s", msg);
+    k.status_inhibit = 0; /* no bound at all */
+    CHECK(bench_bus_budget_compute(&k, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "status_inhibit = 0"),
+          "inhibit 0: %s", msg);
+    k = c.cia402;
+    k.tpdo_window = 0.8; /* the RPDOs and the heartbeat no longer fit before the next SYNC */
+    CHECK(bench_bus_budget_compute(&k, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "255 us") &&
+          strstr(msg, "200 us"), "tpdo_window 0.8: %s", msg);
     c.cia402.bit_rate = 500e3; /* the same layout at 500 kbit/s does not fit 1 kHz */
-    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "920 us"),
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "1250 us"),
           "500 kbit/s: %s", msg);
     c.cia402.bit_rate = 1e6;
-    c.cia402.pdo_layout = 1; /* two TPDOs per drive: 660 us > 500 us */
-    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "660 us"),
-          "full layout: %s", msg);
+    c.cia402.pdo_layout = 1; /* two TPDOs per drive (7 + 6 bytes), no on-change one: 665 us of 700 us */
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) == 0 && fabs(b.window_s - 665e-6) < 1e-12,
+          "full layout: %s %g", msg, b.window_s);
+    c.cia402.tpdo_window = 0.5;
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "665 us") &&
+          strstr(msg, "500 us"), "full layout, window 0.5: %s", msg);
 }
 
 int main(void) {

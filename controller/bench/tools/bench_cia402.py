@@ -28,15 +28,17 @@ STALE = re.compile(r"cycles (\d+) .* stale (\d+)")
 
 def budget(out: Path) -> list[str]:
     rows = []
-    for rate in (1000000, 500000):
+    for rate, layout in ((1000000, "compact"), (500000, "compact"), (1000000, "full")):
         text = (BENCH_DIR / "cia402.toml").read_text()
         text = text.replace("bit_rate = 1000000", f"bit_rate = {rate}\nbus_check = \"warn\"")
-        path = out / f"budget-{rate}.toml"
+        text = text.replace('pdo_layout = "compact"', f'pdo_layout = "{layout}"')
+        text = text.replace('boot_timeout = "5 s"', 'boot_timeout = "10 ms"')  # no drives: the numbers only
+        path = out / f"budget-{rate}-{layout}.toml"
         path.write_text(text)
         p = subprocess.run([str(BENCH), "--check", "--config", str(path)], capture_output=True,
                            text=True, timeout=30)
         line = next(ln for ln in p.stdout.splitlines() if ln.startswith("bus "))
-        rows.append(f"| {rate // 1000} kbit/s | {line} |")
+        rows.append(f"| {rate // 1000} kbit/s, {layout} | {line} |")
     return rows
 
 
@@ -58,12 +60,13 @@ def latency(out: Path, traj: Path, period: str, rate: int) -> str:
             f"{f'{stale.group(2)} of {stale.group(1)}' if stale else '-'} | {result} |")
 
 
-def bus_clock(out: Path, traj: Path, rate: int) -> str:
+def bus_clock(out: Path, traj: Path, rate: int, layout: str = "compact") -> str:
     cfg = base_config("cia402", "free")
-    cfg["cia402"].update(bit_rate=1000000, tpdo_window=0.5, tpdo_timeout="20 ms", tpdo_max_missed=1)
-    with drives_for(out, cfg, traj, ["--bit-rate", str(rate), "--bus-clock", "--tpdo-window", "0.5"]) as d:
-        run = run_bench(write_toml(out / f"clock-{rate // 1000}k.toml", cfg), traj,
-                        out / f"clock-{rate // 1000}k.csv")
+    cfg["cia402"].update(bit_rate=1000000, tpdo_window=0.7, tpdo_timeout="20 ms", tpdo_max_missed=1,
+                         pdo_layout=layout)
+    tag = f"{rate // 1000}k-{layout}"
+    with drives_for(out, cfg, traj, ["--bit-rate", str(rate), "--bus-clock", "--tpdo-window", "0.7"]) as d:
+        run = run_bench(write_toml(out / f"clock-{tag}.toml", cfg), traj, out / f"clock-{tag}.csv")
         end = d.stop()[-1]
     w = sorted(end["bus_windows_us"])
     pct = "/".join(f"{w[min(len(w) - 1, int(q * len(w)))]:.1f}" for q in (0.5, 0.99)) if w else "-/-"
@@ -71,7 +74,7 @@ def bus_clock(out: Path, traj: Path, rate: int) -> str:
     first = (f"first: cycle {late['cycle']} (first judged {end['bus_first_judged_cycle']}), "
              f"0x{late['cob_id']:X} ends {late['end_us']:.1f} us" if late else "-")
     result = "completed" if run.returncode == 0 else run.stderr.strip().splitlines()[-1]
-    return (f"| {rate // 1000} kbit/s | {len(w)} | {pct}/{f'{w[-1]:.1f}' if w else '-'} | "
+    return (f"| {rate // 1000} kbit/s, {layout} | {len(w)} | {pct}/{f'{w[-1]:.1f}' if w else '-'} | "
             f"{end['bus_late_count']} ({first}) | {result} |")
 
 
@@ -107,7 +110,7 @@ def main() -> None:
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     traj = write_crossing(a.out / "crossing.csv")
-    lines = ["Bus budget of the shipped layout (controller/bench/cia402.toml) at 1 kHz:", "",
+    lines = ["Bus budget of the shipped config (controller/bench/cia402.toml) at 1 kHz:", "",
              "| bit rate | budget |", "|---|---|", *budget(a.out), "",
              "Real-time runs through the virtual drives and the bus model (us, p50/p99/max for SYNC to "
              "the last TPDO; min/mean/max/p99 for the wake-up latency):", "",
@@ -115,10 +118,11 @@ def main() -> None:
              "|---|---|---|---|---|---|",
              latency(a.out, traj, "1 ms", 1000000), latency(a.out, traj, "4 ms", 250000), "",
              "1 kHz through the bus model on its own clock, master in lockstep, config 1 Mbit/s, "
-             "window 0.5 x period = 500 us (us in bus time from the cycle's start):", "",
+             "window 0.7 x period = 700 us (us in bus time from the cycle's start):", "",
              "| bus | cycles judged | start to last TPDO p50/p99/max | late TPDOs | result |",
              "|---|---|---|---|---|",
-             bus_clock(a.out, traj, 1000000), bus_clock(a.out, traj, 500000), "",
+             bus_clock(a.out, traj, 1000000), bus_clock(a.out, traj, 1000000, "full"),
+             bus_clock(a.out, traj, 500000), "",
              "kill -9 of the master mid-crossing, heartbeat consumer 30 ms (master heartbeat 10 ms): "
              + kill9(a.out, traj)]
     text = "\n".join(lines) + "\n"

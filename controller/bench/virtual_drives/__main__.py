@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="joint angle (rad) at encoder count 0")
     ap.add_argument("--period", type=float, default=1e-3, help="cycle if 0x1006 is not written (s)")
     ap.add_argument("--fault", action="append", default=[],
-                    help="inject KIND@TIME[:NODE][xCYCLES] (fault, emcy, tpdo-loss, tpdo-late, "
+                    help="inject KIND@TIME[:NODE][xCYCLES] (fault, emcy, tpdo-loss, tpdo-late, tpdo-lag, "
                          "heartbeat-loss, nan, mode-change)")
     ap.add_argument("--late-delay", type=float, default=0.3, help="tpdo-late: delay (s)")
     ap.add_argument("--events", type=Path, help="write JSON lines of drive events here")

@@ -42,7 +42,9 @@ STATE_NAMES = ("Not Ready to Switch On", "Switch On Disabled", "Ready to Switch 
 STATUSWORD = {NOT_READY: 0x0000, SWITCH_ON_DISABLED: 0x0240, READY: 0x0221, SWITCHED_ON: 0x0223,
               ENABLED: 0x0237, QUICK_STOP: 0x0217, FAULT: 0x0208}
 INVALID = -(2**31)  # reported for a non-finite sensor value (the master treats it as invalid)
-FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "heartbeat-loss", "nan", "mode-change")
+FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "tpdo-lag", "heartbeat-loss", "nan",
+               "mode-change")
+TRACE_BEFORE, TRACE_AFTER = 0.01, 0.03  # tpdo-loss / tpdo-lag: the TPDOs sent around them (s)
 
 
 @dataclass
@@ -50,11 +52,13 @@ class Injection:
     kind: str       # one of FAULT_KINDS
     t: float        # plant time (s) from which it acts
     node: int       # the drive it hits
-    cycles: int = 0  # tpdo-late: how many cycles
+    cycles: int = 0  # tpdo-late, tpdo-lag: how many cycles; tpdo-loss: how many (0 = for good)
+    used: int = 0    # cycles it acted on so far
 
     @classmethod
     def parse(cls, text: str, nodes: tuple[int, int]) -> "Injection":
-        """'KIND@T[:NODE][xCYCLES]', e.g. 'fault@0.25:2', 'tpdo-late@0.2x5'."""
+        """'KIND@T[:NODE][xCYCLES]', e.g. 'fault@0.25:2', 'tpdo-late@0.2x5', 'tpdo-loss@0.2:1x1'
+        (one SYNC skipped), 'tpdo-lag@0.2:1' (one SYNC's TPDO sent after the next SYNC)."""
         kind, sep, rest = text.partition("@")
         if kind not in FAULT_KINDS or not sep:
             raise ValueError(f"--fault {text!r}: must be KIND@TIME[:NODE] with KIND in {FAULT_KINDS}")
@@ -154,6 +158,7 @@ class Drive:
         self.logged_cw: int | None = None
         self.tau = 0.0
         self.tpdos: list[dict[str, Any]] = []
+        self.held: tuple[float, float, int] | None = None  # tpdo-lag: q, qd, SYNC not yet answered
         self.homing_bits = 0                 # statusword bits 10/12/13 of the homing run (mode 6)
         self.consumer_fired = False          # the heartbeat consumer reacted (once per boot)
         self.last_rpdo: float | None = None  # time.monotonic() of the last RPDO1 (deadline monitor)
@@ -483,26 +488,57 @@ class VirtualDrives:
                 # a state change (injected fault, controlword) is an event: its TPDO leaves
                 # when it happens, before this SYNC's synchronous TPDOs
                 d.send_tpdos(q, qd, now, cyclic=False)
-                if f"tpdo-loss:{d.id}" in self.active or self._late(d, q, qd):
-                    continue
-                d.send_tpdos(q, qd, now, event=False)
+                self._cyclic_tpdos(d, q, qd, now, t)
             for d in self.drives:
                 if d.state != FAULT:
                     d.latch_torque()
             self.plant.step((self.drives[0].tau, self.drives[1].tau), self._period())
 
+    def _acting(self, d: Drive, kind: str) -> Injection | None:
+        """The injection of this kind on drive d if it acts on this cycle (and count it)."""
+        for inj in self.injections:
+            if inj.kind == kind and inj.node == d.id and f"{kind}:{d.id}" in self.active:
+                if kind == "tpdo-loss" and inj.cycles == 0:
+                    return inj  # for good
+                if inj.used < max(inj.cycles, 1 if kind == "tpdo-lag" else 0):
+                    inj.used += 1
+                    return inj
+        return None
+
+    def _cyclic_tpdos(self, d: Drive, q: float, qd: float, now: float, t: float) -> None:
+        """This SYNC's synchronous TPDOs, as the injections say: lost, late, or (tpdo-lag) sent
+        after the next SYNC, just before that SYNC's own (a drive one cycle behind, once)."""
+        if d.held is not None:  # the lagging answer of the previous SYNC leaves first
+            hq, hqd, hsync = d.held
+            d.held = None
+            self._trace(d, hq, hqd, t, hsync)
+            d.send_tpdos(hq, hqd, now, event=False)
+        if self._acting(d, "tpdo-loss") is not None:
+            return
+        if self._acting(d, "tpdo-lag") is not None:
+            d.held = (q, qd, self.syncs)
+            return
+        if self._late(d, q, qd):
+            return
+        self._trace(d, q, qd, t, self.syncs)
+        d.send_tpdos(q, qd, now, event=False)
+
+    def _trace(self, d: Drive, q: float, qd: float, t: float, sampled: int) -> None:
+        """Around a tpdo-loss / tpdo-lag injection: which SYNC's position each TPDO carried."""
+        if any(i.kind in ("tpdo-loss", "tpdo-lag") and i.t - TRACE_BEFORE <= t <= i.t + TRACE_AFTER
+               for i in self.injections):
+            self.events.write("tpdo", node=d.id, sync=self.syncs, sampled=sampled,
+                              position=d.values(q, qd)[0x6064])
+
     def _late(self, d: Drive, q: float, qd: float) -> bool:
         """tpdo-late: send this cycle's TPDOs late_delay seconds late, for the injected cycles."""
-        for inj in self.injections:
-            if inj.kind == "tpdo-late" and inj.node == d.id and f"tpdo-late:{d.id}" in self.active:
-                if inj.cycles <= 0:
-                    return False
-                inj.cycles -= 1
-                timer = threading.Timer(self.late_delay, self._send_late, args=(d, q, qd))
-                timer.start()
-                self.late.append(timer)
-                return True
-        return False
+        inj = self._acting(d, "tpdo-late")
+        if inj is None:
+            return False
+        timer = threading.Timer(self.late_delay, self._send_late, args=(d, q, qd))
+        timer.start()
+        self.late.append(timer)
+        return True
 
     def _send_late(self, d: Drive, q: float, qd: float) -> None:
         with self.lock:
