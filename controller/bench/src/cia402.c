@@ -605,15 +605,22 @@ void cia402_emergency_stop(cia402_master *m) {
     }
 }
 
-int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
-    /* frames already queued answer earlier SYNCs: heartbeats and EMCYs count, TPDOs are stale */
-    bench_can_frame f0;
+/* Handle every frame already received, without waiting. */
+static int drain(cia402_master *m, char *msg, size_t msg_len) {
+    bench_can_frame f;
     int r;
-    while ((r = m->bus->recv(m->bus, &f0, 0)) == 1) handle(m, &f0);
+    while ((r = m->bus->recv(m->bus, &f, 0)) == 1) handle(m, &f);
     if (r < 0) {
+        m->window_open = 0;
         snprintf(msg, msg_len, "bus: %s", m->bus->error);
-        return BENCH_FAULT_BACKEND;
+        return -1;
     }
+    return 0;
+}
+
+int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
+    /* frames already queued answer earlier SYNCs: heartbeats and EMCYs count, TPDOs are late */
+    if (drain(m, msg, msg_len) != 0) return BENCH_FAULT_BACKEND;
     for (int i = 0; i < 2; ++i) {
         cia402_drive *d = &m->d[i];
         d->late = d->late_pending;
@@ -678,6 +685,12 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
         }
         if (r == 1) handle(m, &f);
     }
+    /* Whatever is queued already is read before anything is judged: a master held up itself
+     * (descheduled past heartbeat_timeout) must not call a drive's heartbeat lost while it waits
+     * in the queue. Before the deadline (the set was complete early) it is this window's: a
+     * second cyclic TPDO makes the axis stale; after it, late. */
+    if (bench_now_ns() >= deadline_ns) m->window_open = 0;
+    if (drain(m, msg, msg_len) != 0) return BENCH_FAULT_BACKEND;
     m->window_open = 0; /* what comes now is late (drained at the next SYNC, discarded) */
     int64_t now = bench_now_ns();
     for (int i = 0; i < 2; ++i) {

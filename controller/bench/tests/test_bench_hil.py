@@ -140,6 +140,41 @@ def test_hil_start_pose_mismatch_never_enables(crossing: Path, tmp_path: Path) -
     _disabled_at_end(events)
 
 
+def test_hil_master_held_up_does_not_blame_the_drives_heartbeats(crossing: Path, tmp_path: Path) -> None:
+    """The master stopped (SIGSTOP) for 0.45 s, longer than heartbeat_timeout = 0.3 s, as a
+    loaded machine can hold a process up: the drives' heartbeats wait in its queue meanwhile.
+    It reads what is queued before it judges them (cia402_collect), so the run completes; it
+    used to stop with "heartbeat lost" (fault 104), a flake of the tests on a loaded machine."""
+    import signal
+    import subprocess
+    import time
+
+    from .harness import BENCH, RUN_TIMEOUT, Run
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing) as d:
+        path = write_toml(tmp_path / "stall.toml", cfg)
+        log_path = tmp_path / "stall.csv"
+        p = subprocess.Popen([str(BENCH), "--config", str(path), "--trajectory", str(crossing),
+                              "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
+        partial = log_path.with_name(log_path.name + ".partial")
+        deadline = time.monotonic() + RUN_TIMEOUT
+        while time.monotonic() < deadline and p.poll() is None:
+            if partial.exists() and partial.read_text().count("\n") > 100:
+                break
+            time.sleep(0.005)
+        assert p.poll() is None, "the run ended before the stall"
+        p.send_signal(signal.SIGSTOP)
+        time.sleep(0.45)
+        p.send_signal(signal.SIGCONT)
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        events = d.stop()
+    run = Run(p.returncode, err, log_path)
+    assert run.returncode == 0, err
+    log = check_log_complete(run)
+    assert crossed(log)
+    _disabled_at_end(events)
+
+
 def test_hil_bad_config_never_touches_the_bus(crossing: Path, tmp_path: Path) -> None:
     cfg = base_config("cia402", "free")
     cfg["controller"]["tau_max"] = "2 N.m"  # above the drives' max_torque = 1.5 N.m
