@@ -5,6 +5,7 @@ code latched and the log complete. The master runs free (lockstep with the drive
 answers) so the runs are deterministic on a loaded machine."""
 from __future__ import annotations
 
+import platform
 from pathlib import Path
 
 import numpy as np
@@ -173,6 +174,33 @@ def test_hil_master_held_up_does_not_blame_the_drives_heartbeats(crossing: Path,
     log = check_log_complete(run)
     assert crossed(log)
     _disabled_at_end(events)
+
+
+@pytest.mark.skipif(platform.machine() != "x86_64", reason="tgkill's syscall number is x86_64's")
+def test_virtual_drives_stop_on_sigterm_to_any_thread(crossing: Path, tmp_path: Path) -> None:
+    """The kernel may hand a process's SIGTERM to any of its threads. Given to a bus or numpy
+    thread, it used to leave the drives' main thread asleep until --max-time: Drives.stop then
+    killed them after 30 s and the test failed ("virtual drives exited -9"), a flake of every
+    test here on a loaded machine. Sent to each non-main thread in turn (tgkill), it stops
+    them at once."""
+    import ctypes
+    import os
+    import signal
+    import time
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    sys_tgkill = 234  # x86_64
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing) as d:
+        pid = d.proc.pid
+        threads = sorted(int(t) for t in os.listdir(f"/proc/{pid}/task") if int(t) != pid)
+        assert threads, "the drives run no thread besides the main one"
+        t0 = time.monotonic()
+        assert libc.syscall(sys_tgkill, pid, threads[-1], signal.SIGTERM) == 0, ctypes.get_errno()
+        d.proc.wait(timeout=10)
+        assert time.monotonic() - t0 < 5.0
+        events = d.stop()
+    assert d.proc.returncode == 0 and events[-1]["event"] == "exit", events[-1:]
 
 
 def test_hil_bad_config_never_touches_the_bus(crossing: Path, tmp_path: Path) -> None:

@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import select
 import signal
 import sys
 import threading
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -68,8 +71,17 @@ def main(argv: list[str] | None = None) -> int:
                        (a.polarity[0], a.polarity[1]), a.period, injections, events, a.late_delay,
                        a.bit_rate, a.locked_pdo, a.bus_clock, a.tpdo_window)
     print("ready", flush=True)
+    # The kernel may hand SIGTERM to any thread (the bus's, numpy's); the handler then waits for
+    # the main thread to wake up, which a plain stop.wait() does not, until --max-time. The
+    # wakeup fd is written from whichever thread got it, and the main thread waits on it.
+    wake_r, wake_w = os.pipe()
+    os.set_blocking(wake_w, False)
+    signal.set_wakeup_fd(wake_w)
     try:
-        stop.wait(a.max_time)
+        deadline = time.monotonic() + a.max_time
+        while not stop.is_set() and (left := deadline - time.monotonic()) > 0:
+            if select.select([wake_r], [], [], left)[0]:
+                os.read(wake_r, 64)  # the handler (stop.set) runs in this thread right after
     finally:
         vd.close()
         if events:
