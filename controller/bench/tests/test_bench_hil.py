@@ -92,8 +92,8 @@ FAULTS = {
     "drive fault": (["--fault", "fault@0.25:2"], 102, ["node 2", "Fault", "EMCY 0x2310"]),
     "EMCY while enabled": (["--fault", "emcy@0.25:1"], 106, ["node 1", "EMCY 0x4210"]),
     "lost TPDOs": (["--fault", "tpdo-loss@0.25:1"], 103, ["node 1", "missing or late for 3"]),
-    # 300 ms late = more than tpdo_max_missed windows of tpdo_timeout = 50 ms. (TPDOs carry no
-    # cycle counter: a TPDO late by less than that lands in a later window and passes as fresh.)
+    # 300 ms late = more than tpdo_max_missed windows of tpdo_timeout = 50 ms. (A TPDO late by
+    # less lands in a later window as a second frame: stale too, test_bench_cycle_tags.py.)
     "late TPDOs": (["--fault", "tpdo-late@0.25:2x6", "--late-delay", "0.3"], 103,
                    ["node 2", "missing or late for 3"]),
     "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),

@@ -1,12 +1,14 @@
 """make bench-cia402: the cia402 backend's figures for BENCHMARKS.md.
 
-- bus budget of the shipped layout (cia402.toml) at 1 Mbit/s and 500 kbit/s at 1 kHz
-  (the numbers of bench_bus.c, as `fivebar-bench --check` prints them);
+- bus budget of the shipped layout (cia402.toml) at 1 Mbit/s and 500 kbit/s at 1 kHz, and of
+  the full layout at 1 Mbit/s (the numbers of bench_bus.c, as `fivebar-bench --check` prints
+  them);
 - SYNC-to-last-TPDO and wake-up latency p50/p99/max of real-time runs through the virtual
   drives with the bus model (frames take their bit time): 1 kHz at 1 Mbit/s, and 250 Hz at
   250 kbit/s (the same bits per period; the Python drives answer in ~0.3-2 ms);
 - 1 kHz through the bus model on its own clock (master in lockstep): each cycle's time from
-  its start to its last TPDO in bus time, p50/p99/max, and the TPDOs late for the window;
+  its start to its last TPDO in bus time, p50/p99/max, and the TPDOs late for the window
+  (compact and full at 1 Mbit/s, compact at 500 kbit/s);
 - time from kill -9 of the master to the drives' quick stop (heartbeat consumer 0x1016).
 """
 from __future__ import annotations
