@@ -474,6 +474,7 @@ static int configure(cia402_master *m, cia402_drive *d, int axis, char *msg, siz
                                "(cyclic synchronous torque): the drive refused CST", n, (int8_t)mode);
         return -1;
     }
+    d->mode_display = 10;
     /* units: the drive's own statement of its velocity unit, where it makes one */
     int missing = 0;
     if (sdo_read_opt(m, n, 0x60A9, 0, &d->velocity_si_unit, &missing, msg, msg_len) != 0) return -1;
@@ -784,6 +785,9 @@ static int set_mode(cia402_master *m, int n, int8_t mode, char *msg, size_t msg_
                  n, (int8_t)got, mode);
         return -1;
     }
+    /* the newest word on the mode: a statusword TPDO sent before the change came in before this
+     * answer, the one after it may wait for its inhibit time */
+    drive_of(m, (unsigned)n)->mode_display = mode;
     return 0;
 }
 

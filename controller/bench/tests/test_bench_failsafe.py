@@ -228,10 +228,12 @@ def _bus_run(tmp: Path, traj: Path, cfg: dict, bit_rate: float) -> tuple[Run, li
 
 def test_bus_model_default_layout_fits(crossing: Path, tmp_path: Path) -> None:
     """250 Hz on a 500 kbit/s bus model: the default layout crosses, and the measured
-    SYNC-to-last-TPDO time includes the frames' bit time. (The bus leaves 2.7 ms of the 3.6 ms
-    window to the Python drives, which need 0.3-2 ms per SYNC on this loaded machine.)"""
+    SYNC-to-last-TPDO time includes the frames' bit time. (tpdo_window 0.85: the RPDOs and the
+    master heartbeat need 510 us after the window at 500 kbit/s; the worst case of 1250 us
+    leaves 2.15 ms of the 3.4 ms window to the Python drives, which need 0.3-2 ms per SYNC on
+    this loaded machine.)"""
     cfg = _realtime_cfg()
-    cfg["cia402"]["bit_rate"] = 500000
+    cfg["cia402"].update(bit_rate=500000, tpdo_window=0.85)
     run, events = _bus_run(tmp_path, crossing, cfg, 500000)
     assert run.returncode == 0, run.stderr
     check_log_complete(run, 4e-3, allow_skips=True)
