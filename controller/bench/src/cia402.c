@@ -142,14 +142,16 @@ static int take_cyclic(cia402_master *m, cia402_drive *d, unsigned bit) {
     return 1;
 }
 
-/* Bookkeeping of one received frame (PDOs, heartbeat, EMCY). Compact layout: TPDO1 =
- * position + velocity (on SYNC), TPDO2 = statusword + mode display (on change); full layout:
- * TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque (both on SYNC). */
+/* Bookkeeping of one received frame (PDOs by the drive's layout, heartbeat, EMCY). Compact
+ * layout: TPDO1 = position + velocity (on SYNC), TPDO2 = statusword + mode display (on change);
+ * full layout: TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque. */
 static void handle(cia402_master *m, const bench_can_frame *f) {
     unsigned fn = f->id & 0x780u, node = f->id & 0x7Fu;
     cia402_drive *d = drive_of(m, node);
     if (!d || node == 0) return;
-    const int k = fn >= COB_TPDO1 && fn <= 0x480u && !(fn & 0x7Fu) ? (int)((fn - COB_TPDO1) >> 8) : -1;
+    /* TPDO k+1 of this node: COB-ID 0x180 + 0x100 k (0x200, 0x300, 0x400 are RPDOs) */
+    const int is_tpdo = fn >= COB_TPDO1 && fn <= 0x480u && ((fn - COB_TPDO1) & 0xFFu) == 0;
+    const int k = is_tpdo ? (int)((fn - COB_TPDO1) >> 8) : -1;
     if (k >= 0 && k < d->layout.n_tpdo) {
         const bench_pdo *p = &d->layout.tpdo[k];
         if (f->len < bench_pdo_bytes(p)) return;
