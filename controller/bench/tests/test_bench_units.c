@@ -353,6 +353,92 @@ static void test_bus_budget(void) {
           strstr(msg, "500 us"), "full layout, window 0.5: %s", msg);
 }
 
+/* An in-memory bus for the cycle-tag logic: frames pushed by the test are received in order. */
+typedef struct {
+    bench_can base;
+    bench_can_frame q[16];
+    int head, tail;
+} fake_bus;
+
+static int fake_send(bench_can *b, const bench_can_frame *f) { (void)b; (void)f; return 0; }
+static int fake_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
+    (void)timeout_ns; /* nothing more will come: collect spins to its deadline */
+    fake_bus *u = (fake_bus *)b;
+    if (u->head == u->tail) return 0;
+    *f = u->q[u->head++ % 16];
+    return 1;
+}
+static void push_tpdo1(fake_bus *u, int node, int32_t position) {
+    bench_can_frame f = {.id = 0x180u + (unsigned)node, .len = 8};
+    for (int i = 0; i < 4; ++i) f.data[i] = (uint8_t)((uint32_t)position >> (8 * i));
+    u->q[u->tail++ % 16] = f;
+}
+
+/* A cyclic TPDO is the cycle's whose window it arrives in; late ones are discarded, a second
+ * one in a window makes the axis stale, and after a stale cycle the window is read to its end. */
+static void test_cycle_tags(void) {
+    bench_config c;
+    char msg[512], why[256];
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
+    static fake_bus u;
+    static cia402_master m;
+    memset(&u, 0, sizeof u);
+    memset(&m, 0, sizeof m);
+    u.base.send = fake_send;
+    u.base.recv = fake_recv;
+    m.bus = &u.base;
+    m.cfg = c.cia402;
+    m.period = 1e-3;
+    m.fresh_need = 1;
+    for (int i = 0; i < 2; ++i) {
+        m.d[i].node = i + 1;
+        bench_pdo_layout_of(&m.cfg, i, &m.d[i].layout);
+        m.d[i].last_heartbeat_ns = bench_now_ns();
+    }
+    const int64_t win = 200000; /* 200 us */
+    /* cycle 1: both in the window */
+    CHECK(cia402_sync(&m, msg, sizeof msg) == 0, "sync: %s", msg);
+    push_tpdo1(&u, 1, 100);
+    push_tpdo1(&u, 2, 200);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 1: %s", msg);
+    CHECK(m.d[0].cycle == 1 && m.d[1].cycle == 1 && m.d[1].position == 200, "cycle 1 complete");
+    /* cycle 2: node 2 misses its window; its frame comes after the window closed */
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 1, 101);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 2: %s", msg);
+    cia402_stale_reason(&m, 1, why, sizeof why);
+    CHECK(m.d[0].cycle == 2 && m.d[1].cycle == 1 &&
+          strcmp(why, "node 2: cycle 2: TPDO1: nothing arrived in the window") == 0, "cycle 2: %s", why);
+    push_tpdo1(&u, 2, 201); /* late: drained at the next SYNC, never cycle 3's */
+    /* cycle 3: node 2 recovering, one frame in the window: trusted again */
+    cia402_sync(&m, msg, sizeof msg);
+    CHECK(m.d[1].late == 1 && m.d[1].recovering && m.d[1].position == 200, "late frame discarded (%d, %d)",
+          m.d[1].late, (int)m.d[1].position);
+    push_tpdo1(&u, 1, 102);
+    push_tpdo1(&u, 2, 202);
+    const int64_t t3 = bench_now_ns();
+    CHECK(cia402_collect(&m, t3 + win, 0, msg, sizeof msg) == 0, "collect 3: %s", msg);
+    CHECK(bench_now_ns() - t3 >= win, "recovering: the window was read to its end");
+    CHECK(m.d[1].cycle == 3 && m.d[1].position == 202, "cycle 3 node 2 (%d)", (int)m.d[1].position);
+    /* cycle 4: node 1 sends twice in one window (one answers an earlier SYNC): stale */
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 1, 102);
+    push_tpdo1(&u, 1, 103);
+    push_tpdo1(&u, 2, 203);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 4: %s", msg);
+    cia402_stale_reason(&m, 0, why, sizeof why);
+    CHECK(m.d[0].cycle == 3 && m.d[1].cycle == 4 &&
+          strcmp(why, "node 1: cycle 4: TPDO1: 2 frames in one window (one answers an earlier SYNC)") == 0,
+          "cycle 4: %s", why);
+    /* tpdo_max_missed stale cycles in a row: fault 103 naming node, cycle and what arrived */
+    m.cfg.tpdo_max_missed = 2;
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 2, 204);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 103 &&
+          strstr(msg, "node 1: cycle 5: TPDO1: nothing arrived in the window: missing or late for 2"),
+          "fault: %s", msg);
+}
+
 int main(void) {
     test_config();
     test_shipped_configs();
@@ -361,6 +447,7 @@ int main(void) {
     test_can();
     test_cia402();
     test_bus_budget();
+    test_cycle_tags();
     printf("bench units: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }
