@@ -116,6 +116,10 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
     const double zero[2] = {0, 0};
     int64_t t0 = bench_now_ns(), deadline = t0 + (int64_t)(c->m.cfg.enable_timeout * 1e9);
     int64_t next = t0;
+    /* Operation Enabled counts only from a statusword sent after this started: an on-change one
+     * may still say what a drive was before (e.g. enabled for the homing run, the disable after
+     * it held back by the inhibit time) */
+    c->m.d[0].status_seen = c->m.d[1].status_seen = 0;
     for (;;) {
         if (!c->free_running) bench_sleep_until(next);
         int rc = cycle(c, c->free_running ? 0 : next, 0, msg, msg_len);
@@ -138,7 +142,7 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
             } else {
                 d->controlword = cia402_controlword_towards_enabled(s, 0);
             }
-            ready &= s == CIA402_OPERATION_ENABLED;
+            ready &= s == CIA402_OPERATION_ENABLED && d->status_seen;
         }
         if (ready) {
             c->m.d[0].emcy = c->m.d[1].emcy = 0; /* start-up EMCYs were answered by the reset */
