@@ -58,6 +58,7 @@ typedef struct {
     uint16_t max_permille;      /* 0x6072 written at start-up */
     uint16_t controlword;       /* sent in the next RPDO */
     int reset_sent;             /* cycles a fault reset has been held (fault_reset = true) */
+    int64_t reset_ns;           /* when the fault reset was first sent */
 } cia402_drive;
 
 /** The master. */

@@ -130,8 +130,12 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
             cia402_state s = cia402_decode(d->statusword);
             if (s == CIA402_FAULT) {
                 /* one reset only, on request: a rising edge of bit 7 (0x00 was sent before),
-                 * held for up to 10 cycles for the drive to leave Fault */
-                if (!c->m.cfg.fault_reset || d->reset_sent > 10) {
+                 * held for up to 10 cycles for the drive to leave Fault, and at least twice the
+                 * statusword TPDO's inhibit time (the new state may be held back that long) */
+                const int64_t now = bench_now_ns();
+                if (d->reset_sent == 0) d->reset_ns = now;
+                const int64_t hold = (int64_t)(2e9 * c->m.cfg.status_inhibit);
+                if (!c->m.cfg.fault_reset || (d->reset_sent > 10 && now - d->reset_ns > hold)) {
                     snprintf(msg, msg_len, "node %d: drive in Fault (statusword 0x%04X)%s", d->node,
                              d->statusword, c->m.cfg.fault_reset ? " after a fault reset"
                                                                  : "; fault_reset = false: not resetting");
