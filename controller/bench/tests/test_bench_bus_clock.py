@@ -66,9 +66,11 @@ def test_1khz_layout_fits_the_window_in_bus_time(crossing: Path, tmp_path: Path,
     assert end["event"] == "exit" and end["bus_late_count"] == 0, end.get("bus_late")
     w = np.array(end["bus_windows_us"])
     assert len(w) >= len(log["t"]), (len(w), len(log["t"]))  # every loop cycle was judged
-    # the validator's bound holds what the bus measured, and it is below the window
+    # the validator's bound holds what the bus measured (the full layout reaches it: both
+    # heartbeats in one cycle; bus time is a float sum over the run, 665.0000000000267 us for
+    # 665 bit times), and it is below the window
     bound = validator_window_us(tmp_path, cfg)
-    assert w.max() <= bound <= WINDOW * 1000.0, (w.max(), bound)
+    assert w.max() <= bound * (1 + 1e-9) and bound <= WINDOW * 1000.0, (w.max(), bound)
     stats = [ln for ln in run.trailer() if ln.startswith("stats cycles")][0]
     assert re.search(r"\bstale 0\b", stats), stats
 
