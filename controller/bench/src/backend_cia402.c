@@ -32,8 +32,11 @@ typedef struct {
 static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
     memset(me, 0, sizeof *me);
     me->bus_latency = c->m.complete_ns ? (double)(c->m.complete_ns - c->m.sync_ns) * 1e-9 : -1.0;
-    for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle they answer */
-        if (c->m.d[i].cycle != c->m.cycle) me->stale |= 1u << i;
+    for (int i = 0; i < 2; ++i) /* values are tagged with the SYNC cycle whose window they came in */
+        if (c->m.d[i].cycle != c->m.cycle) {
+            if (!me->stale) cia402_stale_reason(&c->m, i, me->stale_why, sizeof me->stale_why);
+            me->stale |= 1u << i;
+        }
     if (!me->stale || !c->have_snap) {
         for (int i = 0; i < 2; ++i) {
             c->snap_pos[i] = c->m.d[i].position;
@@ -96,7 +99,7 @@ static int cia_read_initial(bench_backend *b, bench_meas *me, char *msg, size_t 
         int64_t t = bench_now_ns();
         int rc = cycle(c, 0, 0, msg, msg_len);
         if (rc) return rc;
-        if (c->m.d[0].fresh == c->m.fresh_need && c->m.d[1].fresh == c->m.fresh_need) {
+        if (c->m.d[0].cycle == c->m.cycle && c->m.d[1].cycle == c->m.cycle) {
             rc = convert(c, me, msg, msg_len);
             c->have_prev[0] = c->have_prev[1] = 0; /* not a sample: the difference starts in the loop */
             return rc;
@@ -113,6 +116,10 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
     const double zero[2] = {0, 0};
     int64_t t0 = bench_now_ns(), deadline = t0 + (int64_t)(c->m.cfg.enable_timeout * 1e9);
     int64_t next = t0;
+    /* Operation Enabled counts only from a statusword sent after this started: an on-change one
+     * may still say what a drive was before (e.g. enabled for the homing run, the disable after
+     * it held back by the inhibit time) */
+    c->m.d[0].status_seen = c->m.d[1].status_seen = 0;
     for (;;) {
         if (!c->free_running) bench_sleep_until(next);
         int rc = cycle(c, c->free_running ? 0 : next, 0, msg, msg_len);
@@ -123,8 +130,12 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
             cia402_state s = cia402_decode(d->statusword);
             if (s == CIA402_FAULT) {
                 /* one reset only, on request: a rising edge of bit 7 (0x00 was sent before),
-                 * held for up to 10 cycles for the drive to leave Fault */
-                if (!c->m.cfg.fault_reset || d->reset_sent > 10) {
+                 * held for up to 10 cycles for the drive to leave Fault, and at least twice the
+                 * statusword TPDO's inhibit time (the new state may be held back that long) */
+                const int64_t now = bench_now_ns();
+                if (d->reset_sent == 0) d->reset_ns = now;
+                const int64_t hold = (int64_t)(2e9 * c->m.cfg.status_inhibit);
+                if (!c->m.cfg.fault_reset || (d->reset_sent > 10 && now - d->reset_ns > hold)) {
                     snprintf(msg, msg_len, "node %d: drive in Fault (statusword 0x%04X)%s", d->node,
                              d->statusword, c->m.cfg.fault_reset ? " after a fault reset"
                                                                  : "; fault_reset = false: not resetting");
@@ -135,7 +146,7 @@ static int cia_enable(bench_backend *b, char *msg, size_t msg_len) {
             } else {
                 d->controlword = cia402_controlword_towards_enabled(s, 0);
             }
-            ready &= s == CIA402_OPERATION_ENABLED;
+            ready &= s == CIA402_OPERATION_ENABLED && d->status_seen;
         }
         if (ready) {
             c->m.d[0].emcy = c->m.d[1].emcy = 0; /* start-up EMCYs were answered by the reset */

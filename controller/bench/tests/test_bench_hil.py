@@ -5,6 +5,7 @@ code latched and the log complete. The master runs free (lockstep with the drive
 answers) so the runs are deterministic on a loaded machine."""
 from __future__ import annotations
 
+import platform
 from pathlib import Path
 
 import numpy as np
@@ -91,8 +92,8 @@ FAULTS = {
     "drive fault": (["--fault", "fault@0.25:2"], 102, ["node 2", "Fault", "EMCY 0x2310"]),
     "EMCY while enabled": (["--fault", "emcy@0.25:1"], 106, ["node 1", "EMCY 0x4210"]),
     "lost TPDOs": (["--fault", "tpdo-loss@0.25:1"], 103, ["node 1", "missing or late for 3"]),
-    # 300 ms late = more than tpdo_max_missed windows of tpdo_timeout = 50 ms. (TPDOs carry no
-    # cycle counter: a TPDO late by less than that lands in a later window and passes as fresh.)
+    # 300 ms late = more than tpdo_max_missed windows of tpdo_timeout = 50 ms. (A TPDO late by
+    # less lands in a later window as a second frame: stale too, test_bench_cycle_tags.py.)
     "late TPDOs": (["--fault", "tpdo-late@0.25:2x6", "--late-delay", "0.3"], 103,
                    ["node 2", "missing or late for 3"]),
     "NaN from a drive": (["--fault", "nan@0.25:1"], 105, ["node 1", "position actual 0x6064"]),
@@ -109,7 +110,8 @@ def test_hil_fault_stops_safely(crossing: Path, tmp_path: Path, name: str) -> No
     if name == "drive fault":
         # the statusword TPDO is event-driven with an inhibit time (wall clock): within it, the
         # EMCY is the first sign of the fault (fault 106, also a safe stop); without, Fault is
-        cfg["cia402"]["status_inhibit"] = "0 ms"
+        # (no inhibit: the bus budget has no bound for the statusword TPDO, run anyway)
+        cfg["cia402"].update(status_inhibit="0 ms", bus_check="warn")
     if name == "late TPDOs":
         cfg["cia402"]["tpdo_timeout"] = "50 ms"  # the TPDO window when running free
     if name == "heartbeat loss":  # wall-clock supervision: short, the run takes > 0.15 s
@@ -137,6 +139,68 @@ def test_hil_start_pose_mismatch_never_enables(crossing: Path, tmp_path: Path) -
     moved = [e for e in events if e["event"] == "state" and e["new"] != "Switch On Disabled"]
     assert moved == [], f"a drive left Switch On Disabled: {moved}"
     _disabled_at_end(events)
+
+
+def test_hil_master_held_up_does_not_blame_the_drives_heartbeats(crossing: Path, tmp_path: Path) -> None:
+    """The master stopped (SIGSTOP) for 0.45 s, longer than heartbeat_timeout = 0.3 s, as a
+    loaded machine can hold a process up: the drives' heartbeats wait in its queue meanwhile.
+    It reads what is queued before it judges them (cia402_collect), so the run completes; it
+    used to stop with "heartbeat lost" (fault 104), a flake of the tests on a loaded machine."""
+    import signal
+    import subprocess
+    import time
+
+    from .harness import BENCH, RUN_TIMEOUT, Run
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing) as d:
+        path = write_toml(tmp_path / "stall.toml", cfg)
+        log_path = tmp_path / "stall.csv"
+        p = subprocess.Popen([str(BENCH), "--config", str(path), "--trajectory", str(crossing),
+                              "--log", str(log_path)], stderr=subprocess.PIPE, text=True)
+        partial = log_path.with_name(log_path.name + ".partial")
+        deadline = time.monotonic() + RUN_TIMEOUT
+        while time.monotonic() < deadline and p.poll() is None:
+            if partial.exists() and partial.read_text().count("\n") > 100:
+                break
+            time.sleep(0.005)
+        assert p.poll() is None, "the run ended before the stall"
+        p.send_signal(signal.SIGSTOP)
+        time.sleep(0.45)
+        p.send_signal(signal.SIGCONT)
+        _, err = p.communicate(timeout=RUN_TIMEOUT)
+        events = d.stop()
+    run = Run(p.returncode, err, log_path)
+    assert run.returncode == 0, err
+    log = check_log_complete(run)
+    assert crossed(log)
+    _disabled_at_end(events)
+
+
+@pytest.mark.skipif(platform.machine() != "x86_64", reason="tgkill's syscall number is x86_64's")
+def test_virtual_drives_stop_on_sigterm_to_any_thread(crossing: Path, tmp_path: Path) -> None:
+    """The kernel may hand a process's SIGTERM to any of its threads. Given to a bus or numpy
+    thread, it used to leave the drives' main thread asleep until --max-time: Drives.stop then
+    killed them after 30 s and the test failed ("virtual drives exited -9"), a flake of every
+    test here on a loaded machine. Sent to each non-main thread in turn (tgkill), it stops
+    them at once."""
+    import ctypes
+    import os
+    import signal
+    import time
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    sys_tgkill = 234  # x86_64
+    cfg = base_config("cia402", "free")
+    with drives_for(tmp_path, cfg, crossing) as d:
+        pid = d.proc.pid
+        threads = sorted(int(t) for t in os.listdir(f"/proc/{pid}/task") if int(t) != pid)
+        assert threads, "the drives run no thread besides the main one"
+        t0 = time.monotonic()
+        assert libc.syscall(sys_tgkill, pid, threads[-1], signal.SIGTERM) == 0, ctypes.get_errno()
+        d.proc.wait(timeout=10)
+        assert time.monotonic() - t0 < 5.0
+        events = d.stop()
+    assert d.proc.returncode == 0 and events[-1]["event"] == "exit", events[-1:]
 
 
 def test_hil_bad_config_never_touches_the_bus(crossing: Path, tmp_path: Path) -> None:
