@@ -263,7 +263,9 @@ static void test_estimator_in_controller(const fb_params *par)
 }
 
 /* Step a controller for cfg along tr with the robot standing still at q (the passive-joint
- * sensor, when on, reads q's +1 branch) until the first fault: its step (o holds it), or -1. */
+ * sensor, when on, reads q's +1 branch) until the first fault: its step (o holds it, its
+ * message copied to fault_text: the controller that owned it is gone), or -1. */
+static char fault_text[512];
 static int run_until_fault(const fbc_config *cfg, const fbc_trajectory *tr, size_t n,
                            const double q[2], fbc_output *o)
 {
@@ -272,12 +274,15 @@ static int run_until_fault(const fbc_config *cfg, const fbc_trajectory *tr, size
     fb_dgm(&cfg->model, q, 1, C, ph);
     fbc_controller *k = fbc_create(cfg, tr, msg, sizeof msg);
     CHECK(k != NULL, "create: %s", msg);
+    if (!k) return -1;
     int at = -1;
-    for (size_t s = 0; k && s < n && at < 0; s++) {
+    for (size_t s = 0; s < n && at < 0; s++) {
         if (cfg->passive_sensor) fbc_set_passive_angle(k, ph[0]);
         if (fbc_step(k, (double)s * 1e-3, q, qd, o)) at = (int)s;
     }
-    if (k) fbc_destroy(k);
+    snprintf(fault_text, sizeof fault_text, "%s", o->fault_message ? o->fault_message : "");
+    o->fault_message = fault_text;
+    fbc_destroy(k);
     return at;
 }
 
