@@ -25,7 +25,7 @@
     I("fault_code", fault_code) I("mode_est", mode_est) R("mode_conf", mode_conf)                 \
     I("mode_sensor", mode_sensor)
 #define COMMA_NAME(name, field) "," name
-const char *const bench_log_header = BENCH_LOG_COLUMNS(COMMA_NAME, COMMA_NAME) + 1; /* no leading ',' */
+const char *const bench_log_header = &BENCH_LOG_COLUMNS(COMMA_NAME, COMMA_NAME)[1]; /* no leading "," */
 #undef COMMA_NAME
 
 #define LOG_IOBUF (1 << 20)
