@@ -36,7 +36,9 @@ typedef struct {
     int status_seen;            /* a statusword arrived since the start-up */
     int32_t position, velocity; /* raw: position units, velocity units of 0x606C */
     int16_t torque;             /* per-mille of rated torque (full layout only) */
+    int32_t additional_position; /* 0x60E4: the passive encoder, on the drive that reads it */
     bench_pdo_layout layout;    /* its PDOs (bench_bus.h) */
+    unsigned fresh_need;        /* the fresh bits a complete cycle has (its layout's cyclic TPDOs) */
     unsigned fresh;             /* cyclic TPDOs received in this cycle's window (bit k: TPDO k+1) */
     uint8_t in_window[BENCH_MAX_TPDO]; /* frames of cyclic TPDO k+1 in this window (more than 1: one is old) */
     int late_pending;           /* cyclic TPDOs received while no window was open (discarded) */
@@ -67,7 +69,6 @@ typedef struct {
     bench_cia402_config cfg;
     double period;
     cia402_drive d[2];
-    unsigned fresh_need;        /* the fresh bits a complete cycle has (layout) */
     uint32_t cycle;             /* SYNCs sent: cycle k's window opens with SYNC k */
     int window_open;            /* between a SYNC and the end of its collect: a cyclic TPDO is that cycle's */
     int64_t sync_ns;            /* when the last SYNC was sent */

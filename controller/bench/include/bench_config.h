@@ -43,9 +43,16 @@ typedef struct {
 } bench_fmu_config;
 
 /** [passive_sensor]: the encoder on distal joint 1 (absolute angle phi1 of that link), used
- *  when [estimator] passive_sensor = true (ctrl.passive_sensor): the mode is read, not inferred. */
+ *  when [estimator] passive_sensor = true (ctrl.passive_sensor): the mode is read, not inferred.
+ *  fmu backend: the plant's phi[1] through this encoder; cia402 backend: a drive's auxiliary
+ *  encoder input, 0x60E4 (cia402.passive_node, passive_sub), phi1 = offset + polarity x 2 pi x
+ *  counts / counts_per_rev (+ q1 for an encoder on the elbow joint). */
 typedef struct {
-    double counts_per_rev;       /* its counts per revolution of the link (0 = exact reading) */
+    double counts_per_rev;       /* its counts per revolution of the link (fmu: 0 = exact reading) */
+    int polarity;                /* cia402: +1, or -1 when the encoder counts against phi1 */
+    double offset;               /* cia402: phi1 (rad) at count 0 (elbow: phi1 - q1 at count 0) */
+    int elbow;                   /* cia402: 1 = the encoder sits on the passive joint B1 and reads
+                                    phi1 - q1 (distal link 1 against proximal link 1); 0 = phi1 */
 } bench_passive_config;
 
 /** Unit of velocity actual 0x606C as the drive reports it (checked against 0x60A9 where present). */
@@ -112,6 +119,9 @@ typedef struct {
     int homing_method[2];        /* 0x6098 */
     double home_position[2];     /* joint angle (rad) at the home position, written as 0x607C */
     double homing_timeout;       /* s */
+    int passive_node;            /* [passive_sensor] node: its TPDO3 carries 0x60E4:passive_sub on
+                                    SYNC (the passive encoder); 0 = no passive sensor */
+    int passive_sub;             /* the sub-index of 0x60E4 the encoder is (1 = the first additional) */
 } bench_cia402_config;
 
 /** The whole runtime configuration. */

@@ -23,10 +23,17 @@ typedef struct {
     int have_prev[2];
     /* the last cycle whose TPDOs came in time from both drives: what the law sees when an axis
      * misses the window, so it never mixes values of different cycles */
-    int32_t snap_pos[2], snap_vel[2];
+    int32_t snap_pos[2], snap_vel[2], snap_passive;
     uint32_t snap_cycle;
     int have_snap;
+    int passive_axis;             /* the drive reading the passive encoder (0x60E4), -1 = none */
+    bench_passive_config passive; /* its scaling */
 } cia_backend;
+
+/* The passive encoder's angle (rad) from its 0x60E4 counts: phi1, or phi1 - q1 on the elbow. */
+static double passive_rad(const cia_backend *c, int32_t counts) {
+    return c->passive.offset + c->passive.polarity * 2.0 * M_PI * (double)counts / c->passive.counts_per_rev;
+}
 
 /* Convert the last TPDOs; a drive's invalid marker (INT32_MIN) is a bad measurement. */
 static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
@@ -42,6 +49,7 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
             c->snap_pos[i] = c->m.d[i].position;
             c->snap_vel[i] = c->m.d[i].velocity;
         }
+        if (c->passive_axis >= 0) c->snap_passive = c->m.d[c->passive_axis].additional_position;
         c->snap_cycle = c->m.cycle;
         c->have_snap = 1;
     }
@@ -69,6 +77,16 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
             }
         }
         me->tau_actual[i] = c->m.cfg.pdo_layout ? cia402_torque_nm(&c->m.cfg, i, d->rated_Nm, d->torque) : NAN;
+    }
+    if (c->passive_axis >= 0) { /* of the same cycle as q (the snapshot) */
+        if (c->snap_passive == INT32_MIN) {
+            snprintf(msg, msg_len, "node %d: additional position actual value 0x60E4:%02X (the passive encoder) = %d "
+                     "is the drive's invalid-value marker", c->m.d[c->passive_axis].node, c->m.cfg.passive_sub,
+                     (int)INT32_MIN);
+            return BENCH_FAULT_BAD_MEASUREMENT;
+        }
+        me->has_passive_angle = 1;
+        me->passive_angle = passive_rad(c, c->snap_passive) + (c->passive.elbow ? me->q[0] : 0.0);
     }
     me->has_pose = 0;
     me->x = me->y = me->kappa = me->phi[0] = me->phi[1] = NAN;
@@ -219,6 +237,8 @@ bench_backend *bench_cia402_backend_open(const bench_config *cfg, char *msg, siz
         return NULL;
     }
     c->bus = bus;
+    c->passive_axis = !cc->passive_node ? -1 : cc->passive_node == cc->node_id[0] ? 0 : 1;
+    c->passive = cfg->passive;
     c->free_running = cfg->timing == BENCH_TIMING_FREE;
     c->period_ns = (int64_t)llround(cfg->period * 1e9);
     c->m.bus = bus; /* the emergency routine may run during the start-up */
@@ -282,6 +302,14 @@ int bench_cia402_check(const bench_config *cfg_in, FILE *out, char *msg, size_t 
         ROW("joint angle (deg)", "%.4f", me.q[i] * 180.0 / M_PI);
         ROW("velocity (rad/s)", "%.6f", me.qd[i]);
 #undef ROW
+        if (c->passive_axis >= 0)
+            fprintf(out, "passive encoder (distal joint 1): node %d, 0x60E4:%02X in TPDO3 (COB-ID 0x%03X), %d counts "
+                    "of %.0f/rev, polarity %+d, offset %g rad, measures %s: phi1 = %.6f rad (%.4f deg)\n",
+                    cc->passive_node, cc->passive_sub, 0x380 + cc->passive_node,
+                    (int)c->m.d[c->passive_axis].additional_position, cfg->passive.counts_per_rev,
+                    cfg->passive.polarity, cfg->passive.offset, cfg->passive.elbow ? "phi1 - q1 (elbow)" : "phi1",
+                    me.passive_angle,
+                    me.passive_angle * 180.0 / M_PI);
         fprintf(out, "master heartbeat 0x%03X every %g ms; drive consumer 0x1016 %s; 0x6007 = %d, 0x605A = %d\n",
                 0x700 + cc->master_node_id, cc->master_heartbeat_period * 1e3,
                 cc->drive_heartbeat_timeout > 0 ? "configured" : "NOT configured (the drives keep the torque "

@@ -18,7 +18,6 @@ int bench_can_frame_bits(int n) { return 47 + 8 * n + (34 + 8 * n - 1) / 4; }
 #define TORQUE OBJ(0x6077, 0, 16)
 
 void bench_pdo_layout_of(const bench_cia402_config *c, int axis, bench_pdo_layout *l) {
-    (void)axis; /* both drives alike today; an axis-specific object is one more entry below */
     static const bench_pdo_layout compact = {
         /* position + velocity on SYNC (8 bytes, full: no room for a counter); the statusword
          * and the mode display on change */
@@ -32,6 +31,17 @@ void bench_pdo_layout_of(const bench_cia402_config *c, int axis, bench_pdo_layou
         .rpdo = {1, 2, {OBJ(0x6040, 0, 16), OBJ(0x6071, 0, 16)}},
     };
     *l = c->pdo_layout == 0 ? compact : full;
+    /* the passive-joint encoder on this drive's auxiliary input (CiA 402 0x60E4, additional
+     * position actual value): TPDO3 on SYNC, a cyclic TPDO like the others (cycle tags) */
+    if (c->passive_node && c->passive_node == c->node_id[axis])
+        l->tpdo[l->n_tpdo++] = (bench_pdo){1, 1, {OBJ(0x60E4, c->passive_sub, 32)}};
+}
+
+/* ", passive encoder 0x60E4:01 in TPDO3 of node 1" when there is one, for the messages */
+static const char *passive_note(const bench_cia402_config *c, char *buf, size_t len) {
+    if (!c->passive_node) return "";
+    snprintf(buf, len, ", passive encoder 0x60E4:%02X in TPDO3 of node %d", c->passive_sub, c->passive_node);
+    return buf;
 }
 
 int bench_pdo_bytes(const bench_pdo *p) {
@@ -92,11 +102,12 @@ int bench_bus_budget_compute(const bench_cia402_config *c, double period, bench_
                  "time of at least the period");
         return -1;
     }
+    char note[64];
     if (b->window_s > b->window_limit_s) {
         snprintf(msg, msg_len, "SYNC to the last TPDO takes up to %.0f us at %.0f kbit/s (SYNC, %d TPDOs on SYNC, "
-                 "%d on change, %d drive heartbeats in one window, %s layout), more than tpdo_window x period = "
+                 "%d on change, %d drive heartbeats in one window, %s layout%s), more than tpdo_window x period = "
                  "%.0f us", b->window_s * 1e6, c->bit_rate * 1e-3, n_cyclic, n_event, n_hb,
-                 c->pdo_layout ? "full" : "compact", b->window_limit_s * 1e6);
+                 c->pdo_layout ? "full" : "compact", passive_note(c, note, sizeof note), b->window_limit_s * 1e6);
         return -1;
     }
     if (b->after_s > b->after_limit_s) {
@@ -115,10 +126,12 @@ int bench_bus_budget_compute(const bench_cia402_config *c, double period, bench_
 }
 
 void bench_bus_budget_format(const bench_cia402_config *c, const bench_bus_budget *b, char *buf, size_t len) {
-    snprintf(buf, len, "bus %.0f kbit/s, %s layout: %d frames per cycle, %.0f bits worst case, load %.1f %% "
+    char note[64];
+    snprintf(buf, len, "bus %.0f kbit/s, %s layout%s: %d frames per cycle, %.0f bits worst case, load %.1f %% "
              "(limit %.0f %%), SYNC to last TPDO %.0f us worst case (SYNC + %d TPDOs on SYNC + %d on change + "
              "%d heartbeats; limit %.0f us), RPDOs + master heartbeat %.0f us after it (limit %.0f us)",
-             c->bit_rate * 1e-3, c->pdo_layout ? "full" : "compact", b->frames_per_cycle, b->bits_per_cycle,
+             c->bit_rate * 1e-3, c->pdo_layout ? "full" : "compact", passive_note(c, note, sizeof note),
+             b->frames_per_cycle, b->bits_per_cycle,
              b->load * 100, b->load_limit * 100, b->window_s * 1e6, b->n_cyclic, b->n_event, b->n_heartbeat,
              b->window_limit_s * 1e6, b->after_s * 1e6, b->after_limit_s * 1e6);
 }

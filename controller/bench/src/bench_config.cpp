@@ -393,7 +393,8 @@ void parse_sdo_writes(Section &c, bench_cia402_config &d, const std::string &whe
     }
 }
 
-void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::string &where) {
+// Returns whether an over-budget bus is refused (bus_check), checked once the passive sensor is known.
+bool parse_cia402(Section &c, bench_cia402_config &d, double period, const std::string &where) {
     std::string tr = c.str("transport", {"udp", "socketcan"}, nullptr);
     d.transport = tr == "udp" ? BENCH_TRANSPORT_UDP : BENCH_TRANSPORT_SOCKETCAN;
     copy_str(d.interface, sizeof d.interface, c.str("interface", {}, "can0"), c, "interface");
@@ -485,32 +486,60 @@ void parse_cia402(Section &c, bench_cia402_config &d, double period, const std::
     bool check_bus = c.str("bus_check", {"refuse", "warn"}, "refuse") == "refuse";
     parse_sdo_writes(c, d, where);
     c.finish();
+    return check_bus;
+}
+
+// The bus budget of the PDO layout, the passive encoder's TPDO included.
+void check_bus_budget(Section &c, const bench_cia402_config &d, double period, bool refuse,
+                      const std::string &where) {
     bench_bus_budget b;
     char why[512];
     if (bench_bus_budget_compute(&d, period, &b, why, sizeof why) != 0) {
-        if (check_bus) c.fail("pdo_layout", std::string(": the bus does not fit the cycle: ") + why +
-                                                " (bus_check = \"warn\" runs it anyway, for tests)");
+        if (refuse) c.fail("pdo_layout", std::string(": the bus does not fit the cycle: ") + why +
+                                             " (bus_check = \"warn\" runs it anyway, for tests)");
         std::fprintf(stderr, "fivebar-bench: warning: %s: bus over budget: %s\n", where.c_str(), why);
     }
 }
 
 // [passive_sensor]: the encoder of distal joint 1, there exactly when [estimator] passive_sensor
 // = true (a sensor described but not used, or used but not described, is a config error).
-// Only the fmu backend reads it (the plant's phi[1]); the cia402 backend has no passive
-// encoder channel yet and is refused here, before anything is opened.
+// fmu backend: the plant's phi[1] through an encoder of counts_per_rev (0 = exact). cia402
+// backend: the auxiliary encoder input of drive `node`, its 0x60E4:subindex mapped in TPDO3.
 void parse_passive(Section &est, Section &p, bool given, bench_config &cfg, const std::string &where) {
+    cfg.passive.polarity = 1;
     if (!cfg.ctrl.passive_sensor) {
         if (given) throw ConfigError(where + ": [passive_sensor] is given but [estimator] passive_sensor is not "
                                      "true (the sensor would be ignored): set passive_sensor = true or remove it");
         return;
     }
-    if (cfg.backend == BENCH_BACKEND_CIA402)
-        est.fail("passive_sensor", " = true: the cia402 backend does not read a passive-joint encoder (no "
-                                   "drive object is mapped for it yet); use backend = \"fmu\", or passive_sensor "
-                                   "= false (the estimator alone infers the mode)");
-    if (!given) est.fail("passive_sensor", " = true: needs a [passive_sensor] table with counts_per_rev (the "
-                                           "passive encoder's counts per revolution, 0 = exact)");
-    cfg.passive.counts_per_rev = double(p.integer("counts_per_rev", 0, int64_t(1) << 40, nullptr));
+    const bool cia = cfg.backend == BENCH_BACKEND_CIA402;
+    if (!given) est.fail("passive_sensor", cia ? " = true: needs a [passive_sensor] table with node (the drive whose "
+                                                 "auxiliary encoder input reads distal joint 1) and counts_per_rev"
+                                               : " = true: needs a [passive_sensor] table with counts_per_rev (the "
+                                                 "passive encoder's counts per revolution, 0 = exact)");
+    if (!cia) {
+        for (const char *key : {"node", "subindex", "polarity", "offset", "measures"})
+            if (p.has(key)) p.fail(key, ": only with backend = \"cia402\" (the fmu backend reads the plant's phi[1] "
+                                        "itself, through counts_per_rev)");
+        cfg.passive.counts_per_rev = double(p.integer("counts_per_rev", 0, int64_t(1) << 40, nullptr));
+        p.finish();
+        return;
+    }
+    bench_cia402_config &d = cfg.cia402;
+    const int node = int(p.integer("node", 1, 127, nullptr));
+    if (node != d.node_id[0] && node != d.node_id[1])
+        p.fail("node", " = " + std::to_string(node) + ": not one of [cia402] node_ids (" +
+                           std::to_string(d.node_id[0]) + ", " + std::to_string(d.node_id[1]) +
+                           "): the passive encoder is read by one of the two drives");
+    d.passive_node = node;
+    d.passive_sub = int(p.integer_d("subindex", 1, 254, 1));
+    // a drive reports integer counts of 0x60E4 (its position units): no exact reading here
+    cfg.passive.counts_per_rev = double(p.integer("counts_per_rev", 1, int64_t(1) << 31, nullptr));
+    cfg.passive.polarity = int(p.integer_d("polarity", -1, 1, 1));
+    if (cfg.passive.polarity == 0) p.fail("polarity", ": 0 is not a polarity (+1 or -1)");
+    cfg.passive.offset = p.num_d("offset", "angle", -20, 20, 0);
+    // an encoder on the passive joint B1 turns with link 1: it reads phi1 - q1
+    cfg.passive.elbow = p.str("measures", {"absolute", "elbow"}, "absolute") == "elbow";
     p.finish();
 }
 
@@ -578,12 +607,12 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
         Section fmu(root["fmu"].as_table(), "fmu", where);
         parse_fmu(fmu, cfg.fmu, base_dir);
     }
-    if (root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402) {
-        Section c(root["cia402"].as_table(), "cia402", where);
-        parse_cia402(c, cfg.cia402, cfg.period, where);
-    }
+    const bool cia402 = root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402;
+    Section c(root["cia402"].as_table(), "cia402", where);
+    const bool refuse_bus = cia402 && parse_cia402(c, cfg.cia402, cfg.period, where);
     Section passive(root["passive_sensor"].as_table(), "passive_sensor", where);
     parse_passive(est, passive, bool(root["passive_sensor"]), cfg, where);
+    if (cia402) check_bus_budget(c, cfg.cia402, cfg.period, refuse_bus, where);
     check_stale(ctrl, cfg);
 }
 

@@ -144,7 +144,8 @@ static int take_cyclic(cia402_master *m, cia402_drive *d, unsigned bit) {
 
 /* Bookkeeping of one received frame (PDOs by the drive's layout, heartbeat, EMCY). Compact
  * layout: TPDO1 = position + velocity (on SYNC), TPDO2 = statusword + mode display (on change);
- * full layout: TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque. */
+ * full layout: TPDO1 = statusword + position + mode display, TPDO2 = velocity + torque; the
+ * drive reading the passive encoder: TPDO3 = 0x60E4 (on SYNC). */
 static void handle(cia402_master *m, const bench_can_frame *f) {
     unsigned fn = f->id & 0x780u, node = f->id & 0x7Fu;
     cia402_drive *d = drive_of(m, node);
@@ -166,6 +167,7 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
             case 0x6064: d->position = rd_i32(at); break;
             case 0x606C: d->velocity = rd_i32(at); break;
             case 0x6077: d->torque = (int16_t)rd_u16(at); break;
+            case 0x60E4: d->additional_position = rd_i32(at); break;
             default: break;
             }
             at += (p->map[e] & 0xFFu) / 8;
@@ -187,7 +189,8 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
     } else {
         return;
     }
-    if (m->window_open && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need && !m->complete_ns)
+    if (m->window_open && m->d[0].fresh == m->d[0].fresh_need && m->d[1].fresh == m->d[1].fresh_need &&
+        !m->complete_ns)
         m->complete_ns = bench_now_ns();
 }
 
@@ -402,8 +405,14 @@ static int map_pdos(cia402_master *m, const cia402_drive *d, char *msg, size_t m
     if (map_pdo(m, n, 0x1400, &d->layout.rpdo, COB_RPDO1 + (unsigned)n, 0, msg, msg_len) != 0) return -1;
     for (int k = 0; k < d->layout.n_tpdo; ++k)
         if (map_pdo(m, n, (uint16_t)(0x1800 + k), &d->layout.tpdo[k], COB_TPDO1 + 0x100u * (unsigned)k + (unsigned)n,
-                    1, msg, msg_len) != 0)
+                    1, msg, msg_len) != 0) {
+            if (d->layout.tpdo[k].map[0] >> 16 == 0x60E4) { /* the passive encoder's TPDO */
+                size_t len = strlen(msg);
+                snprintf(msg + len, msg_len - len, ": the drive cannot send the passive encoder (additional position "
+                         "actual value 0x60E4:%02X in TPDO%d, [passive_sensor] node = %d)", m->cfg.passive_sub, k + 1, n);
+            }
             return -1;
+        }
     return 0;
 }
 
@@ -550,7 +559,7 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
     for (int i = 0; i < 2; ++i) {
         bench_pdo_layout_of(cfg, i, &m->d[i].layout);
         for (int k = 0; k < m->d[i].layout.n_tpdo; ++k)
-            if (m->d[i].layout.tpdo[k].on_sync) m->fresh_need |= 1u << k;
+            if (m->d[i].layout.tpdo[k].on_sync) m->d[i].fresh_need |= 1u << k;
         m->d[i].node = cfg->node_id[i];
         m->d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
     }
@@ -649,10 +658,10 @@ int cia402_sync(cia402_master *m, char *msg, size_t msg_len) {
 }
 
 /* Drive d has each cyclic TPDO exactly once in this window. */
-static int window_valid(const cia402_master *m, const cia402_drive *d) {
+static int window_valid(const cia402_drive *d) {
     for (int k = 0; k < BENCH_MAX_TPDO; ++k)
         if (d->in_window[k] > 1) return 0;
-    return d->fresh == m->fresh_need;
+    return d->fresh == d->fresh_need;
 }
 
 void cia402_stale_reason(const cia402_master *m, int i, char *buf, size_t len) {
@@ -676,7 +685,7 @@ void cia402_stale_reason(const cia402_master *m, int i, char *buf, size_t len) {
 int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, char *msg, size_t msg_len) {
     for (;;) {
         const int wait_all = m->d[0].recovering || m->d[1].recovering;
-        if (!wait_all && m->d[0].fresh == m->fresh_need && m->d[1].fresh == m->fresh_need) break;
+        if (!wait_all && m->d[0].fresh == m->d[0].fresh_need && m->d[1].fresh == m->d[1].fresh_need) break;
         int64_t left = deadline_ns - bench_now_ns();
         if (left <= 0) break;
         bench_can_frame f;
@@ -699,7 +708,7 @@ int cia402_collect(cia402_master *m, int64_t deadline_ns, int require_enabled, c
     for (int i = 0; i < 2; ++i) {
         cia402_drive *d = &m->d[i];
         cia402_state s = cia402_decode(d->statusword);
-        const int valid = window_valid(m, d);
+        const int valid = window_valid(d);
         if (valid) {
             d->missed = 0;
             d->cycle = m->cycle;

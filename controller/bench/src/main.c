@@ -340,8 +340,9 @@ int main(int argc, char **argv) {
                 bench_log_note(lg, note);
             }
             if (!done && phase == RUN) {
-                /* the backend reads the sensor when the config has one (it refuses to open
-                 * otherwise); a missing reading is NaN: the controller's non-finite fault */
+                /* both backends read the sensor when the config has one (the fmu one from the
+                 * plant, the cia402 one from 0x60E4); a missing reading is NaN: the controller's
+                 * non-finite fault */
                 if (cfg.ctrl.passive_sensor) fbc_set_passive_angle(ctrl, m.has_passive_angle ? m.passive_angle : NAN);
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);
                 memcpy(tau, out.tau, sizeof tau); /* zero on a controller fault */

@@ -365,6 +365,28 @@ static void test_bus_budget(void) {
     c.cia402.tpdo_window = 0.5;
     CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "665 us") &&
           strstr(msg, "500 us"), "full layout, window 0.5: %s", msg);
+    /* the passive encoder on node 1 (0x60E4:1, 4 bytes in TPDO3 on SYNC, 95 bits): the compact
+     * window becomes 625 + 95 = 720 us, over the default 700 us; tpdo_window 0.73 fits it (720
+     * of 730 us; the RPDOs and the heartbeat, 255 us, before the next SYNC in 270 us) */
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
+    c.cia402.passive_node = c.cia402.node_id[0];
+    c.cia402.passive_sub = 1;
+    bench_pdo_layout l;
+    bench_pdo_layout_of(&c.cia402, 0, &l);
+    CHECK(l.n_tpdo == 3 && l.tpdo[2].on_sync && l.tpdo[2].n == 1 && l.tpdo[2].map[0] == 0x60E40120u,
+          "node 1 layout: %d TPDOs, TPDO3 0x%08X", l.n_tpdo, (unsigned)l.tpdo[2].map[0]);
+    bench_pdo_layout_of(&c.cia402, 1, &l);
+    CHECK(l.n_tpdo == 2, "node 2 layout: %d TPDOs", l.n_tpdo);
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "720 us") &&
+          strstr(msg, "3 TPDOs on SYNC") && strstr(msg, "passive encoder 0x60E4:01 in TPDO3 of node 1") &&
+          strstr(msg, "700 us"), "passive, window 0.7: %s", msg);
+    c.cia402.tpdo_window = 0.73;
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) == 0 && fabs(b.window_s - 720e-6) < 1e-12 &&
+          b.n_cyclic == 3 && b.frames_per_cycle == 6 && b.load < 0.7 && b.load > 0.6,
+          "passive, window 0.73: %s %g %g", msg, b.window_s, b.load);
+    c.cia402.pdo_layout = 1; /* full + passive: 760 us of window, no room for the RPDOs after it at 1 kHz */
+    CHECK(bench_bus_budget_compute(&c.cia402, 1e-3, &b, msg, sizeof msg) != 0 && strstr(msg, "760 us"),
+          "full + passive: %s", msg);
 }
 
 /* An in-memory bus for the cycle-tag logic: frames pushed by the test are received in order. */
@@ -403,9 +425,9 @@ static void test_cycle_tags(void) {
     m.bus = &u.base;
     m.cfg = c.cia402;
     m.period = 1e-3;
-    m.fresh_need = 1;
     for (int i = 0; i < 2; ++i) {
         m.d[i].node = i + 1;
+        m.d[i].fresh_need = 1;
         bench_pdo_layout_of(&m.cfg, i, &m.d[i].layout);
         m.d[i].last_heartbeat_ns = bench_now_ns();
     }
@@ -453,6 +475,62 @@ static void test_cycle_tags(void) {
           "fault: %s", msg);
 }
 
+/* The passive encoder's TPDO3 on node 1 is a cyclic TPDO like TPDO1: node 1's cycle counts only
+ * when both came exactly once in the window; 0x60E4 is decoded from it. */
+static void test_cycle_tags_passive(void) {
+    bench_config c;
+    char msg[512], why[256];
+    CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
+    static fake_bus u;
+    static cia402_master m;
+    memset(&u, 0, sizeof u);
+    memset(&m, 0, sizeof m);
+    u.base.send = fake_send;
+    u.base.recv = fake_recv;
+    m.bus = &u.base;
+    m.cfg = c.cia402;
+    m.cfg.node_id[0] = 1;
+    m.cfg.node_id[1] = 2;
+    m.cfg.passive_node = 1;
+    m.cfg.passive_sub = 1;
+    m.period = 1e-3;
+    for (int i = 0; i < 2; ++i) {
+        m.d[i].node = i + 1;
+        bench_pdo_layout_of(&m.cfg, i, &m.d[i].layout);
+        for (int k = 0; k < m.d[i].layout.n_tpdo; ++k)
+            if (m.d[i].layout.tpdo[k].on_sync) m.d[i].fresh_need |= 1u << k;
+        m.d[i].last_heartbeat_ns = bench_now_ns();
+    }
+    CHECK(m.d[0].fresh_need == 5 && m.d[1].fresh_need == 1, "fresh bits %u %u", m.d[0].fresh_need, m.d[1].fresh_need);
+    const int64_t win = 200000;
+    bench_can_frame tpdo3 = {.id = 0x381, .len = 4, .data = {0x39, 0x30, 0, 0}}; /* 12345 */
+    /* cycle 1: TPDO1 of both, TPDO3 of node 1 missing: node 1 stale, naming TPDO3 */
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 1, 100);
+    push_tpdo1(&u, 2, 200);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 1: %s", msg);
+    cia402_stale_reason(&m, 0, why, sizeof why);
+    CHECK(m.d[0].cycle == 0 && m.d[1].cycle == 1 &&
+          strcmp(why, "node 1: cycle 1: TPDO3: nothing arrived in the window") == 0, "cycle 1: %s", why);
+    /* cycle 2: all three: complete, 0x60E4 decoded */
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 1, 101);
+    u.q[u.tail++ % 16] = tpdo3;
+    push_tpdo1(&u, 2, 201);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 2: %s", msg);
+    CHECK(m.d[0].cycle == 2 && m.d[0].additional_position == 12345, "cycle 2: %u %d", (unsigned)m.d[0].cycle,
+          (int)m.d[0].additional_position);
+    /* cycle 3: TPDO3 twice in the window (one answers an earlier SYNC): stale */
+    cia402_sync(&m, msg, sizeof msg);
+    push_tpdo1(&u, 1, 102);
+    u.q[u.tail++ % 16] = tpdo3;
+    u.q[u.tail++ % 16] = tpdo3;
+    push_tpdo1(&u, 2, 202);
+    CHECK(cia402_collect(&m, bench_now_ns() + win, 0, msg, sizeof msg) == 0, "collect 3: %s", msg);
+    cia402_stale_reason(&m, 0, why, sizeof why);
+    CHECK(m.d[0].cycle == 2 && strstr(why, "TPDO3: 2 frames in one window"), "cycle 3: %s", why);
+}
+
 int main(void) {
     test_config();
     test_shipped_configs();
@@ -461,6 +539,7 @@ int main(void) {
     test_can();
     test_cia402();
     test_bus_budget();
+    test_cycle_tags_passive();
     test_cycle_tags();
     printf("bench units: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;

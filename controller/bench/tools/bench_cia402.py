@@ -28,19 +28,33 @@ LAT = re.compile(r"latency (\S+)")
 STALE = re.compile(r"cycles (\d+) .* stale (\d+)")
 
 
+# bit rate, layout, tpdo_window (None: the shipped 0.7), passive-joint encoder (TPDO3 of node 1)
+BUDGETS = ((1000000, "compact", None, False), (500000, "compact", None, False),
+           (1000000, "full", None, False), (1000000, "compact", None, True),
+           (1000000, "compact", 0.73, True), (500000, "compact", 0.73, True),
+           (1000000, "full", 0.73, True))
+
+
 def budget(out: Path) -> list[str]:
     rows = []
-    for rate, layout in ((1000000, "compact"), (500000, "compact"), (1000000, "full")):
+    for rate, layout, window, passive in BUDGETS:
         text = (BENCH_DIR / "cia402.toml").read_text()
         text = text.replace("bit_rate = 1000000", f"bit_rate = {rate}\nbus_check = \"warn\"")
         text = text.replace('pdo_layout = "compact"', f'pdo_layout = "{layout}"')
         text = text.replace('boot_timeout = "5 s"', 'boot_timeout = "10 ms"')  # no drives: the numbers only
-        path = out / f"budget-{rate}-{layout}.toml"
+        if window is not None:
+            text = text.replace("tpdo_window = 0.7 ", f"tpdo_window = {window} ")
+        if passive:
+            text += "\n[estimator]\npassive_sensor = true\n\n[passive_sensor]\nnode = 1\ncounts_per_rev = 131072\n"
+        tag = f"{rate}-{layout}-{window or 0.7}{'-passive' if passive else ''}"
+        path = out / f"budget-{tag}.toml"
         path.write_text(text)
         p = subprocess.run([str(BENCH), "--check", "--config", str(path)], capture_output=True,
                            text=True, timeout=30)
         line = next(ln for ln in p.stdout.splitlines() if ln.startswith("bus "))
-        rows.append(f"| {rate // 1000} kbit/s, {layout} | {line} |")
+        label = f"{rate // 1000} kbit/s, {layout}" + (" + passive encoder" if passive else "") + \
+            (f", tpdo_window {window}" if window is not None else "")
+        rows.append(f"| {label} | {line} |")
     return rows
 
 

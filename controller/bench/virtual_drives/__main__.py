@@ -15,7 +15,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .drives import Injection, VirtualDrives
+from .drives import AuxEncoder, Injection, VirtualDrives
 from .profiles import PROFILES
 
 
@@ -45,6 +45,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--gear", type=float, default=1.0, help="motor revolutions per joint revolution")
     ap.add_argument("--offsets", type=float, nargs=2, default=(0.0, 0.0),
                     help="joint angle (rad) at encoder count 0")
+    ap.add_argument("--passive-node", type=int, default=0,
+                    help="this drive reads the plant's phi[1] on its auxiliary encoder input (0x60E4:1)")
+    ap.add_argument("--passive-counts", type=int, default=131072,
+                    help="the passive encoder's counts per revolution of distal link 1")
+    ap.add_argument("--passive-polarity", type=int, default=1, choices=(-1, 1))
+    ap.add_argument("--passive-offset", type=float, default=0.0, help="phi1 (rad) at count 0")
+    ap.add_argument("--passive-elbow", action="store_true",
+                    help="the encoder sits on the elbow joint B1: it reads phi1 - q1")
     ap.add_argument("--period", type=float, default=1e-3, help="cycle if 0x1006 is not written (s)")
     ap.add_argument("--fault", action="append", default=[],
                     help="inject KIND@TIME[:NODE][xCYCLES] (fault, emcy, tpdo-loss, tpdo-late, tpdo-lag, "
@@ -54,6 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-time", type=float, default=60.0, help="exit after this long (s)")
     a = ap.parse_args(argv)
     nodes = (a.node_ids[0], a.node_ids[1])
+    if a.passive_node and a.passive_node not in nodes:
+        ap.error(f"--passive-node {a.passive_node}: not one of {nodes}")
     try:
         injections = [Injection.parse(f, nodes) for f in a.fault]
     except ValueError as e:
@@ -69,7 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     vd = VirtualDrives(a.port, a.peer_port, a.fmu, (a.q0[0], a.q0[1]), a.assembly_mode, nodes,
                        profile, a.gear, (a.offsets[0], a.offsets[1]),
                        (a.polarity[0], a.polarity[1]), a.period, injections, events, a.late_delay,
-                       a.bit_rate, a.locked_pdo, a.bus_clock, a.tpdo_window)
+                       a.bit_rate, a.locked_pdo, a.bus_clock, a.tpdo_window, a.passive_node,
+                       AuxEncoder(a.passive_counts, a.passive_polarity, a.passive_offset,
+                                  a.passive_elbow))
     print("ready", flush=True)
     # The kernel may hand SIGTERM to any thread (the bus's, numpy's); the handler then waits for
     # the main thread to wake up, which a plain stop.wait() does not, until --max-time. The

@@ -116,11 +116,17 @@ class Plant:
         self.fmu.exitInitializationMode()
         self.t = 0.0
         self.out = [self.vars[n].valueReference for n in ("q[1]", "q[2]", "qd[1]", "qd[2]")]
+        self.passive = [self.vars[n].valueReference for n in ("phi[1]", "kappa")]
         self.tau = [self.vars[n].valueReference for n in ("tau[1]", "tau[2]")]
 
     def state(self) -> list[float]:
         """q1, q2, qd1, qd2."""
         return list(self.fmu.getReal(self.out))
+
+    def passive_side(self) -> tuple[float, float]:
+        """phi1 (distal link 1, what a passive-joint encoder reads) and kappa (the true mode)."""
+        phi1, kappa = self.fmu.getReal(self.passive)
+        return phi1, kappa
 
     def step(self, tau: tuple[float, float], h: float) -> None:
         self.fmu.setReal(self.tau, list(tau))
@@ -140,11 +146,13 @@ class Drive:
     """One CiA 402 drive: a canopen LocalNode plus its power stage and encoder."""
 
     def __init__(self, network: canopen.Network, node_id: int, profile: Profile, gear: float,
-                 offset: float, polarity: int, events: "EventLog", locked_pdo: int = 0) -> None:
+                 offset: float, polarity: int, events: "EventLog", locked_pdo: int = 0,
+                 aux: "AuxEncoder | None" = None) -> None:
         self.id = node_id
         self.profile = profile
         self.network = network
-        self.node = canopen.LocalNode(node_id, drive_dictionary(node_id, profile))
+        self.aux = aux  # the passive-joint encoder on its auxiliary input (0x60E4:1), if any
+        self.node = canopen.LocalNode(node_id, drive_dictionary(node_id, profile, aux is not None))
         network.add_node(self.node)
         self.counts_per_rad = profile.counts * gear / (2 * math.pi)
         self.gear = gear
@@ -158,7 +166,7 @@ class Drive:
         self.logged_cw: int | None = None
         self.tau = 0.0
         self.tpdos: list[dict[str, Any]] = []
-        self.held: tuple[float, float, int] | None = None  # tpdo-lag: q, qd, SYNC not yet answered
+        self.held: tuple[float, float, int, float] | None = None  # tpdo-lag: q, qd, SYNC, phi1
         self.homing_bits = 0                 # statusword bits 10/12/13 of the homing run (mode 6)
         self.consumer_fired = False          # the heartbeat consumer reacted (once per boot)
         self.last_rpdo: float | None = None  # time.monotonic() of the last RPDO1 (deadline monitor)
@@ -171,6 +179,13 @@ class Drive:
         if index == self.locked_pdo and subindex == 1 and struct.unpack("<I", data)[0] & 0x80000000:
             self.events.write("refused", node=self.id, object=f"0x{index:04X}:01", why="PDO locked")
             raise SdoAbortedError(0x08000020)  # cannot be stored: the default PDO stays valid
+        if 0x1A00 <= index <= 0x1A03 and 1 <= subindex <= 8:
+            entry = struct.unpack("<I", data)[0]
+            if entry and self.node.object_dictionary.get_variable(entry >> 16, (entry >> 8) & 0xFF) is None:
+                # CiA 301: object cannot be mapped to the PDO (here: the drive has no such object)
+                self.events.write("refused", node=self.id, object=f"0x{index:04X}:{subindex:02X}",
+                                  why=f"0x{entry:08X} not mappable")
+                raise SdoAbortedError(0x06040041)
         if 0x1800 <= index <= 0x1803 and subindex == 1 and not struct.unpack("<I", data)[0] & 0x40000000:
             # as some drives insist: a TPDO without bit 30 (no RTR) is refused
             self.events.write("refused", node=self.id, object=f"0x{index:04X}:01", why="RTR not disabled")
@@ -246,16 +261,19 @@ class Drive:
         permille = max(-limit, min(limit, int(rpdo["Target torque"].raw)))
         self.tau = self.polarity * permille * self.profile.rated_Nm * 1e-3 * self.gear
 
-    def values(self, q: float, qd: float) -> dict[int, int]:
-        """The mappable objects in the profile's units, by index."""
+    def values(self, q: float, qd: float, phi1: float = math.nan) -> dict[int, int]:
+        """The mappable objects in the profile's units, by index (0x60E4: phi1 through the
+        auxiliary encoder, when the drive has one)."""
         if math.isfinite(q) and math.isfinite(qd):
             pos = int(round(self.polarity * (q - self.offset) * self.counts_per_rad))
             vel = int(round(self.polarity * qd * self.gear * self.profile.velocity_per_rad_s))
         else:
             pos = vel = INVALID
         torque = int(round(self.polarity * self.tau / self.gear * 1e3 / self.profile.rated_Nm))
-        return {0x6041: self.statusword(), 0x6061: self.mode, 0x6064: pos, 0x606C: vel,
-                0x6077: torque}
+        v = {0x6041: self.statusword(), 0x6061: self.mode, 0x6064: pos, 0x606C: vel, 0x6077: torque}
+        if self.aux is not None:
+            v[0x60E4] = self.aux.counts(phi1)
+        return v
 
     def start_pdos(self) -> None:
         """NMT start: the TPDO configuration as it is in the dictionary now (the master's, or the
@@ -274,10 +292,11 @@ class Drive:
                                "map": entries, "last": None, "sent_at": -1e9})
         self.events.write("pdos", node=self.id, tpdos=[hex(p["cob"]) for p in self.tpdos])
 
-    def send_tpdos(self, q: float, qd: float, now: float, cyclic: bool = True, event: bool = True) -> None:
+    def send_tpdos(self, q: float, qd: float, now: float, cyclic: bool = True, event: bool = True,
+                   phi1: float = math.nan) -> None:
         """Synchronous TPDOs (cyclic) and the event-driven ones whose data changed (or whose
         event timer ran out), each within its inhibit time."""
-        v = self.values(q, qd)
+        v = self.values(q, qd, phi1)
         for p in self.tpdos:
             data = b"".join(
                 (v.get(e >> 16, 0) & ((1 << (e & 0xFF)) - 1)).to_bytes((e & 0xFF) // 8, "little")
@@ -292,6 +311,25 @@ class Drive:
                     continue
             p["last"], p["sent_at"] = data, now
             self.network.send_message(p["cob"], data)
+
+@dataclass
+class AuxEncoder:
+    """A passive-joint encoder on a drive's auxiliary input, in counts of 0x60E4:1: the angle
+    it reads is phi1, or phi1 - q1 on the elbow joint B1 (angle = offset + polarity x 2 pi x
+    counts / counts_per_rev, as the master converts it)."""
+    counts_per_rev: int
+    polarity: int = 1
+    offset: float = 0.0
+    elbow: bool = False
+
+    def angle(self, phi1: float, q1: float) -> float:
+        return phi1 - q1 if self.elbow else phi1
+
+    def counts(self, angle: float) -> int:
+        if not math.isfinite(angle):
+            return INVALID
+        return int(round(self.polarity * (angle - self.offset) * self.counts_per_rev / (2 * math.pi)))
+
 
 class EventLog:
     """JSON lines of what the drives did (state changes, NMT, faults), for the tests."""
@@ -317,7 +355,8 @@ class VirtualDrives:
                  offsets: tuple[float, float] = (0.0, 0.0), polarity: tuple[int, int] = (1, 1),
                  period: float = 1e-3, injections: list[Injection] | None = None,
                  events: IO[str] | None = None, late_delay: float = 0.3, bit_rate: float = 0.0,
-                 locked_pdo: int = 0, bus_clock: bool = False, tpdo_window: float = 0.5) -> None:
+                 locked_pdo: int = 0, bus_clock: bool = False, tpdo_window: float = 0.5,
+                 aux_node: int = 0, aux: AuxEncoder | None = None) -> None:
         from .profiles import PROFILES
         self.events = EventLog(events)
         self.plant = Plant(fmu, q0, assembly_mode)
@@ -333,7 +372,8 @@ class VirtualDrives:
         self.tpdo_window = tpdo_window  # bus clock: judged once both drives are enabled
         self.network = canopen.Network(self.bus)
         prof = profile or PROFILES["generic"]
-        self.drives = [Drive(self.network, n, prof, gear, off, pol, self.events, locked_pdo)
+        self.drives = [Drive(self.network, n, prof, gear, off, pol, self.events, locked_pdo,
+                             aux if n == aux_node else None)
                        for n, off, pol in zip(node_ids, offsets, polarity)]
         self.last_master_frame = 0.0   # time.monotonic() of the master's last frame
         self.master_heartbeat: dict[int, float] = {}  # producer id -> last heartbeat time
@@ -475,6 +515,7 @@ class VirtualDrives:
             now = time.monotonic()
             self._inject(t)
             q1, q2, v1, v2 = self.plant.state()
+            phi1, kappa = self.plant.passive_side()
             if self.bus.bus_clock:  # the window applies in the master's loop: drives enabled
                 self.bus.period = self._period()
                 enabled = all(d.state == ENABLED for d in self.drives)
@@ -483,12 +524,17 @@ class VirtualDrives:
                 d.on_sync(t, q)
                 if d.node.nmt.state != "OPERATIONAL":
                     continue
+                aux = d.aux.angle(phi1, q1) if d.aux is not None else math.nan
                 if f"nan:{d.id}" in self.active:
-                    q = qd = math.nan
+                    q = qd = aux = math.nan
+                if d.aux is not None:  # the ground truth next to what the encoder sends
+                    self.events.write("passive", sync=self.syncs, t=t, kappa=kappa, phi1=phi1,
+                                      angle=aux, counts=d.aux.counts(aux),
+                                      position=[x.values(qq, 0.0)[0x6064] for x, qq in zip(self.drives, (q1, q2))])
                 # a state change (injected fault, controlword) is an event: its TPDO leaves
                 # when it happens, before this SYNC's synchronous TPDOs
-                d.send_tpdos(q, qd, now, cyclic=False)
-                self._cyclic_tpdos(d, q, qd, now, t)
+                d.send_tpdos(q, qd, now, cyclic=False, phi1=aux)
+                self._cyclic_tpdos(d, q, qd, now, t, aux)
             for d in self.drives:
                 if d.state != FAULT:
                     d.latch_torque()
@@ -505,23 +551,24 @@ class VirtualDrives:
                     return inj
         return None
 
-    def _cyclic_tpdos(self, d: Drive, q: float, qd: float, now: float, t: float) -> None:
+    def _cyclic_tpdos(self, d: Drive, q: float, qd: float, now: float, t: float,
+                      phi1: float = math.nan) -> None:
         """This SYNC's synchronous TPDOs, as the injections say: lost, late, or (tpdo-lag) sent
         after the next SYNC, just before that SYNC's own (a drive one cycle behind, once)."""
         if d.held is not None:  # the lagging answer of the previous SYNC leaves first
-            hq, hqd, hsync = d.held
+            hq, hqd, hsync, hphi = d.held
             d.held = None
             self._trace(d, hq, hqd, t, hsync)
-            d.send_tpdos(hq, hqd, now, event=False)
+            d.send_tpdos(hq, hqd, now, event=False, phi1=hphi)
         if self._acting(d, "tpdo-loss") is not None:
             return
         if self._acting(d, "tpdo-lag") is not None:
-            d.held = (q, qd, self.syncs)
+            d.held = (q, qd, self.syncs, phi1)
             return
-        if self._late(d, q, qd):
+        if self._late(d, q, qd, phi1):
             return
         self._trace(d, q, qd, t, self.syncs)
-        d.send_tpdos(q, qd, now, event=False)
+        d.send_tpdos(q, qd, now, event=False, phi1=phi1)
 
     def _trace(self, d: Drive, q: float, qd: float, t: float, sampled: int) -> None:
         """Around a tpdo-loss / tpdo-lag injection: which SYNC's position each TPDO carried."""
@@ -530,19 +577,19 @@ class VirtualDrives:
             self.events.write("tpdo", node=d.id, sync=self.syncs, sampled=sampled,
                               position=d.values(q, qd)[0x6064])
 
-    def _late(self, d: Drive, q: float, qd: float) -> bool:
+    def _late(self, d: Drive, q: float, qd: float, phi1: float = math.nan) -> bool:
         """tpdo-late: send this cycle's TPDOs late_delay seconds late, for the injected cycles."""
         inj = self._acting(d, "tpdo-late")
         if inj is None:
             return False
-        timer = threading.Timer(self.late_delay, self._send_late, args=(d, q, qd))
+        timer = threading.Timer(self.late_delay, self._send_late, args=(d, q, qd, phi1))
         timer.start()
         self.late.append(timer)
         return True
 
-    def _send_late(self, d: Drive, q: float, qd: float) -> None:
+    def _send_late(self, d: Drive, q: float, qd: float, phi1: float) -> None:
         with self.lock:
-            d.send_tpdos(q, qd, time.monotonic(), event=False)
+            d.send_tpdos(q, qd, time.monotonic(), event=False, phi1=phi1)
 
     def _bus_clock_summary(self) -> dict[str, Any]:
         """Bus clock: each judged cycle's start-to-last-TPDO time (us), the late TPDOs."""

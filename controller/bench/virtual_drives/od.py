@@ -45,9 +45,10 @@ def _pdo_map(index: int, name: str, entries: list[int]) -> od.ODRecord:
     return r
 
 
-def drive_dictionary(node_id: int, profile: Profile) -> od.ObjectDictionary:
+def drive_dictionary(node_id: int, profile: Profile, aux_encoder: bool = False) -> od.ObjectDictionary:
     """The objects NOTES.md lists, communication and PDO parameters (4 RPDO/TPDO each, valid at
-    boot), identity, heartbeat consumer, fault reactions, units, and one vendor object."""
+    boot), identity, heartbeat consumer, fault reactions, units, and one vendor object; with
+    aux_encoder the additional position actual value 0x60E4:1 (an encoder on the auxiliary input)."""
     d = od.ObjectDictionary()
     d.node_id = node_id
     d.add_object(_var(0x1000, 0, "Device type", U32, "ro", profile.device_type))
@@ -97,4 +98,9 @@ def drive_dictionary(node_id: int, profile: Profile) -> od.ObjectDictionary:
         ("Highest sub-index", U8, "ro", 2), ("Interpolation time period value", U8, "rw", 1),
         ("Interpolation time index", I8, "rw", -3)])
     d.add_object(ip)
+    if aux_encoder:
+        aux = od.ODArray("Additional position actual value", 0x60E4)
+        aux.add_member(_var(0x60E4, 0, "Highest sub-index supported", U8, "ro", 1))
+        aux.add_member(_var(0x60E4, 1, "1st additional position actual value", I32, "ro", 0))
+        d.add_object(aux)
     return d
