@@ -405,6 +405,11 @@ const char *fbc_fault_message(const fbc_controller *ctrl);
 /** Measured absolute angle of distal link 1 (rad) for the next fbc_step (passive_sensor = 1). */
 void fbc_set_passive_angle(fbc_controller *ctrl, double phi1);
 
+/** The assembly mode a passive-joint reading phi1 (rad) means at joints q: the DGM branch whose
+ *  phi1 is closer (+1 on a tie); 0 when the DGM has no solution. *abs_kappa (may be NULL): |kappa|
+ *  of the +1 branch there. What fbc_step reads with passive_sensor = 1. */
+int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa);
+
 /** The assembly-mode estimator of the controller (its state after the last step). */
 const fbc_mode_estimator *fbc_get_mode_estimator(const fbc_controller *ctrl);
 

@@ -249,6 +249,15 @@ void fbc_reset(fbc_controller *c)
 
 void fbc_set_passive_angle(fbc_controller *c, double phi1) { c->phi1_meas = phi1; }
 
+int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa) {
+    double Cp[2], Cm[2], php[2], phm[2];
+    if (fb_dgm(par, q, 1, Cp, php) != FB_OK || fb_dgm(par, q, -1, Cm, phm) != FB_OK) return 0;
+    if (abs_kappa) *abs_kappa = fabs(fb_kappa(php));
+    const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
+    const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
+    return ep <= em ? 1 : -1;
+}
+
 const fbc_mode_estimator *fbc_get_mode_estimator(const fbc_controller *c) { return &c->est; }
 
 /* The failed-crossing fault with the hold reaction keeps driving the robot. */
@@ -383,7 +392,6 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
         o->mode_llr = m->llr;
     }
     if (g->passive_sensor) {
-        double Cp[2], Cm[2], php[2], phm[2];
         const double phi1 = c->phi1_meas;
         c->phi1_meas = NAN; /* one reading per step */
         if (!isfinite(phi1)) {
@@ -391,11 +399,10 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
                  "reading given with fbc_set_passive_angle)", t, phi1);
             return -1;
         }
-        if (fb_dgm(&g->model, q, 1, Cp, php) == FB_OK && fb_dgm(&g->model, q, -1, Cm, phm) == FB_OK) {
-            const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
-            const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
-            o->mode_sensor = ep <= em ? 1 : -1;
-            akap = fabs(fb_kappa(php));
+        double k = 0.0;
+        o->mode_sensor = fbc_passive_mode(&g->model, q, phi1, &k);
+        if (o->mode_sensor != 0) {
+            akap = k;
             *sure = akap > g->mode.certain_kappa; /* read: certain off the singularity */
         }
         if (g->mode_estimator && mode != 0 && o->mode_sensor != 0 && mode != o->mode_sensor)

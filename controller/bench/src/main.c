@@ -52,6 +52,15 @@ static int check_start(const bench_config *cfg, const bench_meas *m, const doubl
             return -1;
         }
     }
+    if (!m->has_pose && m->has_passive_angle) { /* cia402: the mode the passive encoder reads */
+        const int a = fbc_passive_mode(&cfg->ctrl.model, m->q, m->passive_angle, NULL);
+        if (a != am) {
+            snprintf(msg, len, "start pose mismatch: the passive-joint sensor reads assembly mode %+d (phi1 = "
+                     "%.6f rad), trajectory starts in %+d: drives not enabled (check [passive_sensor] polarity, "
+                     "offset, measures)", a, m->passive_angle, am);
+            return -1;
+        }
+    }
     if (m->has_pose) { /* the FMU also measures the passive side */
         int a = m->kappa >= 0 ? 1 : -1;
         if (a != am) {

@@ -16,7 +16,7 @@ import pytest
 
 from co_sim import trajectory_file
 
-from .harness import BENCH, base_config, drives_for, free_udp_ports, run_bench, write_toml
+from .harness import BENCH, base_config, drives_for, free_udp_ports, run_bench, start_row, write_toml
 
 FAULT_FAILED_CROSSING = 12
 COUNTS = 1 << 17  # a 17-bit passive encoder
@@ -243,20 +243,21 @@ def test_hil_mode_sensor_is_the_plants_true_mode(robust: Path, tmp_path: Path, m
     assert np.max(np.abs(rel - q1)) <= 2 * np.pi / COUNTS
 
 
-def test_hil_wrong_polarity_misreads_the_mode(crossing: Path, tmp_path: Path) -> None:
+def test_hil_wrong_polarity_refused_by_the_start_check(crossing: Path, tmp_path: Path) -> None:
     """The conversion matters: the config says +1 where the encoder counts against phi1. The
-    phi1 read is then not the plant's, the mode read is the other one, and the first step stops
-    on a failed crossing (fault 12) naming the sensor, at zero torque."""
+    phi1 read is then not the plant's and reads the other assembly mode: the start check
+    refuses (exit 4) before any drive is enabled, naming the sensor's reading."""
     cfg = _hil_sensor_config(polarity=1)
     with drives_for(tmp_path, cfg, crossing, DRIVES_SENSOR) as d:
         run = run_bench(write_toml(tmp_path / "hil.toml", cfg), crossing, tmp_path / "hil.csv")
-        d.stop()
-    assert run.returncode == 1, run.stderr
-    log = run.log()
-    start = np.sign(log["kappa_ref"][0])
-    assert log["fault_code"][0] == FAULT_FAILED_CROSSING and log["mode_sensor"][0] == -start, run.stderr
-    assert "passive-joint sensor" in next(ln for ln in run.stderr.splitlines() if "fault 12" in ln)
-    assert log["tau1"][-1] == 0.0 and log["tau2"][-1] == 0.0
+        events = d.stop()
+    assert run.returncode == 4, run.stderr
+    start = int(np.sign(start_row(crossing)[13]))
+    for w in (f"the passive-joint sensor reads assembly mode {-start:+d}", f"trajectory starts in {start:+d}",
+              "drives not enabled", "polarity"):
+        assert w in run.stderr, (w, run.stderr)
+    assert not run.log_path.exists()
+    assert not any(e["event"] == "state" and e["new"] == "Operation Enabled" for e in events)
 
 
 def test_dry_run_lists_the_passive_encoder(crossing: Path, tmp_path: Path) -> None:
