@@ -52,6 +52,15 @@ static int check_start(const bench_config *cfg, const bench_meas *m, const doubl
             return -1;
         }
     }
+    if (!m->has_pose && m->has_passive_angle) { /* cia402: the mode the passive encoder reads */
+        const int a = fbc_passive_mode(&cfg->ctrl.model, m->q, m->passive_angle, NULL);
+        if (a != am) {
+            snprintf(msg, len, "start pose mismatch: the passive-joint sensor reads assembly mode %+d (phi1 = "
+                     "%.6f rad), trajectory starts in %+d: drives not enabled (check [passive_sensor] polarity, "
+                     "offset, measures)", a, m->passive_angle, am);
+            return -1;
+        }
+    }
     if (m->has_pose) { /* the FMU also measures the passive side */
         int a = m->kappa >= 0 ? 1 : -1;
         if (a != am) {
@@ -340,8 +349,9 @@ int main(int argc, char **argv) {
                 bench_log_note(lg, note);
             }
             if (!done && phase == RUN) {
-                /* the backend reads the sensor when the config has one (it refuses to open
-                 * otherwise); a missing reading is NaN: the controller's non-finite fault */
+                /* both backends read the sensor when the config has one (the fmu one from the
+                 * plant, the cia402 one from 0x60E4); a missing reading is NaN: the controller's
+                 * non-finite fault */
                 if (cfg.ctrl.passive_sensor) fbc_set_passive_angle(ctrl, m.has_passive_angle ? m.passive_angle : NAN);
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);
                 memcpy(tau, out.tau, sizeof tau); /* zero on a controller fault */
