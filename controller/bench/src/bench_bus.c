@@ -102,18 +102,25 @@ int bench_bus_budget_compute(const bench_cia402_config *c, double period, bench_
                  "time of at least the period");
         return -1;
     }
-    char note[64];
+    char note[64], fix[128];
+    /* what would fit: the window must hold the TPDOs, the rest of the period the RPDOs */
+    const double w_min = b->window_s / period, w_max = 1.0 - b->after_s / period;
+    if (w_min <= w_max)
+        snprintf(fix, sizeof fix, "; it fits with tpdo_window in [%.3f, %.3f]", w_min, w_max);
+    else
+        snprintf(fix, sizeof fix, "; no tpdo_window fits this layout at this rate and bit rate");
     if (b->window_s > b->window_limit_s) {
         snprintf(msg, msg_len, "SYNC to the last TPDO takes up to %.0f us at %.0f kbit/s (SYNC, %d TPDOs on SYNC, "
                  "%d on change, %d drive heartbeats in one window, %s layout%s), more than tpdo_window x period = "
-                 "%.0f us", b->window_s * 1e6, c->bit_rate * 1e-3, n_cyclic, n_event, n_hb,
-                 c->pdo_layout ? "full" : "compact", passive_note(c, note, sizeof note), b->window_limit_s * 1e6);
+                 "%.0f us%s", b->window_s * 1e6, c->bit_rate * 1e-3, n_cyclic, n_event, n_hb,
+                 c->pdo_layout ? "full" : "compact", passive_note(c, note, sizeof note), b->window_limit_s * 1e6,
+                 fix);
         return -1;
     }
     if (b->after_s > b->after_limit_s) {
         snprintf(msg, msg_len, "the RPDOs and the master heartbeat take %.0f us at %.0f kbit/s after the TPDO "
-                 "window, more than the %.0f us between the window's end (tpdo_window = %g) and the next SYNC",
-                 b->after_s * 1e6, c->bit_rate * 1e-3, b->after_limit_s * 1e6, c->tpdo_window);
+                 "window, more than the %.0f us between the window's end (tpdo_window = %g) and the next SYNC%s",
+                 b->after_s * 1e6, c->bit_rate * 1e-3, b->after_limit_s * 1e6, c->tpdo_window, fix);
         return -1;
     }
     if (b->load > b->load_limit) {

@@ -161,10 +161,12 @@ BAD = {
     "cia402 over budget, default window": (_cia(tpdo_window=0.7),
                                            ["[cia402] pdo_layout: the bus does not fit the cycle", "720 us",
                                             "3 TPDOs on SYNC", "passive encoder 0x60E4:01 in TPDO3 of node 1",
-                                            "tpdo_window x period = 700 us"]),
+                                            "tpdo_window x period = 700 us",
+                                            "it fits with tpdo_window in [0.720, 0.745]"]),
     "cia402 over budget, 500 kbit/s": (_cia(bit_rate=500000), ["the bus does not fit the cycle", "1440 us",
                                                                "passive encoder 0x60E4:01 in TPDO3 of node 1"]),
-    "cia402 over budget, full layout": (_cia(pdo_layout="full"), ["the bus does not fit the cycle", "760 us"]),
+    "cia402 over budget, full layout": (_cia(pdo_layout="full"), ["the bus does not fit the cycle", "760 us",
+                                                                  "no tpdo_window fits this layout"]),
 }
 
 

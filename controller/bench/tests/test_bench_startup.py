@@ -65,7 +65,8 @@ def test_over_budget_layout_refused_before_the_bus(crossing: Path, tmp_path: Pat
     the window counts 4 on-change TPDOs per drive in it (1135 us); at 500 kbit/s it takes
     1250 us."""
     for keys, words in (({"pdo_layout": "full", "tpdo_window": 0.5},
-                         ["665 us", "more than tpdo_window x period = 500 us"]),
+                         ["665 us", "more than tpdo_window x period = 500 us",
+                          "it fits with tpdo_window in [0.665, "]),
                         ({"status_inhibit": "0.2 ms"}, ["1135 us", "8 on change"]),
                         ({"bit_rate": 500000}, ["1250 us"])):
         cfg = base_config("cia402", "free")
