@@ -4,13 +4,32 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import shutil
+
 import numpy as np
 import pytest
+from fmpy import extract
 
 sys.path.insert(0, str(Path(__file__).parent))  # the helper module plant.py
 
 import fivebar_params  # noqa: E402
 from controller import binding  # noqa: E402
+
+
+CONTROLLER_FMUS = {2: binding.REPO / "build" / "fmu" / "FiveBarController.fmu",
+                   3: binding.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"}
+
+
+@pytest.fixture(scope="module")
+def controller_fmus_unzipped():
+    """Both controller FMUs extracted, by FMI version (removed after the module)."""
+    for p in CONTROLLER_FMUS.values():
+        if not p.exists():
+            pytest.fail(f"{p} missing: run `make build`")
+    dirs = {v: Path(extract(str(p))) for v, p in CONTROLLER_FMUS.items()}
+    yield dirs
+    for d in dirs.values():
+        shutil.rmtree(d, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

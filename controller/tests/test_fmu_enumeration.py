@@ -6,24 +6,23 @@ output in FMI 2 and FMI 3 (simulate_fmu), and FMI 3 gives it through fmi3GetInt6
 from __future__ import annotations
 
 import re
-import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from controller import binding as b
+from conftest import CONTROLLER_FMUS
 from plant import fmi2_callbacks
 
-FMUS = {2: b.REPO / "build" / "fmu" / "FiveBarController.fmu",
-        3: b.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"}
+FMUS = CONTROLLER_FMUS
 HEADER = b.REPO / "controller" / "include" / "fivebar_controller.h"
 
 
@@ -41,14 +40,8 @@ def c_crossing_states() -> list[tuple[str, int]]:
 
 
 @pytest.fixture(scope="module")
-def unzipped():
-    for p in FMUS.values():
-        if not p.exists():
-            pytest.fail(f"{p} missing: run `make build`")
-    dirs = {v: Path(extract(str(p))) for v, p in FMUS.items()}
-    yield dirs
-    for d in dirs.values():
-        shutil.rmtree(d, ignore_errors=True)
+def unzipped(controller_fmus_unzipped):
+    return controller_fmus_unzipped
 
 
 def xml_root(version: int) -> ET.Element:

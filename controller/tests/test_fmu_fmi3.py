@@ -4,23 +4,21 @@ same torques as the FMI 2.0 FMU and the binding for the same measurements, the s
 to bad input, and the String parameter trajectory.file."""
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from controller import binding as b
-from conftest import quintic_rows
+from conftest import CONTROLLER_FMUS, quintic_rows
 from plant import fmi2_callbacks
 
-FMUS = {2: b.REPO / "build" / "fmu" / "FiveBarController.fmu",
-        3: b.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"}
+FMUS = CONTROLLER_FMUS
 INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
 REALS = ("tau[1]", "tau[2]", "tauDemand[1]", "tauDemand[2]", "blendWeight", "qRef[1]", "qRef[2]",
          "qdRef[1]", "qdRef[2]", "kappa", "error[1]", "error[2]")
@@ -30,14 +28,8 @@ B = ((0.03, 0.115), (-0.02, 0.12))  # another one
 
 
 @pytest.fixture(scope="module")
-def unzipped():
-    for p in FMUS.values():
-        if not p.exists():
-            pytest.fail(f"{p} missing: run `make build`")
-    dirs = {v: Path(extract(str(p))) for v, p in FMUS.items()}
-    yield dirs
-    for d in dirs.values():
-        shutil.rmtree(d, ignore_errors=True)
+def unzipped(controller_fmus_unzipped):
+    return controller_fmus_unzipped
 
 
 def write_csv(path: Path, rows: np.ndarray) -> Path:

@@ -127,6 +127,18 @@ def run_bench(config: Path, trajectory: Path, log: Path, timeout: float = RUN_TI
     return Run(p.returncode, p.stderr, log)
 
 
+def assert_config_refused(cfg: dict[str, dict[str, Any]], words: list[str], trajectory: Path,
+                          tmp: Path) -> None:
+    """The bench refuses cfg at load (exit 2), naming the file and each of words, and writes no log."""
+    path = write_toml(tmp / "bad.toml", cfg)
+    run = run_bench(path, trajectory, tmp / "never.csv")
+    assert run.returncode == 2, run.stderr
+    assert str(path) in run.stderr
+    for w in words:
+        assert w in run.stderr, (w, run.stderr)
+    assert not (tmp / "never.csv").exists()
+
+
 def start_row(trajectory: Path) -> np.ndarray:
     for ln in trajectory.read_text().splitlines():
         if ln and not ln.startswith("#") and not ln.startswith("t,"):

@@ -13,7 +13,7 @@ import fivebar_params
 from co_sim import trajectory_file
 from controller.binding import ModeEstimator
 
-from .harness import base_config, run_bench, write_toml
+from .harness import assert_config_refused, base_config, run_bench, write_toml
 
 FAULT_FAILED_CROSSING = 12
 
@@ -127,10 +127,4 @@ BAD_ESTIMATOR = {
 @pytest.mark.parametrize("name", sorted(BAD_ESTIMATOR))
 def test_bad_estimator_key_rejected_naming_it(crossing: Path, tmp_path: Path, name: str) -> None:
     cfg, words = BAD_ESTIMATOR[name]
-    path = write_toml(tmp_path / "bad.toml", cfg)
-    run = run_bench(path, crossing, tmp_path / "never.csv")
-    assert run.returncode == 2, run.stderr
-    assert str(path) in run.stderr
-    for w in words:
-        assert w in run.stderr, (w, run.stderr)
-    assert not (tmp_path / "never.csv").exists()
+    assert_config_refused(cfg, words, crossing, tmp_path)

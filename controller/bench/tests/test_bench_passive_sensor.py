@@ -16,7 +16,7 @@ import pytest
 
 from co_sim import trajectory_file
 
-from .harness import BENCH, base_config, drives_for, free_udp_ports, run_bench, start_row, write_toml
+from .harness import BENCH, assert_config_refused, base_config, drives_for, free_udp_ports, run_bench, start_row, write_toml
 
 FAULT_FAILED_CROSSING = 12
 COUNTS = 1 << 17  # a 17-bit passive encoder
@@ -173,13 +173,7 @@ BAD = {
 @pytest.mark.parametrize("name", sorted(BAD))
 def test_bad_passive_sensor_config_rejected_naming_it(crossing: Path, tmp_path: Path, name: str) -> None:
     cfg, words = BAD[name]
-    path = write_toml(tmp_path / "bad.toml", cfg)
-    run = run_bench(path, crossing, tmp_path / "never.csv")
-    assert run.returncode == 2, run.stderr
-    assert str(path) in run.stderr
-    for w in words:
-        assert w in run.stderr, (w, run.stderr)
-    assert not (tmp_path / "never.csv").exists()
+    assert_config_refused(cfg, words, crossing, tmp_path)
 
 
 def _hil_sensor_config(polarity: int = -1, offset: float = 0.3, measures: str = "absolute") -> dict:

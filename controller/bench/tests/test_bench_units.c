@@ -404,6 +404,25 @@ static int fake_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
     *f = u->q[u->head++ % 16];
     return 1;
 }
+/* A master on the fake bus u for the config cfg (file cia402.toml, the test's changes made):
+ * both drives with the layout and the fresh bits of their cyclic TPDOs, as cia402_start sets them. */
+static void fake_master(cia402_master *m, fake_bus *u, const bench_cia402_config *cfg) {
+    memset(u, 0, sizeof *u);
+    memset(m, 0, sizeof *m);
+    u->base.send = fake_send;
+    u->base.recv = fake_recv;
+    m->bus = &u->base;
+    m->cfg = *cfg;
+    m->period = 1e-3;
+    for (int i = 0; i < 2; ++i) {
+        m->d[i].node = i + 1;
+        bench_pdo_layout_of(&m->cfg, i, &m->d[i].layout);
+        for (int k = 0; k < m->d[i].layout.n_tpdo; ++k)
+            if (m->d[i].layout.tpdo[k].on_sync) m->d[i].fresh_need |= 1u << k;
+        m->d[i].last_heartbeat_ns = bench_now_ns();
+    }
+}
+
 static void push_tpdo1(fake_bus *u, int node, int32_t position) {
     bench_can_frame f = {.id = 0x180u + (unsigned)node, .len = 8};
     for (int i = 0; i < 4; ++i) f.data[i] = (uint8_t)((uint32_t)position >> (8 * i));
@@ -418,19 +437,9 @@ static void test_cycle_tags(void) {
     CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
     static fake_bus u;
     static cia402_master m;
-    memset(&u, 0, sizeof u);
-    memset(&m, 0, sizeof m);
-    u.base.send = fake_send;
-    u.base.recv = fake_recv;
-    m.bus = &u.base;
-    m.cfg = c.cia402;
-    m.period = 1e-3;
-    for (int i = 0; i < 2; ++i) {
-        m.d[i].node = i + 1;
-        m.d[i].fresh_need = 1;
-        bench_pdo_layout_of(&m.cfg, i, &m.d[i].layout);
-        m.d[i].last_heartbeat_ns = bench_now_ns();
-    }
+    fake_master(&m, &u, &c.cia402);
+    CHECK(m.d[0].fresh_need == 1 && m.d[1].fresh_need == 1, "fresh bits %u %u", m.d[0].fresh_need,
+          m.d[1].fresh_need);
     const int64_t win = 200000; /* 200 us */
     /* cycle 1: both in the window */
     CHECK(cia402_sync(&m, msg, sizeof msg) == 0, "sync: %s", msg);
@@ -483,24 +492,11 @@ static void test_cycle_tags_passive(void) {
     CHECK(bench_config_load(BENCH_SOURCE_DIR "/cia402.toml", &c, msg, sizeof msg) == 0, "cia402.toml: %s", msg);
     static fake_bus u;
     static cia402_master m;
-    memset(&u, 0, sizeof u);
-    memset(&m, 0, sizeof m);
-    u.base.send = fake_send;
-    u.base.recv = fake_recv;
-    m.bus = &u.base;
-    m.cfg = c.cia402;
-    m.cfg.node_id[0] = 1;
-    m.cfg.node_id[1] = 2;
-    m.cfg.passive_node = 1;
-    m.cfg.passive_sub = 1;
-    m.period = 1e-3;
-    for (int i = 0; i < 2; ++i) {
-        m.d[i].node = i + 1;
-        bench_pdo_layout_of(&m.cfg, i, &m.d[i].layout);
-        for (int k = 0; k < m.d[i].layout.n_tpdo; ++k)
-            if (m.d[i].layout.tpdo[k].on_sync) m.d[i].fresh_need |= 1u << k;
-        m.d[i].last_heartbeat_ns = bench_now_ns();
-    }
+    c.cia402.node_id[0] = 1;
+    c.cia402.node_id[1] = 2;
+    c.cia402.passive_node = 1;
+    c.cia402.passive_sub = 1;
+    fake_master(&m, &u, &c.cia402);
     CHECK(m.d[0].fresh_need == 5 && m.d[1].fresh_need == 1, "fresh bits %u %u", m.d[0].fresh_need, m.d[1].fresh_need);
     const int64_t win = 200000;
     bench_can_frame tpdo3 = {.id = 0x381, .len = 4, .data = {0x39, 0x30, 0, 0}}; /* 12345 */
