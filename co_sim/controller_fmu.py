@@ -14,7 +14,7 @@ from fivebar_params import Params
 
 from .fmu import Fmu, FmuError
 
-INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle")
+INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle", "tauApplied[1]", "tauApplied[2]")
 # in the order of master.STEP_FIELDS
 OUTPUTS = ("tauDemand[1]", "tauDemand[2]", "qRef[1]", "qRef[2]", "qdRef[1]", "qdRef[2]",
            "ee.xRef", "ee.yRef", "kappaRef", "blendWeight", "faultCode", "modeEstimate",
@@ -53,6 +53,7 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
                       "modeCertainMargin": e["certain_margin"],
                       "modeCertainHorizon": e["certain_horizon"],
                       "passiveSensor": bool(e.get("passive_sensor", False)),
+                      "modeAppliedTorque": bool(e.get("applied_torque", False)),
                       "failedCrossingReaction": {"stop": 0, "hold": 1}[e["reaction"]]})
     for i in (1, 2):
         start.update({f"kp[{i}]": wn * wn, f"kd[{i}]": 2 * zeta * wn, f"tauMax[{i}]": settings["tau_max"]})
@@ -68,6 +69,7 @@ class FmuController:
                  period: float, start_time: float) -> None:
         self.period = period
         self.phi1 = 0.0  # passiveAngle: read by the FMU only when passiveSensor is true
+        self.tau_applied = (0.0, 0.0)  # tauApplied: read only when modeAppliedTorque is true
         if not Path(trajectory).is_file():
             raise FmuError(f"trajectory {trajectory} for {fmu}: does not exist")
         try:
@@ -77,11 +79,15 @@ class FmuController:
             raise FmuError(f"{e} (its trajectory.file is {trajectory})") from None
 
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple:
-        return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2, self.phi1)))
+        return tuple(self.fmu.step(t, self.period, (q1, q2, qd1, qd2, self.phi1) + self.tau_applied))
 
     def set_passive_angle(self, phi1: float) -> None:
         """The passive-joint sensor's reading for the next step (the FMU's passiveAngle)."""
         self.phi1 = phi1
+
+    def set_applied_torque(self, tau1: float, tau2: float) -> None:
+        """The torque that acted on the plant over the last period (the FMU's tauApplied)."""
+        self.tau_applied = (tau1, tau2)
 
     def close(self) -> None:
         self.fmu.free()

@@ -31,8 +31,10 @@ PLANT_FMU = {2: FMU_DIR / "FiveBar.fmu", 3: FMU_DIR / "FiveBar-fmi3.fmu"}
 # the controller FMU of the plant's FMI version (the same model source and variable table)
 CONTROLLER_FMUS = {2: FMU_DIR / "FiveBarController.fmu", 3: FMU_DIR / "FiveBarController-fmi3.fmu"}
 CONTROLLER_FMU = CONTROLLER_FMUS[2]
+# tauApplied: the torque that acted over the last step (after the drive's saturation and any
+# scripted loss), what a drive reports as its torque actual value
 PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual",
-                 "phi[1]")
+                 "phi[1]", "tauApplied[1]", "tauApplied[2]")
 PLANT_INPUTS = ("tau[1]", "tau[2]")
 FEXT_INPUTS = ("fext.x", "fext.y")  # only when a scenario scripts them
 # What every controller adapter returns from step(), in this order.
@@ -61,6 +63,8 @@ class ControllerAdapter(Protocol):
     def step(self, t: float, q1: float, q2: float, qd1: float, qd2: float) -> tuple: ...
 
     def set_passive_angle(self, phi1: float) -> None: ...
+
+    def set_applied_torque(self, tau1: float, tau2: float) -> None: ...
 
     def close(self) -> None: ...
 
@@ -119,7 +123,8 @@ class BindingController:
                                          "delay_steps": e["delay_steps"],
                                          "fit_extra": int(e["fit_extra"]),
                                          "confirm": e["confirm"],
-                                         "certain_kappa": e["certain_kappa"]},
+                                         "certain_kappa": e["certain_kappa"],
+                                         "applied_torque": int(e["applied_torque"])},
                                    mode_ref_margin=e["ref_margin"],
                                    mode_certain_margin=e["certain_margin"],
                                    mode_certain_horizon=e["certain_horizon"],
@@ -139,6 +144,10 @@ class BindingController:
     def set_passive_angle(self, phi1: float) -> None:
         """The passive-joint sensor's reading for the next step."""
         self.ctrl.set_passive_angle(phi1)
+
+    def set_applied_torque(self, tau1: float, tau2: float) -> None:
+        """The torque that acted on the plant over the last period, for the next step."""
+        self.ctrl.set_applied_torque((tau1, tau2))
 
     def close(self) -> None:
         self.ctrl = None  # type: ignore[assignment]
@@ -214,10 +223,12 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
         for k in range(n_steps + 1):
             if k:
                 t += h  # accumulated as an FMU does (t + h), so every part sees the same t
-            q1, q2, qd1, qd2, x, yy, kappa, resid, phi1 = y
+            q1, q2, qd1, qd2, x, yy, kappa, resid, phi1, ta1, ta2 = y
             m1, m2, v1, v2 = enc.measure(q1, q2, qd1, qd2)
             if settings["estimator"]["passive_sensor"]:
                 ctrl.set_passive_angle(phi1)
+            if settings["estimator"]["applied_torque"]:
+                ctrl.set_applied_torque(ta1, ta2)
             c = ctrl.step(t, m1, m2, v1, v2)
             fault = c[10]
             # sent this sample: the clipped demand (zero on a fault, as the controller does,

@@ -57,7 +57,8 @@ class FbParams(C.Structure):
 class FbcModeConfig(C.Structure):
     _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
                 ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_extra", C.c_int),
-                ("confirm", C.c_int), ("certain_kappa", C.c_double)]
+                ("confirm", C.c_int), ("certain_kappa", C.c_double),
+                ("applied_torque", C.c_int)]
 
 
 class FbcModeOutput(C.Structure):
@@ -69,7 +70,7 @@ class FbcModeOutput(C.Structure):
 REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
 CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
 MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_extra",
-               "confirm", "certain_kappa")
+               "confirm", "certain_kappa", "applied_torque")
 
 
 class FbcConfig(C.Structure):
@@ -153,6 +154,7 @@ def lib() -> C.CDLL:
         "fbc_fault_message": (cp, [C.c_void_p]),
         "fbc_fault_name": (cp, [C.c_int]),
         "fbc_set_passive_angle": (None, [C.c_void_p, C.c_double]),
+        "fbc_set_applied_torque": (None, [C.c_void_p, D2]),
         "fbc_mode_config_default": (FbcModeConfig, []),
         "fbc_mode_config_check": (C.c_int, [P(FbcModeConfig), cp, sz]),
         "fbc_mode_estimator_size": (sz, []),
@@ -434,7 +436,8 @@ def mode_config_to_c(mode: dict) -> FbcModeConfig:
                               f"(known: {', '.join(MODE_FIELDS)})")
     c = lib().fbc_mode_config_default()
     for k, v in mode.items():
-        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_extra", "confirm") else float(v))
+        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_extra", "confirm", "applied_torque")
+                   else float(v))
     return c
 
 
@@ -617,6 +620,11 @@ class Controller:
     def set_passive_angle(self, phi1: float) -> None:
         """The passive-joint sensor's phi1 (rad) for the next step (passive_sensor on)."""
         lib().fbc_set_passive_angle(self._h, float(phi1))
+
+    def set_applied_torque(self, tau: Sequence[float]) -> None:
+        """The torque (N.m) that acted on the plant over the interval ending at the next step's t
+        (the drives' torque actual value), for the estimator with mode.applied_torque on."""
+        lib().fbc_set_applied_torque(self._h, D2(float(tau[0]), float(tau[1])))
 
     @property
     def fault(self) -> int:

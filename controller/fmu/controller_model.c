@@ -39,6 +39,7 @@ typedef struct {
     fbc_controller *ctrl;
     double t, q[2], qd[2];
     double phi1;      /* passiveAngle: the passive-joint sensor's reading */
+    double tau_applied[2]; /* tauApplied: the measured torque of the last step */
     int pending;      /* inputs set since the last control step */
     int last_fault;   /* fault already logged */
     fbc_output out;
@@ -47,7 +48,7 @@ typedef struct {
 /* What an FMU state holds besides the controller's own state. */
 typedef struct {
     unsigned magic;
-    double t, q[2], qd[2], phi1;
+    double t, q[2], qd[2], phi1, tau_applied[2];
     int pending, last_fault;
     fbc_output out;
 } saved;
@@ -62,6 +63,8 @@ static double *real_ptr(model *m, uint32_t vr)
     case FBC_VR_QD_1: return &m->qd[0];
     case FBC_VR_QD_2: return &m->qd[1];
     case FBC_VR_PASSIVEANGLE: return &m->phi1;
+    case FBC_VR_TAUAPPLIED_1: return &m->tau_applied[0];
+    case FBC_VR_TAUAPPLIED_2: return &m->tau_applied[1];
     case FBC_VR_KP_1: return &c->kp[0];
     case FBC_VR_KP_2: return &c->kp[1];
     case FBC_VR_KD_1: return &c->kd[0];
@@ -113,6 +116,7 @@ static void control_step(model *m)
     if (!m->ctrl || !m->pending) return;
     m->pending = 0;
     if (m->cfg.passive_sensor) fbc_set_passive_angle(m->ctrl, m->phi1);
+    if (m->cfg.mode.applied_torque) fbc_set_applied_torque(m->ctrl, m->tau_applied);
     fbc_step(m->ctrl, m->t, m->q, m->qd, &m->out);
     if (m->out.fault && !m->last_fault)
         fmu_logf(m->env, FMU_WARNING, FMU_LOG_WARNING, "t = %g: controller fault %d: %s", m->t,
@@ -129,7 +133,9 @@ static fmu_status set_real(void *mv, uint32_t vr, double v)
         return FMU_ERROR;
     }
     *p = v;
-    if ((vr >= FBC_VR_Q_1 && vr <= FBC_VR_QD_2) || vr == FBC_VR_PASSIVEANGLE) m->pending = 1; /* an input */
+    if ((vr >= FBC_VR_Q_1 && vr <= FBC_VR_QD_2) || vr == FBC_VR_PASSIVEANGLE ||
+        vr == FBC_VR_TAUAPPLIED_1 || vr == FBC_VR_TAUAPPLIED_2)
+        m->pending = 1; /* an input */
     return FMU_OK;
 }
 
@@ -164,6 +170,10 @@ static fmu_status set_boolean(void *mv, uint32_t vr, int v)
     }
     if (vr == FBC_VR_PASSIVESENSOR) {
         m->cfg.passive_sensor = v ? 1 : 0;
+        return FMU_OK;
+    }
+    if (vr == FBC_VR_MODEAPPLIEDTORQUE) {
+        m->cfg.mode.applied_torque = v ? 1 : 0;
         return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Boolean", vr);
@@ -247,6 +257,7 @@ static fmu_status get_boolean(void *mv, uint32_t vr, int *v)
     case FBC_VR_BLEND: *v = m->cfg.blend; return FMU_OK;
     case FBC_VR_MODEESTIMATOR: *v = m->cfg.mode_estimator; return FMU_OK;
     case FBC_VR_PASSIVESENSOR: *v = m->cfg.passive_sensor; return FMU_OK;
+    case FBC_VR_MODEAPPLIEDTORQUE: *v = m->cfg.mode.applied_torque; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a Boolean", vr);
     return FMU_ERROR;
@@ -391,8 +402,8 @@ static fmu_status state_save(void *mv, void *buf)
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "no FMU state before exitInitializationMode");
         return FMU_ERROR;
     }
-    saved s = {STATE_MAGIC, m->t, {m->q[0], m->q[1]}, {m->qd[0], m->qd[1]}, m->phi1, m->pending,
-               m->last_fault, m->out};
+    saved s = {STATE_MAGIC, m->t, {m->q[0], m->q[1]}, {m->qd[0], m->qd[1]}, m->phi1,
+               {m->tau_applied[0], m->tau_applied[1]}, m->pending, m->last_fault, m->out};
     s.out.fault_message = NULL;
     memcpy(buf, &s, sizeof s);
     fbc_state_save(m->ctrl, (char *)buf + sizeof s);
@@ -414,6 +425,7 @@ static fmu_status state_restore(void *mv, const void *buf)
     memcpy(m->q, s.q, sizeof m->q);
     memcpy(m->qd, s.qd, sizeof m->qd);
     m->phi1 = s.phi1;
+    memcpy(m->tau_applied, s.tau_applied, sizeof m->tau_applied);
     m->pending = s.pending;
     m->last_fault = s.last_fault;
     m->out = s.out;

@@ -199,6 +199,10 @@ typedef struct {
                            (the bound adds 3x the largest |kappa| step of the last 3 samples, so a
                            sign change between two samples is not missed); above it since the mode
                            was last known, the mode is certain; in (0, kappa_band), default 0.02 */
+    int applied_torque; /* 1: the torque argument of fbc_mode_update is the measured torque that
+                           acted over the interval ending at t (a drive's "torque actual value",
+                           CiA 402 0x6077), used as is; 0: it is the previous command, delayed
+                           by delay_steps; default 0 */
 } fbc_mode_config;
 
 /** Estimate after one sample. */
@@ -242,10 +246,11 @@ int fbc_mode_config_check(const fbc_mode_config *cfg, char *msg, size_t msg_len)
 void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0);
 
 /** One sample: measured q at time t and the torque commanded at the previous sample (the
- *  estimator delays it by cfg.delay_steps to get what acted on the plant). model: the
+ *  estimator delays it by cfg.delay_steps to get what acted on the plant), or with
+ *  cfg.applied_torque = 1 the measured torque that acted over (previous sample, t]. model: the
  *  controller's parameters. No allocation. Returns the estimate (owned by e). */
 const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
-                                       const double q[2], const double tau_cmd_prev[2]);
+                                       const double q[2], const double tau[2]);
 
 /** sizeof(fbc_mode_estimator), for bindings that allocate it. */
 size_t fbc_mode_estimator_size(void);
@@ -404,6 +409,12 @@ const char *fbc_fault_message(const fbc_controller *ctrl);
 
 /** Measured absolute angle of distal link 1 (rad) for the next fbc_step (passive_sensor = 1). */
 void fbc_set_passive_angle(fbc_controller *ctrl, double phi1);
+
+/** Measured torque (N.m) that acted on the plant over the interval ending at the next fbc_step's
+ *  t (the drives' "torque actual value", CiA 402 0x6077, read with q), for the estimator when
+ *  mode.applied_torque = 1: it replaces the delayed command history (a drive at its limit or
+ *  losing torque applies less than was commanded). Needed before every step then. */
+void fbc_set_applied_torque(fbc_controller *ctrl, const double tau[2]);
 
 /** The assembly mode a passive-joint reading phi1 (rad) means at joints q: the DGM branch whose
  *  phi1 is closer (+1 on a tie); 0 when the DGM has no solution. *abs_kappa (may be NULL): |kappa|

@@ -24,6 +24,7 @@ struct fbc_controller {
     fbc_mode_estimator est;
     double last_tau[2]; /* torque output of the previous step (the estimator's input) */
     double phi1_meas;  /* passive-joint sensor reading for the next step (NaN: none given) */
+    double tau_meas[2]; /* applied torque for the next step (mode.applied_torque; NaN: none) */
     unsigned long disagreements;
     int holding;       /* hold reaction active */
     double hold_q[2], hold_C[2], hold_kappa;
@@ -242,12 +243,19 @@ void fbc_reset(fbc_controller *c)
     fbc_mode_init(&c->est, &c->cfg.mode, c->start_mode);
     c->last_tau[0] = c->last_tau[1] = 0.0;
     c->phi1_meas = NAN;
+    c->tau_meas[0] = c->tau_meas[1] = NAN;
     c->disagreements = 0;
     c->holding = 0;
     for (int i = 0; i < KAPPA_HIST; i++) c->akap[i] = c->akap_t[i] = NAN;
 }
 
 void fbc_set_passive_angle(fbc_controller *c, double phi1) { c->phi1_meas = phi1; }
+
+void fbc_set_applied_torque(fbc_controller *c, const double tau[2])
+{
+    c->tau_meas[0] = tau[0];
+    c->tau_meas[1] = tau[1];
+}
 
 int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa) {
     double Cp[2], Cm[2], php[2], phm[2];
@@ -382,7 +390,20 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
     *sure = 0;
     double akap = NAN; /* measured |kappa| (the same on both branches) */
     if (g->mode_estimator) {
-        const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, c->last_tau);
+        const double *tau = c->last_tau;
+        if (g->mode.applied_torque) {
+            tau = c->tau_meas;
+            const int ok = isfinite(tau[0]) && isfinite(tau[1]);
+            if (!ok) {
+                TRIP(c, FBC_FAULT_NONFINITE_MEAS, "t = %g: mode.applied_torque = 1 but the applied "
+                     "torque = (%g, %g) (no finite reading given with fbc_set_applied_torque)", t,
+                     tau[0], tau[1]);
+                c->tau_meas[0] = c->tau_meas[1] = NAN;
+                return -1;
+            }
+        }
+        const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, tau);
+        c->tau_meas[0] = c->tau_meas[1] = NAN; /* one reading per step */
         akap = m->abs_kappa;
         mode = m->mode;
         *sure = mode != 0 && m->certain;

@@ -22,7 +22,11 @@
  * prediction leaves unexplained measures the model's torque offset per axis (friction,
  * payload): recursive least squares with forgetting (CALIB_GAIN per sample). It is
  * frozen from the band on and added, identical, to the torque of both hypotheses, whose fits
- * are then plain (no free parameter that could absorb the other branch's dynamics). */
+ * are then plain (no free parameter that could absorb the other branch's dynamics).
+ *
+ * applied_torque = 1: the torque is the drives' measured one over the interval ending at t, not
+ * the delayed command: a torque lost or clipped on its way to the plant then misleads neither
+ * hypothesis. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,6 +81,11 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
     if (c->fit_extra < 0 || c->fit_extra > 3) {
         snprintf(msg, n, "mode.fit_extra = %d: must be 0 (none), 1 (gain), 2 (acceleration) or 3 "
                  "(calibrated offset)", c->fit_extra);
+        return -1;
+    }
+    if (c->applied_torque != 0 && c->applied_torque != 1) {
+        snprintf(msg, n, "mode.applied_torque = %d: must be 0 (command history) or 1 (measured)",
+                 c->applied_torque);
         return -1;
     }
     if (!isfinite(c->certain_kappa) || !(c->certain_kappa > 0.0) ||
@@ -311,16 +320,18 @@ static void update_certainty(fbc_mode_estimator *e, double akap)
 }
 
 const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
-                                       const double q[2], const double tau_cmd_prev[2])
+                                       const double q[2], const double tau[2])
 {
     const fbc_mode_config *g = &e->cfg;
     const int cap = FBC_MODE_RING;
-    /* the torque that acted on the plant over the interval ending now: the command of
-     * delay_steps samples before the previous one (the ring holds the last delay_steps + 1) */
+    /* the torque that acted on the plant over the interval ending now: measured (applied_torque),
+     * else the command of delay_steps samples before the previous one (the ring holds the last
+     * delay_steps + 1) */
     memmove(e->cmd[1], e->cmd[0], sizeof e->cmd[0] * (size_t)g->delay_steps);
-    e->cmd[0][0] = tau_cmd_prev[0];
-    e->cmd[0][1] = tau_cmd_prev[1];
-    const double tau_applied[2] = {e->cmd[g->delay_steps][0], e->cmd[g->delay_steps][1]};
+    e->cmd[0][0] = tau[0];
+    e->cmd[0][1] = tau[1];
+    const int d = g->applied_torque ? 0 : g->delay_steps;
+    const double tau_applied[2] = {e->cmd[d][0], e->cmd[d][1]};
 
     double C[2], phi[2];
     const int reach = fb_dgm(model, q, 1, C, phi) == FB_OK;

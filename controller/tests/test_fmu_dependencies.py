@@ -1,6 +1,6 @@
-"""The controller FMU's ModelStructure: every output declares its dependency on the five
-inputs q[1..2], qd[1..2], passiveAngle (FMI 2 and 3), and that is true at run time for the
-motion inputs (the sensor is off by default): at one communication point, with no doStep,
+"""The controller FMU's ModelStructure: every output declares its dependency on the seven
+inputs q[1..2], qd[1..2], passiveAngle, tauApplied[1..2] (FMI 2 and 3), and that is true at
+run time for the motion inputs (the sensors are off by default): at one communication point, with no doStep,
 the outputs follow the inputs last set and equal those of an instance that saw only those
 inputs."""
 from __future__ import annotations
@@ -17,13 +17,13 @@ from plant import fmi2_callbacks
 
 FMU2 = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 FMU3 = b.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"
-INPUTS = ["q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle"]
-MOTION = INPUTS[:4]  # the passive-joint sensor is off by default
+INPUTS = ["q[1]", "q[2]", "qd[1]", "qd[2]", "passiveAngle", "tauApplied[1]", "tauApplied[2]"]
+MOTION = INPUTS[:4]  # the passive-joint sensor and the applied torque are off by default
 COUNTERS = {"steps"}  # counts control steps: one more per new set of inputs, by design
 
 
 @pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
-def test_every_output_declares_the_five_inputs(path):
+def test_every_output_declares_the_seven_inputs(path):
     md = read_model_description(str(path))
     outs = md.outputs
     assert {u.variable.name for u in outs} == \

@@ -29,6 +29,7 @@ static void test_settings(void)
     b = c; b.mode.sigma_q = -1; tu_expect_bad_config(&b, "mode.sigma_q = -1");
     b = c; b.mode.decide_llr = 0; tu_expect_bad_config(&b, "mode.decide_llr = 0");
     b = c; b.mode.fit_extra = 4; tu_expect_bad_config(&b, "mode.fit_extra = 4");
+    b = c; b.mode.applied_torque = 2; tu_expect_bad_config(&b, "mode.applied_torque = 2");
     b = c; b.mode.certain_kappa = 0; tu_expect_bad_config(&b, "mode.certain_kappa = 0");
     b = c; b.mode.certain_kappa = 0.15; tu_expect_bad_config(&b, "mode.certain_kappa = 0.15");
     b = c; b.mode_certain_margin = -1; tu_expect_bad_config(&b, "mode_certain_margin = -1");
@@ -39,15 +40,17 @@ static void test_settings(void)
 
 static double quantize(double q, double res) { return res > 0 ? round(q / res) * res : q; }
 
-/* The library's own plant model under a constant command received `delay` samples late,
- * RK4 at 0.1 ms, sampled at 1 kHz with a 17-bit encoder; the estimator beside it. Returns the
- * number of samples whose decided estimate differed from the true mode; *final the last
- * estimate, *crossed whether the true mode changed. */
+/* The library's own plant model under a constant command received `delay` samples late (plus
+ * `unknown`, a torque the command does not contain), RK4 at 0.1 ms, sampled at 1 kHz with a
+ * 17-bit encoder; the estimator beside it, given the command (applied = 0) or the torque that
+ * acted over the last interval (applied = 1, mode.applied_torque). Returns the number of
+ * samples whose decided estimate differed from the true mode; *final the last estimate,
+ * *crossed whether the true mode changed. */
 static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
 
 static int run_plant_offset(const fb_params *par, int mode0, const double tau[2],
-                            const double unknown[2], int delay, int n, int fit_extra, int *final,
-                            int *crossed, int *max_state)
+                            const double unknown[2], int delay, int n, int fit_extra, int applied,
+                            int *final, int *crossed, int *max_state)
 {
     const double res = 2 * M_PI / 131072.0, h = 1e-3;
     const double C0[2] = {0.0, 0.12};
@@ -63,16 +66,17 @@ static int run_plant_offset(const fb_params *par, int mode0, const double tau[2]
     fbc_mode_config mc = fbc_mode_config_default();
     mc.delay_steps = delay;
     mc.fit_extra = fit_extra;
+    mc.applied_torque = applied;
     fbc_mode_estimator e;
     fbc_mode_init(&e, &mc, mode0);
-    double line[8][2] = {{0}};
+    double line[8][2] = {{0}}, acted[2] = {0, 0}; /* acted: over the last interval */
     int wrong = 0;
     *max_state = 0;
     int was_in_band = 0;
     for (int k = 0; k < n; k++) {
         const double qm[2] = {quantize(p[0], res), quantize(p[1], res)};
         const double prev[2] = {k ? tau[0] : 0.0, k ? tau[1] : 0.0};
-        const fbc_mode_output *o = fbc_mode_update(&e, par, k * h, qm, prev);
+        const fbc_mode_output *o = fbc_mode_update(&e, par, k * h, qm, applied ? acted : prev);
         if (o->state == FBC_CROSS_IN_BAND && !was_in_band)
             memcpy(offset_at_band, o->tau_offset, sizeof offset_at_band);
         was_in_band |= o->state == FBC_CROSS_IN_BAND;
@@ -88,6 +92,8 @@ static int run_plant_offset(const fb_params *par, int mode0, const double tau[2]
         for (int i = delay; i > 0; i--) { line[i][0] = line[i - 1][0]; line[i][1] = line[i - 1][1]; }
         line[0][0] = tau[0] + unknown[0]; line[0][1] = tau[1] + unknown[1];
         const double ta[2] = {line[delay][0], line[delay][1]};
+        acted[0] = ta[0];
+        acted[1] = ta[1];
         for (int s = 0; s < 10; s++) { /* RK4 on (p, pd) */
             double k1[8], k2[8], k3[8], k4[8], x[8], a[4];
             const double dt = h / 10;
@@ -114,7 +120,7 @@ static int run_plant(const fb_params *par, int mode0, const double tau[2], int d
                      int fit_extra, int *final, int *crossed, int *max_state)
 {
     const double none[2] = {0, 0};
-    return run_plant_offset(par, mode0, tau, none, delay, n, fit_extra, final, crossed, max_state);
+    return run_plant_offset(par, mode0, tau, none, delay, n, fit_extra, 0, final, crossed, max_state);
 }
 
 /* fit_extra = 3: a torque offset the estimator is not told of (friction of the plant) is
@@ -125,7 +131,7 @@ static void test_calibrated_offset(const fb_params *par)
     int final, crossed, st;
     const double tq[2] = {0.1, -0.1}, unknown[2] = {0.01, 0.01};
     for (int m = -1; m <= 1; m += 2) {
-        int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, &final, &crossed, &st);
+        int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, 0, &final, &crossed, &st);
         CHECK(crossed, "mode %d: the torques must cross", m);
         /* measured: within 17 % at the band (the estimator's discretization and the 17-bit
          * quantization against the RK4 plant) */
@@ -135,11 +141,62 @@ static void test_calibrated_offset(const fb_params *par)
         CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED,
               "calibrated, mode %d: %d wrong samples, final %d, state %d", m, wrong, final, st);
         /* without calibration it has nothing: the offset stays 0 */
-        wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 0, &final, &crossed, &st);
+        wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, &final, &crossed, &st);
         CHECK(offset_end[0] == 0.0 && offset_end[1] == 0.0, "fit_extra 0 calibrates nothing");
         /* measured: the plain fit is fooled by the offset from mode -1 (217 wrong samples) */
         if (m < 0) CHECK(wrong > 0, "plain fit with the unknown offset, mode -1: never wrong?");
     }
+}
+
+/* mode.applied_torque: where the command is not what acted (the same unknown torque that fools
+ * the plain fit from the command history above), the measured applied torque decides right,
+ * both modes, plain and calibrated fits, whatever the delay of the command (not used). */
+static fbc_trajectory *rest_reference(const fb_params *par);
+
+static void test_applied_torque(const fb_params *par)
+{
+    int final, crossed, st;
+    const double tq[2] = {0.1, -0.1}, unknown[2] = {0.01, 0.01};
+    for (int m = -1; m <= 1; m += 2) {
+        for (int fit = 0; fit <= 3; fit += 3)
+            for (int d = 0; d <= 2; d += 2) {
+                const int wrong = run_plant_offset(par, m, tq, unknown, d, 400, fit, 1, &final,
+                                                   &crossed, &st);
+                CHECK(crossed, "mode %d: the torques must cross", m);
+                CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED, "applied torque, "
+                      "mode %d fit %d delay %d: %d wrong samples, final %d, state %d", m, fit, d,
+                      wrong, final, st);
+            }
+        /* the same data with the command history: fooled (measured 217 wrong samples from -1) */
+        if (m < 0)
+            CHECK(run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, &final, &crossed, &st) > 0,
+                  "command history with the unknown torque, mode -1: never wrong?");
+    }
+    /* in the controller: a missing reading is a named measurement fault */
+    fbc_trajectory *tr = rest_reference(par);
+    fbc_config c = fbc_config_default();
+    c.mode_estimator = 1;
+    c.mode.applied_torque = 1;
+    fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
+    CHECK(ctl != NULL, "create: %s", msg);
+    double r[FBC_TRAJ_COLS];
+    fbc_trajectory_row(tr, 0, r);
+    const double q[2] = {r[7], r[8]}, qd[2] = {0, 0}, zero[2] = {0, 0}, bad[2] = {0, NAN};
+    fbc_output o;
+    CHECK(fbc_step(ctl, 0.0, q, qd, &o) == FBC_FAULT_NONFINITE_MEAS &&
+          strstr(o.fault_message, "mode.applied_torque"), "missing reading: %d %s", o.fault,
+          o.fault_message);
+    fbc_reset(ctl);
+    fbc_set_applied_torque(ctl, zero);
+    CHECK(fbc_step(ctl, 0.0, q, qd, &o) == 0, "reading given: fault %d %s", o.fault, o.fault_message);
+    /* one reading per step: the next step without one trips */
+    CHECK(fbc_step(ctl, 1e-3, q, qd, &o) == FBC_FAULT_NONFINITE_MEAS, "reading reused");
+    fbc_reset(ctl);
+    fbc_set_applied_torque(ctl, bad);
+    CHECK(fbc_step(ctl, 0.0, q, qd, &o) == FBC_FAULT_NONFINITE_MEAS &&
+          strstr(o.fault_message, "nan"), "non-finite reading: %d %s", o.fault, o.fault_message);
+    fbc_destroy(ctl);
+    fbc_trajectory_free(tr);
 }
 
 static void test_estimator_on_model_data(const fb_params *par)
@@ -361,6 +418,7 @@ int main(void)
     test_settings();
     test_estimator_on_model_data(&par);
     test_calibrated_offset(&par);
+    test_applied_torque(&par);
     test_certain_rule_and_precedence(&par);
     test_passive_sensor_and_reactions(&par);
     test_estimator_in_controller(&par);
