@@ -2,7 +2,8 @@
 
 Each cause of failure in a "barely crosses" and a "falls back" version, on the robust
 trajectory + multi-model CTC scenario (its model error), with the estimator on (reaction:
-stop) and, for comparison, off. Ground truth is the plant's true kappa. Then false alarms
+stop; the estimator settings of robust-multimodel-estimator.toml, the Monte Carlo's) and, for
+comparison, off. Ground truth is the plant's true kappa. Then false alarms
 over a Monte Carlo of nominal crossings (experiment 4's draws, estimator on).
 
     python -m co_sim.failed_crossings --out results/failed_crossings [--montecarlo-samples N]
@@ -68,15 +69,16 @@ WIDE_FOLLOWING_ERROR = 1.0  # rad: the following-error fault out of the way (wha
 def case_scenario(case: Case, estimator: bool, passive_sensor: bool = False,
                   following_error_max: float | None = None, **settings: Any) -> sc.Scenario:
     """The base scenario with the case's changes, its scripted disturbances and the estimator
-    (following_error_max: the controller's limit of fault 5 instead of the scenario's)."""
+    (the Monte Carlo scenario's estimator settings, overridden by settings; following_error_max:
+    the controller's limit of fault 5 instead of the scenario's)."""
     base = sc.load(BASE)
     raw = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.raw.items()}
     for section, values in case.changes.items():
         raw.setdefault(section, {}).update(values)
     if following_error_max is not None:
         raw.setdefault("controller", {})["following_error_max"] = following_error_max
-    raw["estimator"] = {"enabled": estimator, "reaction": "stop", "passive_sensor": passive_sensor,
-                        **settings}
+    raw["estimator"] = {**sc.load(MC_SCENARIO).raw["estimator"], "enabled": estimator,
+                        "reaction": "stop", "passive_sensor": passive_sensor, **settings}
     dist = []
     if case.push_N:
         f = case.push_N * singular_direction_at_crossing(base)
@@ -296,11 +298,15 @@ def main(argv: list[str] | None = None) -> int:
                         "acceleration, 3 calibrated torque offset")
     p.add_argument("--certain-margin", type=float,
                    help="reference past kappa = 0 that trips fault 12 when the mode is certain")
+    p.add_argument("--applied-torque", action=argparse.BooleanOptionalAction, default=None,
+                   help="the estimator takes the measured applied torque (the plant's tauApplied), "
+                        "not its delayed commands (default: the scenario's)")
     p.add_argument("--montecarlo-scenario", type=Path, default=MC_SCENARIO,
                    help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")
     a = p.parse_args(argv)
     over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra),
-                              ("certain_margin", a.certain_margin)) if v is not None}
+                              ("certain_margin", a.certain_margin),
+                              ("applied_torque", a.applied_torque)) if v is not None}
     section(a.out, a.montecarlo_samples, a.montecarlo_scenario, **over)
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0

@@ -642,7 +642,8 @@ def fault_name(code: int) -> str:
 
 class ModeEstimator:
     """The assembly-mode estimator alone (fbc_mode_*): feed it measured q and the previous
-    torque command, sample by sample."""
+    torque command (applied_torque = 1: the measured torque that acted over the interval ending
+    at t), sample by sample."""
 
     def __init__(self, mode0: int, params: Params | None = None, **settings: float) -> None:
         self._cfg = mode_config_to_c(settings)

@@ -40,9 +40,10 @@ def test_with_estimator_the_failed_crossing_is_detected(runs):
     k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
     assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1, "the estimate is the true mode"
     assert log["mode_conf"][k] > 0.99
-    # measured (experiment 6): 120 ms with the default fit (free constant acceleration), 27 ms
-    # with the plain fit (fit_extra = 0), which gives false alarms under friction errors
-    assert sm["failed_crossing_latency_ms"] is not None and sm["failed_crossing_latency_ms"] <= 150.0
+    # measured (experiment 6): 27 ms with the scenario's calibrated fit + measured applied
+    # torque (and the plain fit, which gives false alarms under friction errors), 120 ms with the
+    # library's default fit (free constant acceleration)
+    assert sm["failed_crossing_latency_ms"] is not None and sm["failed_crossing_latency_ms"] <= 40.0
     # never the full model of the wrong mode: while the robot is in +1 and the reference in -1
     # the model weight is 0 (simplified model) until the stop
     wrong = (np.sign(log["kappa"][:k]) == 1) & (np.sign(log["kappa_ref"][:k]) == -1)
@@ -175,3 +176,39 @@ def test_certain_margin_exceeds_the_lead_of_crossings_that_succeed(case):
     log = simulate(s).log
     assert np.sign(log["kappa"][-1]) == np.sign(log["kappa_ref"][-1]), "it crosses"
     assert fc.certain_lead(log, s.estimator["certain_kappa"]) < s.estimator["certain_margin"]
+
+
+def test_a_torque_loss_misleads_the_command_history_not_the_measured_torque():
+    """Axis 1 loses its torque for 30 ms at the crossing (the robot lags, then crosses late):
+    the calibrated fit on the estimator's own delayed commands believes the commanded torque
+    acted and names a failed crossing while the robot is in the reference's mode (a false
+    alarm); fed the torque that reached the plant (the plant's tauApplied, applied_torque), it
+    does not."""
+    runs = {}
+    for applied in (False, True):
+        s = fc.case_scenario(LATE, True, fit_extra=3, applied_torque=applied)
+        runs[applied] = (r := simulate(s)).log, r.summary
+    log, sm = runs[False]
+    lost = (log["tau1_applied"] == 0.0) & (log["tau1"] != 0.0)
+    assert lost.sum() >= 25, "the command is not what acted for ~30 samples"
+    assert sm["failed_crossing_detected"] is True
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert np.sign(log["kappa"][k]) == np.sign(log["kappa_ref"][k]), "a false alarm"
+    log, sm = runs[True]
+    assert sm["failed_crossing_detected"] is False
+    assert not np.any(log["fault_code"] == FAULT_FAILED_CROSSING)
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_controller_fmu_takes_the_applied_torque_as_the_library(fmi_version):
+    """The FMU's tauApplied inputs (modeAppliedTorque = true) give the binding's outputs step by
+    step, on the torque-loss case where the applied torque differs from the command."""
+    s = fc.case_scenario(LATE, True, fit_extra=3, applied_torque=True) \
+        .with_changes("plant", fmi_version=fmi_version)
+    assert s.estimator["applied_torque"] is True
+    log_b, log_f = simulate(s).log, simulate(s, implementation="fmu").log
+    for c in ("mode_est", "mode_conf", "crossing_state", "fault_code", "tau1", "tau2"):
+        np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
+    # not the command history: the same run on the commands differs (the loss misleads it)
+    log_c = simulate(s.with_changes("estimator", applied_torque=False), implementation="fmu").log
+    assert not np.array_equal(log_c["fault_code"], log_f["fault_code"])

@@ -129,3 +129,23 @@ def test_stale_measurement_on_the_reference_speed(params):
             assert "the same in 21 readings in a row while |qd" in ctrl.step(0.0, rows[0, 7:9], (0, 0)).fault_message
         else:
             assert set(faults) == {0}
+
+
+def test_applied_torque_reading(params):
+    """mode.applied_torque = 1: a reading before every step (set_applied_torque), else a named
+    measurement fault; a non-finite reading too."""
+    tr = b.Trajectory.from_array(quintic_rows(params, (-0.02, 0.13), (0.03, 0.115), 0.3), params)
+    cfg = b.Config.default(params).with_changes(mode_estimator=True, mode={"applied_torque": 1})
+    assert b.Config.default(params).mode["applied_torque"] == 0
+    ctrl = b.Controller(cfg, tr)
+    r = tr.rows()[0]
+    out = ctrl.step(0.0, r[7:9], r[9:11])
+    assert out.fault == 1 and "mode.applied_torque = 1" in out.fault_message
+    ctrl.reset()
+    ctrl.set_applied_torque((0.0, 0.0))
+    assert ctrl.step(0.0, r[7:9], r[9:11]).fault == 0
+    ctrl.set_applied_torque((math.inf, 0.0))
+    out = ctrl.step(0.001, r[7:9], r[9:11])
+    assert out.fault == 1 and "(inf, 0)" in out.fault_message
+    with pytest.raises(b.ControllerError, match="mode.applied_torque = 3"):
+        cfg.with_changes(mode={"applied_torque": 3}).to_c()

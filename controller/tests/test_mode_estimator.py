@@ -126,6 +126,35 @@ def test_a_wrong_torque_delay_is_noticed(plant_dir):
     assert run(3) < 0.5 * run(0)
 
 
+def test_measured_applied_torque_replaces_the_delay(plant_dir):
+    """mode.applied_torque = 1, fed the plant's tauApplied read after each step (the torque
+    that acted over the interval ending at the next sample): the same fits as the command told
+    with the right delay (3 samples here), without being told it; the command told delay 0 is
+    worse. The sample the reading belongs to matters: fed one sample late, it is worse too."""
+    def run(delay_told: int, applied: int, late: int = 0) -> float:
+        p = make_plant(plant_dir, 2)
+        p.init({"encoder.countsPerRev": 131072})
+        e = ModeEstimator(1, delay_steps=delay_told, fit_extra=0, applied_torque=applied)
+        line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
+        acted = [(0.0, 0.0)] * (late + 1)  # tauApplied readings, newest last
+        for k in range(200):
+            t = k * H
+            o = e.update(t, (p.get("q[1]"), p.get("q[2]")), acted[0] if applied else prev)
+            rss.append(o.rss[0])
+            prev = (0.05, -0.05) if (k // 20) % 2 == 0 else (-0.05, 0.05)
+            line.append(prev)
+            a = line.pop(0)
+            p.set({"tau[1]": a[0], "tau[2]": a[1]})
+            p.step(t, H)
+            acted = acted[1:] + [(p.get("tauApplied[1]"), p.get("tauApplied[2]"))]
+        p.free()
+        return float(np.mean(rss[50:]))
+    told = run(3, 0)
+    assert run(0, 1) == pytest.approx(told, rel=1e-9)
+    assert run(0, 1) < 0.5 * run(0, 0)
+    assert run(0, 1) < 0.5 * run(0, 1, late=1)
+
+
 def test_bad_settings_are_named():
     with pytest.raises(ControllerError, match="mode.window = 2"):
         ModeEstimator(1, window=2)
@@ -133,3 +162,5 @@ def test_bad_settings_are_named():
         ModeEstimator(1, kappa_band=1.5)
     with pytest.raises(ControllerError, match="unknown estimator setting"):
         ModeEstimator(1, windows=20)
+    with pytest.raises(ControllerError, match="mode.applied_torque = 2"):
+        ModeEstimator(1, applied_torque=2)
