@@ -31,8 +31,11 @@ extern "C" {
  *   3: stale-measurement supervision, fbc_config.stale_steps/stale_qd_min;
  *   4: stale check on the reference speed, stale_qd_ref_min, on by default;
  *   5: assembly-mode estimator fbc_mode_*, failed-crossing supervision and reaction,
- *      passive-joint sensor; fields appended to fbc_config and fbc_output). */
-#define FBC_API_VERSION 5
+ *      passive-joint sensor; fields appended to fbc_config and fbc_output;
+ *   6: measured applied torque for the estimator: fbc_mode_config.applied_torque (appended
+ *      to fbc_mode_config, which fbc_config embeds: rebuild against this header),
+ *      fbc_set_applied_torque). */
+#define FBC_API_VERSION 6
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256

@@ -105,6 +105,8 @@ def _estimator(**keys: Any) -> dict:
 
 BAD_ESTIMATOR = {
     "unknown key": (_estimator(windw=20), ["[estimator] windw", "unknown key", "window"]),
+    # the measured applied torque (0x6077) is not implemented on the bench: refused, not ignored
+    "applied torque": (_estimator(applied_torque=True), ["[estimator] applied_torque", "unknown key"]),
     "window range": (_estimator(window=3), ["[estimator] window = 3", "out of range [4, 200]"]),
     "window type": (_estimator(window=20.5), ["[estimator] window = 20.5", "must be an integer"]),
     "enabled type": (_estimator(enabled="yes"), ["[estimator] enabled", "true or false"]),
