@@ -151,6 +151,7 @@ def test_measured_applied_torque_replaces_the_delay(plant_dir):
         return float(np.mean(rss[50:]))
     told = run(3, 0)
     assert run(0, 1) == pytest.approx(told, rel=1e-9)
+    assert run(3, 1) == pytest.approx(told, rel=1e-9), "delay_steps is not applied to a reading"
     assert run(0, 1) < 0.5 * run(0, 0)
     assert run(0, 1) < 0.5 * run(0, 1, late=1)
 
