@@ -85,8 +85,11 @@ def test_sigint_at_several_instants_gives_old_or_new_never_a_mix(previous, tmp_p
         d = tmp_path / f"i{k}"
         d.mkdir()
         out, old = _fresh_copy(previous, d)
+        # SIGINT at its default in the child, as a terminal gives it: a test run started in the
+        # background (`make test &`) has it ignored, and an ignored SIGINT is inherited
         p = subprocess.Popen([sys.executable, "-m", "co_sim", "run", str(ROBUST), "--out", str(out)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         assert p.stderr is not None
         first = p.stderr.readline()          # "[ 0.00 s] scenario ..."
         if delay is not None:
