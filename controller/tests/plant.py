@@ -48,6 +48,17 @@ def fmi2_callbacks(messages: list[str]) -> fmi2.fmi2CallbackFunctions:
     return cb
 
 
+def fmi2_slave(md, unzip_dir, name: str, messages: list[str], t0: float = 0.0) -> FMU2Slave:
+    """An FMI 2 instance of the extracted FMU, set up at t0, its log collected in messages (the
+    callbacks kept alive with the instance, see fmi2_callbacks)."""
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip_dir),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    fmu.fivebar_callbacks = fmi2_callbacks(messages)
+    fmu.instantiate(callbacks=fmu.fivebar_callbacks)
+    fmu.setupExperiment(startTime=t0)
+    return fmu
+
+
 class Plant:
     """One plant instance started at (q0, qd0) in an assembly mode."""
 
@@ -59,12 +70,8 @@ class Plant:
         md = read_model_description(str(PLANT_FMU))
         self._dir = extract(str(PLANT_FMU))
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
         self.messages: list[str] = []
-        self._callbacks = fmi2_callbacks(self.messages)  # kept alive with the instance
-        self.fmu.instantiate(callbacks=self._callbacks)
-        self.fmu.setupExperiment(startTime=t0)
+        self.fmu = fmi2_slave(md, self._dir, "plant", self.messages, t0)
         start = {PARAMS[k]: float(getattr(params, k)) for k in PARAMS}
         if tau_max is not None:
             start["drive.tauMax"] = tau_max

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from controller import binding as b
 from conftest import quintic_rows
-from plant import Plant, closed_loop, fmi2_callbacks
+from plant import Plant, closed_loop, fmi2_slave
 
 FMU = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 
@@ -38,11 +37,7 @@ class ControllerFmu:
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
         self.messages: list[str] = []
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ctrl")
-        self._callbacks = fmi2_callbacks(self.messages)  # kept alive with the instance
-        self.fmu.instantiate(callbacks=self._callbacks)
-        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu = fmi2_slave(md, self.dir, "ctrl", self.messages)
         for name, v in (start or {}).items():
             if self.types[name] == "Integer":
                 self.fmu.setInteger([self.vr[name]], [int(v)])

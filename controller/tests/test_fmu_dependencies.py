@@ -10,10 +10,9 @@ from pathlib import Path
 
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
 
 from controller import binding as b
-from plant import fmi2_callbacks
+from plant import fmi2_slave
 
 FMU2 = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 FMU3 = b.REPO / "build" / "fmu" / "FiveBarController-fmi3.fmu"
@@ -39,13 +38,9 @@ def test_every_output_declares_the_seven_inputs(path):
 
 def test_outputs_are_constant_in_initialization_mode(unzipped):
     md = read_model_description(str(unzipped))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="init")
     messages: list[str] = []
-    cb = fmi2_callbacks(messages)
-    fmu.instantiate(callbacks=cb)
+    fmu = fmi2_slave(md, unzipped, "init", messages)
     try:
-        fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         vr = {v.name: v.valueReference for v in md.modelVariables}
         outs = [v.valueReference for v in md.modelVariables
@@ -65,11 +60,7 @@ class Ctrl:
         self.md = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[str] = []
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ctrl")
-        self._cb = fmi2_callbacks(self.messages)  # kept alive with the instance
-        self.fmu.instantiate(callbacks=self._cb)
-        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu = fmi2_slave(md, unzipped, "ctrl", self.messages)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 

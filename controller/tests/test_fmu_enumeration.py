@@ -14,13 +14,12 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from controller import binding as b
 from conftest import CONTROLLER_FMUS
-from plant import fmi2_callbacks
+from plant import fmi2_slave
 
 FMUS = CONTROLLER_FMUS
 HEADER = b.REPO / "controller" / "include" / "fivebar_controller.h"
@@ -113,11 +112,7 @@ def _instance(version: int, unzipdir: Path):
         fmu.instantiate(logMessage=lambda env, status, cat, msg: messages.append(msg.decode()))
         fmu.enterInitializationMode(startTime=0.0)
     else:
-        fmu = FMU2Slave(**kw)
-        cb = fmi2_callbacks(messages)
-        fmu.instantiate(callbacks=cb)
-        fmu._keep_callbacks = cb
-        fmu.setupExperiment(startTime=0.0)
+        fmu = fmi2_slave(md, unzipdir, "enum", messages)
         fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)

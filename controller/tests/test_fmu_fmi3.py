@@ -10,13 +10,12 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from controller import binding as b
 from conftest import CONTROLLER_FMUS, quintic_rows
-from plant import fmi2_callbacks
+from plant import fmi2_slave
 
 FMUS = CONTROLLER_FMUS
 INPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]")
@@ -63,10 +62,7 @@ class Ctrl:
             self.fmu = FMU3Slave(**kw)
             self.fmu.instantiate(logMessage=self._log3)
         else:
-            self.fmu = FMU2Slave(**kw)
-            self._cb = fmi2_callbacks(self.messages)  # kept alive with the instance
-            self.fmu.instantiate(callbacks=self._cb)
-            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu = fmi2_slave(md, unzipdir, "ctrl", self.messages)
         for name, v in (start or {}).items():
             t = self.types[name]
             if t in ("Integer", "Int32"):

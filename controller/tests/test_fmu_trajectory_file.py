@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
 from controller import binding as b
 from conftest import quintic_rows
-from plant import fmi2_callbacks
+from plant import fmi2_slave
 
 FMU = b.REPO / "build" / "fmu" / "FiveBarController.fmu"
 A = ((-0.02, 0.13), (0.03, 0.115))  # the motion of the default trajectory (default_trajectory.py)
@@ -56,11 +55,7 @@ class Ctrl:
     def __init__(self, md, unzipped: Path):
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[str] = []
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ctrl")
-        self._cb = fmi2_callbacks(self.messages)  # kept alive with the instance
-        self.fmu.instantiate(callbacks=self._cb)
-        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu = fmi2_slave(md, unzipped, "ctrl", self.messages)
 
     def set_file(self, value: str | None) -> None:
         self.fmu.setString([self.vr["trajectory.file"]], [value])
