@@ -22,6 +22,20 @@ FAULT_FAILED_CROSSING = 12
 COUNTS = 1 << 17  # a 17-bit passive encoder
 
 
+def assert_reads_the_true_mode(sensor: np.ndarray, kappa: np.ndarray, log: dict, n: int) -> None:
+    """The run crosses; the sensor is read at every step, and where the two branches are a few
+    counts apart (|kappa| well above the encoder's resolution) it is the plant's mode (sign of
+    its true kappa; at the singularity itself either is right); the controller takes it
+    (confidence 1) with the estimator off."""
+    assert np.sign(kappa[0]) != np.sign(kappa[-1]), "the run crosses"
+    assert np.all(np.abs(sensor) == 1)
+    clear = np.abs(kappa) > 1e-3
+    assert np.count_nonzero(~clear) < 5
+    np.testing.assert_array_equal(sensor[clear], np.sign(kappa[clear]))
+    np.testing.assert_array_equal(log["mode_est"][:n][clear], sensor[clear])
+    assert np.all(log["mode_conf"][:n] == 1.0)
+
+
 def sensor_config(counts: int = COUNTS, **estimator: Any) -> dict:
     cfg = base_config("fmu", "free")
     cfg["estimator"] = {"passive_sensor": True, **estimator}
@@ -41,16 +55,7 @@ def test_mode_sensor_is_the_plants_true_mode(robust: Path, tmp_path: Path) -> No
     log = run.log()
     n = controller_rows(log, robust)
     sensor, kappa = log["mode_sensor"][:n], log["kappa"][:n]  # kappa: the plant's (fmu backend)
-    assert np.sign(kappa[0]) != np.sign(kappa[-1]), "the run crosses"
-    # read at every step; where the two branches are a few counts apart (|kappa| well above the
-    # encoder's resolution) it is the plant's mode; at the singularity itself either is right
-    assert np.all(np.abs(sensor) == 1)
-    clear = np.abs(kappa) > 1e-3
-    assert np.count_nonzero(~clear) < 5
-    np.testing.assert_array_equal(sensor[clear], np.sign(kappa[clear]))
-    # the controller takes the sensor's mode (confidence 1) with the estimator off
-    np.testing.assert_array_equal(log["mode_est"][:n][clear], sensor[clear])
-    assert np.all(log["mode_conf"][:n] == 1.0)
+    assert_reads_the_true_mode(sensor, kappa, log, n)
 
 
 def test_without_the_sensor_mode_sensor_is_zero(robust: Path, tmp_path: Path) -> None:
@@ -225,13 +230,7 @@ def test_hil_mode_sensor_is_the_plants_true_mode(robust: Path, tmp_path: Path, m
     truth = plant_truth(events, log)
     n = controller_rows(log, robust)
     kappa, sensor = truth["kappa"][:n], log["mode_sensor"][:n]
-    assert np.sign(kappa[0]) != np.sign(kappa[-1]), "the plant crosses"
-    assert np.all(np.abs(sensor) == 1)
-    clear = np.abs(kappa) > 1e-3
-    assert np.count_nonzero(~clear) < 5
-    np.testing.assert_array_equal(sensor[clear], np.sign(kappa[clear]))
-    np.testing.assert_array_equal(log["mode_est"][:n][clear], sensor[clear])
-    assert np.all(log["mode_conf"][:n] == 1.0)
+    assert_reads_the_true_mode(sensor, kappa, log, n)
     # the counts are the plant's phi1 (or phi1 - q1) through that encoder (what the master undoes)
     np.testing.assert_array_equal(truth["counts"], np.round(-(truth["angle"] - 0.3) * COUNTS / (2 * np.pi)))
     rel = truth["phi1"] - truth["angle"]  # 0, or the true q1 (within a count of the log's)
