@@ -24,9 +24,10 @@
 #define MAX_DELAY 101
 
 /* Contract variables (ARCHITECTURE.md) read every cycle, in this order. */
-enum { V_Q1, V_Q2, V_QD1, V_QD2, V_PHI1, V_PHI2, V_X, V_Y, V_KAPPA, N_OUT };
+enum { V_Q1, V_Q2, V_QD1, V_QD2, V_PHI1, V_PHI2, V_X, V_Y, V_KAPPA, V_TA1, V_TA2, N_OUT };
 static const char *const out_names[N_OUT] = {"q[1]", "q[2]", "qd[1]", "qd[2]", "phi[1]",
-                                             "phi[2]", "ee.x", "ee.y", "kappa"};
+                                             "phi[2]", "ee.x", "ee.y", "kappa", "tauApplied[1]",
+                                             "tauApplied[2]"};
 
 typedef struct {
     bench_backend base;
@@ -258,8 +259,10 @@ static int fmu_get(fmu_backend *f, bench_meas *m, char *msg, size_t msg_len) {
     m->has_pose = 1;
     m->bus_latency = -1.0; /* no bus */
     m->stale = 0;
-    m->tau_actual[0] = f->fifo[f->fifo_pos][0]; /* the torque acting now */
-    m->tau_actual[1] = f->fifo[f->fifo_pos][1];
+    /* the plant's input over the step just done (after its saturation): the command of
+     * delay_steps cycles before, the torque that acted over (t_{k-1}, t_k] as a drive's 0x6077 */
+    m->tau_actual[0] = v[V_TA1];
+    m->tau_actual[1] = v[V_TA2];
     return 0;
 }
 

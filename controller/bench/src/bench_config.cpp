@@ -300,6 +300,9 @@ void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
     k.failed_crossing_reaction = e.str("reaction", {"stop", "hold"}, react) == "hold" ? FBC_REACT_HOLD
                                                                                      : FBC_REACT_STOP;
     k.passive_sensor = e.boolean("passive_sensor", k.passive_sensor != 0) ? 1 : 0;
+    // the drives' measured torque (fmu: the plant's tauApplied; cia402: 0x6077) instead of the
+    // delayed commands
+    m.applied_torque = e.boolean("applied_torque", m.applied_torque != 0) ? 1 : 0;
     e.finish();
     char msg[256];
     if (fbc_config_check(&k, msg, sizeof msg) != 0)
@@ -610,6 +613,10 @@ void parse_all(const toml::table &root, const std::string &where, const std::str
     const bool cia402 = root["cia402"] || cfg.backend == BENCH_BACKEND_CIA402;
     Section c(root["cia402"].as_table(), "cia402", where);
     const bool refuse_bus = cia402 && parse_cia402(c, cfg.cia402, cfg.period, where);
+    // 0x6077 is mapped only in the full layout (TPDO2: velocity + torque)
+    if (cia402 && cfg.ctrl.mode.applied_torque && !cfg.cia402.pdo_layout)
+        est.fail("applied_torque", " = true: needs the drives' torque actual value 0x6077, which the "
+                                   "[cia402] pdo_layout = \"compact\" does not map: set pdo_layout = \"full\"");
     Section passive(root["passive_sensor"].as_table(), "passive_sensor", where);
     parse_passive(est, passive, bool(root["passive_sensor"]), cfg, where);
     if (cia402) check_bus_budget(c, cfg.cia402, cfg.period, refuse_bus, where);

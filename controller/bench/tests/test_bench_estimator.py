@@ -13,26 +13,30 @@ import fivebar_params
 from co_sim import trajectory_file
 from controller.binding import ModeEstimator
 
-from .harness import assert_config_refused, base_config, run_bench, write_toml
+from .harness import (assert_config_refused, base_config, check_log_complete, crossed, drives_for,
+                      free_udp_ports, run_bench, write_toml)
 
 FAULT_FAILED_CROSSING = 12
 
 
-def run_with_estimator(tmp: Path, trajectory: Path, **estimator: Any):
+def run_with_estimator(tmp: Path, trajectory: Path, fmu_delay: int = 1, **estimator: Any):
     cfg = base_config("fmu", "free")
+    cfg["fmu"]["delay_steps"] = fmu_delay
     cfg["estimator"] = {"enabled": True, **estimator}
     return cfg, run_bench(write_toml(tmp / "sil.toml", cfg), trajectory, tmp / "bench.csv")
 
 
-def replay(log: dict[str, np.ndarray], n: int, **settings: Any) -> tuple[np.ndarray, np.ndarray]:
-    """The binding's estimator fed the bench's measured q and its previous torque command."""
+def replay(log: dict[str, np.ndarray], n: int, lag: int = 1, torque: Any = float,
+           **settings: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The binding's estimator fed the bench's measured q and the torque command of lag rows
+    before (0 before the first), through torque (what the drive makes of a command)."""
     est = ModeEstimator(int(np.sign(log["kappa_ref"][0])), fivebar_params.load(), **settings)
     mode, conf = np.zeros(n, dtype=int), np.zeros(n)
-    tau_prev = (0.0, 0.0)
     for i in range(n):
-        o = est.update(float(log["t"][i]), (float(log["q1"][i]), float(log["q2"][i])), tau_prev)
+        j = i - lag
+        tau = (torque(log["tau1"][j]), torque(log["tau2"][j])) if j >= 0 else (0.0, 0.0)
+        o = est.update(float(log["t"][i]), (float(log["q1"][i]), float(log["q2"][i])), tau)
         mode[i], conf[i] = o.mode, o.confidence
-        tau_prev = (float(log["tau1"][i]), float(log["tau2"][i]))
     return mode, conf
 
 
@@ -56,6 +60,76 @@ def test_bench_estimate_equals_library(robust: Path, tmp_path: Path) -> None:
     # the comparison can fail: another window gives another estimate
     mode10, conf10 = replay(log, n, window=10)
     assert not (np.array_equal(mode10, mode) and np.allclose(conf10, conf, atol=1e-12))
+
+
+def differs(mode: np.ndarray, conf: np.ndarray, mode2: np.ndarray, conf2: np.ndarray) -> bool:
+    """Two estimates are not the same row by row (a wrong torque moves the confidence by ~1e-6
+    here: far above the 1e-12 of the same computation)."""
+    return not np.array_equal(mode, mode2) or float(np.max(np.abs(conf - conf2))) > 1e-9
+
+
+def test_bench_applied_torque_is_the_torque_that_acted(robust: Path, tmp_path: Path) -> None:
+    """[estimator] applied_torque = true: the estimator takes the plant's tauApplied, read with q.
+    The plant's drive limit lowered to 0.2 N.m ([fmu] parameters drive.tauMax; the controller
+    allows 1.5 N.m, the commands peak near 0.56 N.m, the robot still crosses) and [fmu]
+    delay_steps = 2: the torque that acted over (t_{k-1}, t_k] is the command of row k - 3
+    clipped at 0.2 N.m. The library fed that gives the bench's estimate row by row; fed the
+    unclipped commands, the command of row k - 2, or the bench without the setting, it does not."""
+    def run(tmp: Path, **estimator: Any):
+        cfg = base_config("fmu", "free")
+        cfg["fmu"]["delay_steps"] = 2
+        cfg["fmu"]["parameters"]["drive.tauMax"] = 0.2
+        cfg["estimator"] = {"enabled": True, **estimator}
+        tmp.mkdir(exist_ok=True)
+        r = run_bench(write_toml(tmp / "sil.toml", cfg), robust, tmp / "bench.csv")
+        assert r.returncode == 0, r.stderr
+        return r.log()
+
+    log = run(tmp_path / "on", applied_torque=True)
+    n = controller_rows(log, robust)
+
+    def clip(tau: float) -> float:  # what the plant takes
+        return float(np.clip(tau, -0.2, 0.2))
+
+    mode, conf = replay(log, n, lag=3, torque=clip, applied_torque=1)
+    assert np.array_equal(log["mode_est"][:n], mode)
+    assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
+    assert mode[-1] == -mode[0] != 0 and conf[-1] > 0.5  # the crossing is seen
+    assert differs(mode, conf, *replay(log, n, lag=3, applied_torque=1))  # the saturation counts
+    assert differs(mode, conf, *replay(log, n, lag=2, torque=clip, applied_torque=1))  # the alignment
+    off = run(tmp_path / "off")  # the command history
+    assert differs(mode, conf, off["mode_est"][:n], off["mode_conf"][:n])
+
+
+def per_mille(tau: float, rated_Nm: float = 1.5) -> float:
+    """A command through the bus and back as the torque actual value 0x6077 (polarity +1, no
+    gear): per-mille of the rated torque, rounded half away from zero as the master does."""
+    x = float(tau) * 1e3 / rated_Nm
+    p = float(np.sign(x) * np.floor(abs(x) + 0.5))
+    return p * rated_Nm * 1e-3
+
+
+def test_hil_applied_torque_from_0x6077_crosses(robust: Path, tmp_path: Path) -> None:
+    """cia402, pdo_layout = "full": the estimator takes the drives' 0x6077 (the virtual drives
+    report the torque the plant took over the last cycle). The crossing succeeds, the estimate
+    ends in the new mode, and it is the library's fed the command of two rows before (one cycle
+    on the bus, one acting) in per-mille: fed the previous row's, it is not."""
+    cfg = base_config("cia402", "free")
+    cfg["cia402"]["pdo_layout"] = "full"
+    cfg["estimator"] = {"enabled": True, "applied_torque": True}
+    with drives_for(tmp_path, cfg, robust) as d:
+        run = run_bench(write_toml(tmp_path / "hil.toml", cfg), robust, tmp_path / "hil.csv")
+        d.stop()
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    assert not np.any(log["fault_code"])
+    n = controller_rows(log, robust)
+    mode, conf = replay(log, n, lag=2, torque=per_mille, applied_torque=1)
+    assert mode[-1] == -mode[0] != 0 and conf[-1] > 0.5
+    assert np.array_equal(log["mode_est"][:n], mode)
+    assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
+    assert differs(mode, conf, *replay(log, n, lag=1, torque=per_mille, applied_torque=1))
 
 
 def test_bench_window_setting_reaches_the_estimator(robust: Path, tmp_path: Path) -> None:
@@ -105,8 +179,7 @@ def _estimator(**keys: Any) -> dict:
 
 BAD_ESTIMATOR = {
     "unknown key": (_estimator(windw=20), ["[estimator] windw", "unknown key", "window"]),
-    # the measured applied torque (0x6077) is not implemented on the bench: refused, not ignored
-    "applied torque": (_estimator(applied_torque=True), ["[estimator] applied_torque", "unknown key"]),
+    "applied torque type": (_estimator(applied_torque=1), ["[estimator] applied_torque", "true or false"]),
     "window range": (_estimator(window=3), ["[estimator] window = 3", "out of range [4, 200]"]),
     "window type": (_estimator(window=20.5), ["[estimator] window = 20.5", "must be an integer"]),
     "enabled type": (_estimator(enabled="yes"), ["[estimator] enabled", "true or false"]),
@@ -124,6 +197,18 @@ BAD_ESTIMATOR = {
     "sigma unit": (_estimator(sigma_q="1 mm"), ["[estimator] sigma_q", "unit 'mm' is wrong"]),
     "reaction": (_estimator(reaction="brake"), ["[estimator] reaction = \"brake\"", "stop, hold"]),
 }
+
+
+def test_applied_torque_refused_with_the_compact_pdo_layout(crossing: Path, tmp_path: Path) -> None:
+    """0x6077 is in the full layout's TPDO2 only: the compact one cannot feed it."""
+    cfg = base_config("cia402", "free")
+    cfg["cia402"]["udp_port"], cfg["cia402"]["udp_peer_port"] = free_udp_ports(2)
+    cfg["estimator"] = {"enabled": True, "applied_torque": True}
+    assert_config_refused(cfg, ["[estimator] applied_torque = true", "0x6077", 'pdo_layout = "compact"',
+                                'set pdo_layout = "full"'], crossing, tmp_path)
+    cfg["cia402"]["pdo_layout"] = "compact"  # said explicitly: the same
+    assert_config_refused(cfg, ["[estimator] applied_torque = true", 'set pdo_layout = "full"'],
+                          crossing, tmp_path)
 
 
 @pytest.mark.parametrize("name", sorted(BAD_ESTIMATOR))

@@ -118,6 +118,7 @@ class Plant:
         self.out = [self.vars[n].valueReference for n in ("q[1]", "q[2]", "qd[1]", "qd[2]")]
         self.passive = [self.vars[n].valueReference for n in ("phi[1]", "kappa")]
         self.tau = [self.vars[n].valueReference for n in ("tau[1]", "tau[2]")]
+        self.applied = [self.vars[n].valueReference for n in ("tauApplied[1]", "tauApplied[2]")]
 
     def state(self) -> list[float]:
         """q1, q2, qd1, qd2."""
@@ -127,6 +128,11 @@ class Plant:
         """phi1 (distal link 1, what a passive-joint encoder reads) and kappa (the true mode)."""
         phi1, kappa = self.fmu.getReal(self.passive)
         return phi1, kappa
+
+    def acted(self) -> list[float]:
+        """The torque the plant took over the last step (the drives' latched torque after the
+        plant's own saturation at drive.tauMax): what 0x6077 reports."""
+        return list(self.fmu.getReal(self.applied))
 
     def step(self, tau: tuple[float, float], h: float) -> None:
         self.fmu.setReal(self.tau, list(tau))
@@ -165,6 +171,7 @@ class Drive:
         self.prev_cw = 0
         self.logged_cw: int | None = None
         self.tau = 0.0
+        self.tau_acted = 0.0  # what reached the plant over the last cycle: 0x6077 (set at SYNC)
         self.tpdos: list[dict[str, Any]] = []
         self.held: tuple[float, float, int, float] | None = None  # tpdo-lag: q, qd, SYNC, phi1
         self.homing_bits = 0                 # statusword bits 10/12/13 of the homing run (mode 6)
@@ -269,7 +276,7 @@ class Drive:
             vel = int(round(self.polarity * qd * self.gear * self.profile.velocity_per_rad_s))
         else:
             pos = vel = INVALID
-        torque = int(round(self.polarity * self.tau / self.gear * 1e3 / self.profile.rated_Nm))
+        torque = int(round(self.polarity * self.tau_acted / self.gear * 1e3 / self.profile.rated_Nm))
         v = {0x6041: self.statusword(), 0x6061: self.mode, 0x6064: pos, 0x606C: vel, 0x6077: torque}
         if self.aux is not None:
             v[0x60E4] = self.aux.counts(phi1)
@@ -516,6 +523,8 @@ class VirtualDrives:
             self._inject(t)
             q1, q2, v1, v2 = self.plant.state()
             phi1, kappa = self.plant.passive_side()
+            for d, tau in zip(self.drives, self.plant.acted()):
+                d.tau_acted = tau  # latched at the last SYNC, saturated: not the command echoed
             if self.bus.bus_clock:  # the window applies in the master's loop: drives enabled
                 self.bus.period = self._period()
                 enabled = all(d.state == ENABLED for d in self.drives)
