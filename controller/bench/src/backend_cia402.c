@@ -24,6 +24,7 @@ typedef struct {
     /* the last cycle whose TPDOs came in time from both drives: what the law sees when an axis
      * misses the window, so it never mixes values of different cycles */
     int32_t snap_pos[2], snap_vel[2], snap_passive;
+    int16_t snap_torque[2];       /* 0x6077 (full layout): the torque that acted up to that SYNC */
     uint32_t snap_cycle;
     int have_snap;
     int passive_axis;             /* the drive reading the passive encoder (0x60E4), -1 = none */
@@ -48,6 +49,7 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
         for (int i = 0; i < 2; ++i) {
             c->snap_pos[i] = c->m.d[i].position;
             c->snap_vel[i] = c->m.d[i].velocity;
+            c->snap_torque[i] = c->m.d[i].torque;
         }
         if (c->passive_axis >= 0) c->snap_passive = c->m.d[c->passive_axis].additional_position;
         c->snap_cycle = c->m.cycle;
@@ -76,7 +78,8 @@ static int convert(cia_backend *c, bench_meas *me, char *msg, size_t msg_len) {
                 c->have_prev[i] = 1;
             }
         }
-        me->tau_actual[i] = c->m.cfg.pdo_layout ? cia402_torque_nm(&c->m.cfg, i, d->rated_Nm, d->torque) : NAN;
+        me->tau_actual[i] =
+            c->m.cfg.pdo_layout ? cia402_torque_nm(&c->m.cfg, i, d->rated_Nm, c->snap_torque[i]) : NAN;
     }
     if (c->passive_axis >= 0) { /* of the same cycle as q (the snapshot) */
         if (c->snap_passive == INT32_MIN) {
