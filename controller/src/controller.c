@@ -258,8 +258,11 @@ void fbc_set_applied_torque(fbc_controller *c, const double tau[2])
 }
 
 int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa) {
-    double Cp[2], Cm[2], php[2], phm[2];
-    if (fb_dgm(par, q, 1, Cp, php) != FB_OK || fb_dgm(par, q, -1, Cm, phm) != FB_OK) return 0;
+    fb_dgm_pair d; /* both branches from one elbow computation */
+    if (fb_dgm_both(par, q, &d) != FB_OK) return 0;
+    double php[2], phm[2];
+    fb_dgm_angles(&d, 1, php);
+    fb_dgm_angles(&d, -1, phm);
     if (abs_kappa) *abs_kappa = fabs(fb_kappa(php));
     const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
     const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));

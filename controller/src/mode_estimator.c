@@ -157,15 +157,19 @@ static int solve_small(int n, double A[3][3], double b[3])
     return 0;
 }
 
+/* Free parameters per axis of the window fit: start angle and rate, plus the gain (fit 1) or
+ * the constant acceleration (fit 2). */
+static int fit_params(int fit) { return fit == 1 || fit == 2 ? 3 : 2; }
+
 /* Residual sum of squares of the measured window against hypothesis h (0: a = +1, 1: a = -1):
  * per axis, q_j ~ c0 + c1 t_j + s_j (+ c2 t_j^2 / 2 with fit 2, or c2 s_j instead of s_j with
  * fit 1) by least squares, s the double integral of the predicted accelerations (plus the
  * torque offset's, fit 3) from the window's first sample (c0, c1: the unknown start angle and
- * rate). c2 (fit 2): the fitted constant acceleration per axis, when not NULL. */
-static double window_rss(const fbc_mode_estimator *e, int h, int fit, double c2[2])
+ * rate). */
+static double window_rss(const fbc_mode_estimator *e, int h)
 {
     const int n = e->count, cap = FBC_MODE_RING, first = (e->head - n + cap) % cap;
-    const int m = fit == 1 || fit == 2 ? 3 : 2;
+    const int fit = e->cfg.fit_extra, m = fit_params(fit);
     const double *off = e->out.tau_offset;
     double rss = 0.0;
     for (int ax = 0; ax < 2; ax++) {
@@ -191,12 +195,10 @@ static double window_rss(const fbc_mode_estimator *e, int h, int fit, double c2[
             }
         }
         double bb[3] = {b[0], b[1], b[2]};
-        if (c2) c2[ax] = 0.0;
         if (solve_small(m, A, bb) == 0) {
             double expl = 0.0;
             for (int r = 0; r < m; r++) expl += bb[r] * b[r];
             rss += yy - expl;
-            if (c2) c2[ax] = m == 3 ? bb[2] : 0.0;
         } else {
             rss += yy;
         }
@@ -382,10 +384,10 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         e->count = g->window + 1;
         /* the mode is known here: calibrate the torque offset first (fit_extra = 3) */
         if (g->fit_extra == 3 && e->held != 0) calibrate(e);
-        const double rp = window_rss(e, 0, g->fit_extra, NULL), rm = window_rss(e, 1, g->fit_extra, NULL);
+        const double rp = window_rss(e, 0), rm = window_rss(e, 1);
         e->head = saved_head;
         e->count = saved_count;
-        const int dof = 2 * (g->window + 1) - (g->fit_extra == 1 || g->fit_extra == 2 ? 6 : 4);
+        const int dof = 2 * (g->window + 1) - 2 * fit_params(g->fit_extra);
         const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
         const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
         e->out.llr = llr;
