@@ -42,6 +42,9 @@ void bench_pdo_layout_of(const bench_cia402_config *c, int axis, bench_pdo_layou
 /** Data bytes of a PDO (the sum of its mapped objects). */
 int bench_pdo_bytes(const bench_pdo *p);
 
+/** The bits (1 << k: TPDO k+1) of a layout's TPDOs sent on SYNC: what a complete cycle has. */
+unsigned bench_pdo_cyclic_mask(const bench_pdo_layout *l);
+
 /** The budget of one configuration. */
 typedef struct {
     int frames_per_cycle;     /* SYNC + cyclic TPDOs + RPDOs */

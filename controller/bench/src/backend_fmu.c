@@ -232,6 +232,9 @@ static int set_named(fmu_backend *f, const model_desc *md, const char *name, dou
     return 0;
 }
 
+/* An encoder's reading of angle x: the nearest multiple of its resolution (0 = exact). */
+static double quantize(double x, double res) { return res > 0 ? round(x / res) * res : x; }
+
 static int fmu_get(fmu_backend *f, bench_meas *m, char *msg, size_t msg_len) {
     fmi2Real v[N_OUT];
     if (f->getReal(f->c, f->out_vr, N_OUT, v) > fmi2Warning) {
@@ -246,11 +249,11 @@ static int fmu_get(fmu_backend *f, bench_meas *m, char *msg, size_t msg_len) {
     /* the sensor model of co_sim/sensors.py: quantized angles, plant or difference velocity */
     for (int i = 0; i < 2; ++i) {
         double q = v[V_Q1 + i];
-        m->q[i] = f->res > 0 ? round(q / f->res) * f->res : q;
+        m->q[i] = quantize(q, f->res);
         m->qd[i] = f->vel_diff && f->have_prev ? (m->q[i] - f->prev_q[i]) / f->period : v[V_QD1 + i];
     }
     m->has_passive_angle = f->passive;
-    m->passive_angle = f->passive_res > 0 ? round(v[V_PHI1] / f->passive_res) * f->passive_res : v[V_PHI1];
+    m->passive_angle = quantize(v[V_PHI1], f->passive_res);
     m->phi[0] = v[V_PHI1];
     m->phi[1] = v[V_PHI2];
     m->x = v[V_X];

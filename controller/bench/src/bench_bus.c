@@ -44,6 +44,13 @@ static const char *passive_note(const bench_cia402_config *c, char *buf, size_t 
     return buf;
 }
 
+unsigned bench_pdo_cyclic_mask(const bench_pdo_layout *l) {
+    unsigned mask = 0;
+    for (int k = 0; k < l->n_tpdo; ++k)
+        if (l->tpdo[k].on_sync) mask |= 1u << k;
+    return mask;
+}
+
 int bench_pdo_bytes(const bench_pdo *p) {
     int bits = 0;
     for (int k = 0; k < p->n; ++k) bits += (int)(p->map[k] & 0xFFu);

@@ -125,20 +125,18 @@ static int32_t rd_i32(const uint8_t *p) {
 }
 static uint16_t rd_u16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
 
-/* A cyclic TPDO (bit 1 << k: TPDO k+1) belongs to the window it arrives in: counted there, its
+/* A cyclic TPDO (TPDO k+1, fresh bit 1 << k) belongs to the window it arrives in: counted there, its
  * data stored when it is the window's first; with no window open it is late (it answers a SYNC
  * whose window has closed) and discarded, never taken as the next cycle's. */
-static int take_cyclic(cia402_master *m, cia402_drive *d, unsigned bit) {
+static int take_cyclic(cia402_master *m, cia402_drive *d, int k) {
     if (!m->window_open) {
         d->late_pending++;
         return 0;
     }
-    int k = 0;
-    while ((1u << k) != bit) ++k;
     uint8_t *n = &d->in_window[k];
     if (*n < 255) ++*n;
     if (*n > 1) return 0; /* a second one: the axis is stale this cycle (cia402_collect) */
-    d->fresh |= bit;
+    d->fresh |= 1u << k;
     return 1;
 }
 
@@ -156,7 +154,7 @@ static void handle(cia402_master *m, const bench_can_frame *f) {
     if (k >= 0 && k < d->layout.n_tpdo) {
         const bench_pdo *p = &d->layout.tpdo[k];
         if (f->len < bench_pdo_bytes(p)) return;
-        if (p->on_sync && !take_cyclic(m, d, 1u << k)) return;
+        if (p->on_sync && !take_cyclic(m, d, k)) return;
         /* each mapped object from its place in the frame (the layout of bench_bus.c) */
         const uint8_t *at = f->data;
         for (int e = 0; e < p->n; ++e) {
@@ -558,8 +556,7 @@ int cia402_start(cia402_master *m, bench_can *bus, const bench_cia402_config *cf
     m->period = period;
     for (int i = 0; i < 2; ++i) {
         bench_pdo_layout_of(cfg, i, &m->d[i].layout);
-        for (int k = 0; k < m->d[i].layout.n_tpdo; ++k)
-            if (m->d[i].layout.tpdo[k].on_sync) m->d[i].fresh_need |= 1u << k;
+        m->d[i].fresh_need = bench_pdo_cyclic_mask(&m->d[i].layout);
         m->d[i].node = cfg->node_id[i];
         m->d[i].controlword = CIA402_CW_DISABLE_VOLTAGE;
     }

@@ -417,8 +417,7 @@ static void fake_master(cia402_master *m, fake_bus *u, const bench_cia402_config
     for (int i = 0; i < 2; ++i) {
         m->d[i].node = i + 1;
         bench_pdo_layout_of(&m->cfg, i, &m->d[i].layout);
-        for (int k = 0; k < m->d[i].layout.n_tpdo; ++k)
-            if (m->d[i].layout.tpdo[k].on_sync) m->d[i].fresh_need |= 1u << k;
+        m->d[i].fresh_need = bench_pdo_cyclic_mask(&m->d[i].layout);
         m->d[i].last_heartbeat_ns = bench_now_ns();
     }
 }
