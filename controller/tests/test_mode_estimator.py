@@ -103,27 +103,35 @@ def test_default_fit_is_never_wrong_on_constant_torque(plant_dir):
         assert np.sign(r["kappa"][-1]) == -mode0
 
 
+def square_wave_rss(plant_dir, delay_told: int, applied: int = 0, late: int = 0) -> float:
+    """Mean fit residual of the +1 hypothesis over 200 samples of the plant (mode +1) under a
+    torque changing sign every 20 ms that reaches it 3 samples late; the estimator told
+    delay_told, fed the command (applied = 0) or the plant's tauApplied read after each step,
+    `late` samples late (applied = 1)."""
+    p = make_plant(plant_dir, 2)
+    p.init({"encoder.countsPerRev": 131072})
+    e = ModeEstimator(1, delay_steps=delay_told, fit_extra=0, applied_torque=applied)
+    line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
+    acted = [(0.0, 0.0)] * (late + 1)  # tauApplied readings, newest last
+    for k in range(200):
+        t = k * H
+        o = e.update(t, (p.get("q[1]"), p.get("q[2]")), acted[0] if applied else prev)
+        rss.append(o.rss[0])
+        prev = (0.05, -0.05) if (k // 20) % 2 == 0 else (-0.05, 0.05)
+        line.append(prev)
+        a = line.pop(0)
+        p.set({"tau[1]": a[0], "tau[2]": a[1]})
+        p.step(t, H)
+        acted = acted[1:] + [(p.get("tauApplied[1]"), p.get("tauApplied[2]"))]
+    p.free()
+    return float(np.mean(rss[50:]))
+
+
 def test_a_wrong_torque_delay_is_noticed(plant_dir):
     """The estimator's evidence depends on the torque timing: told delay 0 while the plant gets
     the command 3 samples late under a torque that changes sign every 20 ms, its fits are worse.
     (So the delay setting is not decorative.)"""
-    def run(delay_told: int) -> float:
-        p = make_plant(plant_dir, 2)
-        p.init({"encoder.countsPerRev": 131072})
-        e = ModeEstimator(1, delay_steps=delay_told, fit_extra=0)
-        line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
-        for k in range(200):
-            t = k * H
-            o = e.update(t, (p.get("q[1]"), p.get("q[2]")), prev)
-            rss.append(o.rss[0])
-            prev = (0.05, -0.05) if (k // 20) % 2 == 0 else (-0.05, 0.05)
-            line.append(prev)
-            a = line.pop(0)
-            p.set({"tau[1]": a[0], "tau[2]": a[1]})
-            p.step(t, H)
-        p.free()
-        return float(np.mean(rss[50:]))
-    assert run(3) < 0.5 * run(0)
+    assert square_wave_rss(plant_dir, 3) < 0.5 * square_wave_rss(plant_dir, 0)
 
 
 def test_measured_applied_torque_replaces_the_delay(plant_dir):
@@ -132,23 +140,7 @@ def test_measured_applied_torque_replaces_the_delay(plant_dir):
     with the right delay (3 samples here), without being told it; the command told delay 0 is
     worse. The sample the reading belongs to matters: fed one sample late, it is worse too."""
     def run(delay_told: int, applied: int, late: int = 0) -> float:
-        p = make_plant(plant_dir, 2)
-        p.init({"encoder.countsPerRev": 131072})
-        e = ModeEstimator(1, delay_steps=delay_told, fit_extra=0, applied_torque=applied)
-        line, prev, rss = [(0.0, 0.0)] * 3, (0.0, 0.0), []
-        acted = [(0.0, 0.0)] * (late + 1)  # tauApplied readings, newest last
-        for k in range(200):
-            t = k * H
-            o = e.update(t, (p.get("q[1]"), p.get("q[2]")), acted[0] if applied else prev)
-            rss.append(o.rss[0])
-            prev = (0.05, -0.05) if (k // 20) % 2 == 0 else (-0.05, 0.05)
-            line.append(prev)
-            a = line.pop(0)
-            p.set({"tau[1]": a[0], "tau[2]": a[1]})
-            p.step(t, H)
-            acted = acted[1:] + [(p.get("tauApplied[1]"), p.get("tauApplied[2]"))]
-        p.free()
-        return float(np.mean(rss[50:]))
+        return square_wave_rss(plant_dir, delay_told, applied, late)
     told = run(3, 0)
     assert run(0, 1) == pytest.approx(told, rel=1e-9)
     assert run(3, 1) == pytest.approx(told, rel=1e-9), "delay_steps is not applied to a reading"
