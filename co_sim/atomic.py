@@ -18,6 +18,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from userinput import check_interrupted
+
 
 class ResultsBusyError(OSError):
     """Another run holds the lock of the result folder."""
@@ -54,9 +56,11 @@ def _locked(out: Path) -> Iterator[None]:
 
 def _swap_into_place(tmp: Path, out: Path) -> None:
     """tmp becomes out, the old out is removed; Ctrl-C is held off until both are done
-    (a Ctrl-C meanwhile is raised after: the new results are then whole and in place)."""
+    (a Ctrl-C meanwhile is raised after: the new results are then whole and in place).
+    A Ctrl-C that came before, even one Python swallowed, keeps the old results."""
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
+        check_interrupted()
         old = None
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))

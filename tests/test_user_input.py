@@ -3,13 +3,14 @@ regular-file reading, and the one error path of the command lines."""
 from __future__ import annotations
 
 import os
+import signal
 
 import pytest
 
 import fivebar_params
 from co_sim import scenario as sc
 from trajectories import config as planner_config
-from userinput import InputFileError, read_text, run_main, suggest
+from userinput import InputFileError, read_text, replace_atomically, run_main, suggest
 
 
 def test_suggest_names_the_closest_known_key():
@@ -68,3 +69,57 @@ def test_run_main_one_line_exit_2_130_and_bugs_keep_their_traceback(capsys):
     assert capsys.readouterr().err == "prog: interrupted\n"
     with pytest.raises(KeyError):
         run_main(bug, "prog")
+
+
+class _SendsCtrlCWhenCollected:
+    """A Ctrl-C that lands in a finalizer: Python drops an exception raised there."""
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(100):    # bytecodes: the signal handler runs here, inside __del__
+            pass
+
+
+def test_a_ctrl_c_python_swallows_in_a_finalizer_still_interrupts_and_keeps_the_old_results(
+        tmp_path, capfd):
+    from co_sim.atomic import result_folder
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "result.csv").write_text("old\n")
+
+    def body() -> int:
+        with result_folder(out) as tmp:
+            (tmp / "result.csv").write_text("new\n")
+            _SendsCtrlCWhenCollected()      # collected at once: the Ctrl-C is swallowed
+            reached_the_end[0] = True
+        return 0
+
+    reached_the_end = [False]
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = run_main(body, "prog")
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert reached_the_end[0]               # the body did not see it: Python dropped it
+    assert code == 130
+    assert (out / "result.csv").read_text() == "old\n"
+    err = capfd.readouterr().err
+    assert err == "prog: interrupted\n", err    # no "Exception ignored ... Traceback"
+    assert signal.getsignal(signal.SIGINT) is previous
+
+
+def test_a_swallowed_ctrl_c_keeps_the_old_file_of_replace_atomically(tmp_path):
+    target = tmp_path / "f.csv"
+    target.write_text("old\n")
+
+    def body() -> int:
+        _SendsCtrlCWhenCollected()
+        replace_atomically(target, b"new\n")
+        return 0
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        assert run_main(body, "prog") == 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert target.read_text() == "old\n"
+    assert not list(tmp_path.glob(".f.csv.*"))

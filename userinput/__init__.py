@@ -7,9 +7,10 @@
   stderr and exit 2 (130 for Ctrl-C); only a bug shows a traceback.
 - ``suggest``: "did you mean" for a mistyped key.
 """
-from .cli import EXIT_INTERRUPTED, EXIT_USER_ERROR, exit_process, run_main, user_message
+from .cli import (EXIT_INTERRUPTED, EXIT_USER_ERROR, check_interrupted, exit_process, run_main,
+                  user_message)
 from .files import InputFileError, read_text, replace_atomically
 from .suggest import suggest
 
 __all__ = ["read_text", "replace_atomically", "InputFileError", "run_main", "user_message",
-           "suggest", "exit_process", "EXIT_USER_ERROR", "EXIT_INTERRUPTED"]
+           "suggest", "exit_process", "check_interrupted", "EXIT_USER_ERROR", "EXIT_INTERRUPTED"]

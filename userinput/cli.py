@@ -4,6 +4,12 @@ A user's mistake is any ValueError (every input checker of the project raises a
 subclass that names the value and its origin), an OSError (a folder given as a
 file, an unwritable --out, a full disk...), a decoding error or bad TOML. Ctrl-C is
 exit 130 without a traceback. Anything else is a bug and keeps its traceback.
+
+Python drops an exception raised inside a finalizer (a weakref callback, a __del__):
+a Ctrl-C that lands there would be printed as "Exception ignored" and the run would go
+on as if nothing had happened. So a Ctrl-C is also recorded: ``check_interrupted()``
+raises it again at the points that must not be passed after one (before results are
+moved into place), and run_main reports it even when the body returned.
 """
 from __future__ import annotations
 
@@ -29,16 +35,50 @@ def user_message(e: BaseException) -> str:
     return " ".join(str(e).split("\n")) or type(e).__name__
 
 
+_interrupted = False
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def _drop_recorded_interrupt(u: sys.UnraisableHookArgs) -> None:
+    """A Ctrl-C swallowed in a finalizer is not printed: it is recorded, and acted on."""
+    if not (_interrupted and issubclass(u.exc_type, KeyboardInterrupt)):
+        sys.__unraisablehook__(u)
+
+
+def check_interrupted() -> None:
+    """Raise KeyboardInterrupt if a Ctrl-C came, even one Python swallowed in a finalizer."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
 def run_main(body: Callable[[], int], prog: str) -> int:
     """body()'s exit status; a user's mistake printed as 'prog: error: ...' -> 2, Ctrl-C -> 130."""
+    global _interrupted
+    _interrupted = False
+    # an ignored SIGINT (a background job) stays ignored
+    own_sigint = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if own_sigint:
+        signal.signal(signal.SIGINT, _on_sigint)
+        sys.unraisablehook = _drop_recorded_interrupt
     try:
-        return body()
+        code = body()
+        check_interrupted()
+        return code
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except USER_ERRORS as e:
         print(f"{prog}: error: {user_message(e)}", file=sys.stderr)
         return EXIT_USER_ERROR
+    finally:
+        if own_sigint:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            sys.unraisablehook = sys.__unraisablehook__
 
 
 def exit_process(code: int) -> None:

@@ -6,6 +6,8 @@ import stat
 import tempfile
 from pathlib import Path
 
+from .cli import check_interrupted
+
 # A parameter, scenario or config file is a few kB: 1 MiB is generous, and bounds
 # what a wrong path (a log, a binary) can make us allocate.
 CONFIG_MAX_BYTES = 1 << 20
@@ -58,6 +60,7 @@ def replace_atomically(path: str | Path, data: bytes) -> Path:
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)
+        check_interrupted()     # a Ctrl-C Python swallowed still keeps the old file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
