@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
+from pathlib import Path
 
 import pytest
 
@@ -123,3 +124,28 @@ def test_a_swallowed_ctrl_c_keeps_the_old_file_of_replace_atomically(tmp_path):
         signal.signal(signal.SIGINT, previous)
     assert target.read_text() == "old\n"
     assert not list(tmp_path.glob(".f.csv.*"))
+
+
+@pytest.mark.parametrize("through_exec", [False, True])
+def test_an_interrupted_command_always_ends_by_sigint_after_saying_so(through_exec, tmp_path):
+    """Python 3.11 ends a process by SIGINT, unasked, once a KeyboardInterrupt has passed
+    through an exec() of a string (as when a Ctrl-C lands while dataclasses build their
+    methods at import), even one caught: the exit of an interrupted run was the status 130
+    or the signal by chance. exit_process makes it always the signal (a shell's 130)."""
+    import subprocess
+    import sys
+    interrupt = "os.kill(os.getpid(), signal.SIGINT); time.sleep(1)"
+    body = f"exec({interrupt!r})" if through_exec else interrupt
+    prog = tmp_path / "prog.py"
+    prog.write_text(f"""import os, signal, sys, time
+sys.path.insert(0, {str(Path(__file__).parents[1])!r})
+from userinput import exit_process, run_main
+def body():
+    {body}
+    return 0
+exit_process(run_main(body, "prog"))
+""")
+    p = subprocess.run([sys.executable, "-m", "prog"], capture_output=True, text=True, timeout=60,
+                       cwd=tmp_path,
+                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert (p.returncode, p.stderr) == (-signal.SIGINT, "prog: interrupted\n")

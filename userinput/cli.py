@@ -2,8 +2,8 @@
 
 A user's mistake is any ValueError (every input checker of the project raises a
 subclass that names the value and its origin), an OSError (a folder given as a
-file, an unwritable --out, a full disk...), a decoding error or bad TOML. Ctrl-C is
-exit 130 without a traceback. Anything else is a bug and keeps its traceback.
+file, an unwritable --out, a full disk...), a decoding error or bad TOML. Ctrl-C ends
+the process by SIGINT (status 130 in a shell) without a traceback. Anything else is a bug and keeps its traceback.
 
 Python drops an exception raised inside a finalizer (a weakref callback, a __del__):
 a Ctrl-C that lands there would be printed as "Exception ignored" and the run would go
@@ -83,6 +83,17 @@ def run_main(body: Callable[[], int], prog: str) -> int:
 
 def exit_process(code: int) -> None:
     """sys.exit(code), Ctrl-C ignored from here: a late one must not interrupt the
-    interpreter's clean-up (atexit handlers) with a traceback once the work is done."""
+    interpreter's clean-up (atexit handlers) with a traceback once the work is done.
+
+    An interrupted run (EXIT_INTERRUPTED) ends by SIGINT after that clean-up, as a program
+    that handled Ctrl-C should (a shell's $? is 130 either way; a calling script sees the
+    interrupt and stops too). Python 3.11 does this on its own, unasked, once a
+    KeyboardInterrupt has passed through an exec() of a string (dataclasses and namedtuple
+    create their methods so, at import) even if it was caught: the exit would be a signal
+    or the status 130 by chance. A KeyboardInterrupt left to the interpreter, printed by no
+    one (run_main has said "interrupted"), makes it always the signal."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if code == EXIT_INTERRUPTED:
+        sys.excepthook = lambda *exc: None
+        raise KeyboardInterrupt
     sys.exit(code)

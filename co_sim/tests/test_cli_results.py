@@ -1,5 +1,5 @@
 """Results you can trust (issue 13): a result folder is whole or absent, one run at a time,
-and every user mistake is one line and exit 2 (130 for Ctrl-C), never a traceback."""
+and every user mistake is one line and exit 2 (Ctrl-C: SIGINT), never a traceback."""
 from __future__ import annotations
 
 import fcntl
@@ -97,7 +97,9 @@ def test_sigint_at_several_instants_gives_old_or_new_never_a_mix(previous, tmp_p
             p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=120)
         err = first + err
-        assert p.returncode in (0, 130), err
+        # interrupted: ended by SIGINT (a shell's 130), having said so
+        assert p.returncode in (0, -signal.SIGINT), err
+        assert (p.returncode == -signal.SIGINT) == ("co_sim: interrupted" in err), err
         assert "Traceback" not in err, err
         seen.add(_old_or_new(out, old))
         _no_leftovers(d)
