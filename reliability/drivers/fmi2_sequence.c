@@ -16,6 +16,7 @@
 #include "fmi2FunctionTypes.h" /* the types only: the pointers below carry the function names */
 #include "fivebar_variables.h"
 #include "controller_variables.h"
+#include "sequence_checks.h"
 
 #define LOAD(f) static f##TYPE *f
 LOAD(fmi2Instantiate); LOAD(fmi2FreeInstance); LOAD(fmi2SetupExperiment);
@@ -37,30 +38,6 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status st,
 }
 
 static const fmi2CallbackFunctions CB = {logger, calloc, free, NULL, NULL};
-
-/* call must return want; an Error must come with at least one new error log message */
-#define EXPECT(call, want, what)                                                               \
-    do {                                                                                       \
-        int before_ = n_error_logs;                                                            \
-        fmi2Status got_ = (call);                                                              \
-        if (got_ != (want)) {                                                                  \
-            fprintf(stderr, "FAILED: %s: status %d, expected %d (line %d)\n", what, (int)got_, \
-                    (int)(want), __LINE__);                                                    \
-            return 1;                                                                          \
-        }                                                                                      \
-        if (got_ >= fmi2Error && n_error_logs == before_) {                                    \
-            fprintf(stderr, "FAILED: %s: error status without a log message (line %d)\n",      \
-                    what, __LINE__);                                                           \
-            return 1;                                                                          \
-        }                                                                                      \
-    } while (0)
-#define CHECK(cond, what)                                                                      \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            fprintf(stderr, "FAILED: %s (line %d)\n", what, __LINE__);                         \
-            return 1;                                                                          \
-        }                                                                                      \
-    } while (0)
 
 static const double NaN = NAN, Inf = INFINITY;
 

@@ -11,6 +11,7 @@
 
 #include "fmi3FunctionTypes.h" /* the types only: the pointers below carry the function names */
 #include "fivebar_variables.h"
+#include "sequence_checks.h"
 
 #define LOAD(f) static f##TYPE *f
 LOAD(fmi3InstantiateCoSimulation); LOAD(fmi3InstantiateModelExchange); LOAD(fmi3FreeInstance);
@@ -28,29 +29,6 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status st, fmi3String cat, f
     (void)env; (void)cat; (void)msg;
     if (st >= fmi3Error) n_error_logs++;
 }
-
-#define EXPECT(call, want, what)                                                               \
-    do {                                                                                       \
-        int before_ = n_error_logs;                                                            \
-        fmi3Status got_ = (call);                                                              \
-        if (got_ != (want)) {                                                                  \
-            fprintf(stderr, "FAILED: %s: status %d, expected %d (line %d)\n", what, (int)got_, \
-                    (int)(want), __LINE__);                                                    \
-            return 1;                                                                          \
-        }                                                                                      \
-        if (got_ >= fmi3Error && n_error_logs == before_) {                                    \
-            fprintf(stderr, "FAILED: %s: error status without a log message (line %d)\n",      \
-                    what, __LINE__);                                                           \
-            return 1;                                                                          \
-        }                                                                                      \
-    } while (0)
-#define CHECK(cond, what)                                                                      \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            fprintf(stderr, "FAILED: %s (line %d)\n", what, __LINE__);                         \
-            return 1;                                                                          \
-        }                                                                                      \
-    } while (0)
 
 static fmi3Instance instantiate(const char *name, const char *token)
 {
