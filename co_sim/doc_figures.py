@@ -135,8 +135,12 @@ def _failed_crossings(results: Path) -> dict[str, Any]:
             "latencies_ms": sorted(c["latency_ms"] for c in failed if c["detected"]),
             "false_alarms": sum(c["false_alarm"] for c in on),
             "mc_crossed": mc["crossed"], "mc_false_alarms": mc["false_alarms"],
+            "estimator_band": cases[0]["band"],
+            # the ideal-detector bound (co_sim/mode_detectability.py)
+            "bound": _read_json(folder / "mode_detectability.json"),
             "rows": [{"cause": c["cause"], "version": c["version"], **{k: c["on"][k] for k in (
-                "failed", "detected", "latency_ms", "latency_from", "false_alarm", "first_fault_code")},
+                "failed", "detected", "latency_ms", "latency_from", "latency_own_band_ms", "false_alarm",
+                "first_fault_code")},
                 "sensor": c["sensor"], "wide_estimator": c["wide_estimator"],
                 "wide_sensor": c["wide_sensor"], "certain_lead": c["certain_lead"]} for c in cases]}
 
@@ -150,17 +154,29 @@ def _fault_cell(d: dict[str, Any]) -> str:
 
 
 def render_failed_crossings(f: dict[str, Any]) -> str:
-    return _table(("cause", "version", "failed (truth)", "estimator: first fault (latency)", "false alarm",
+    from .failed_crossings import REFERENCE_BAND
+
+    def own(r: dict[str, Any]) -> str:   # the latency from the estimator's own band exit
+        if not r["detected"] or r["latency_own_band_ms"] is None or f["estimator_band"] == REFERENCE_BAND:
+            return ""
+        return f"; {r['latency_own_band_ms']:.0f} ms from abs(kappa) < {f['estimator_band']:g}"
+    return _table(("cause", "version", "failed (truth)",
+                   f"estimator (band {f['estimator_band']:g}): first fault (latency)", "false alarm",
                    "passive-joint sensor", "following error limit 1 rad: estimator / sensor",
                    "reference past kappa = 0, robot certain"),
                   [[r["cause"], r["version"], "yes" if r["failed"] else "no",
-                    _fault_cell({**r, "latency_ms": r["latency_ms"] if r["detected"] else None}),
+                    _fault_cell({**r, "latency_ms": r["latency_ms"] if r["detected"] else None}) + own(r),
                     "yes" if r["false_alarm"] else "no", _fault_cell(r["sensor"]),
                     f"{_fault_cell(r['wide_estimator'])} / {_fault_cell(r['wide_sensor'])}",
                     f"{r['certain_lead']:.3f}"]
                    for r in f["rows"]]
                   ) + (f"\n\nMonte Carlo of nominal crossings (`make demo`): {f['mc_false_alarms']} false "
                        f"alarm(s) among {f['mc_crossed']} crossings.")
+
+
+def render_detectability(bound: dict[str, Any]) -> str:
+    from .mode_detectability import render
+    return render(bound)
 
 
 def _failed_crossings_cells(f: dict[str, Any]) -> list[str]:
@@ -319,7 +335,8 @@ IMAGES = {"workspace.png": "workspace.png",
           "robust_torques.png": "robust-multimodel/torques.png",
           "robust_kappa.png": "robust-multimodel/kappa.png",
           "robust_crossing.gif": "robust-multimodel/crossing.gif",
-          "montecarlo.png": "montecarlo/montecarlo.png"}
+          "montecarlo.png": "montecarlo/montecarlo.png",
+          "mode_detectability.png": "failed_crossings/mode_detectability.png"}
 IMAGE_REF = re.compile(r"docs/figures/([\w.-]+\.(?:png|gif))")
 
 
@@ -401,7 +418,8 @@ def render_blocks(figs: dict[str, Any]) -> dict[str, str]:
     return {"experiments": _table(EXPERIMENTS_HEADER, rows), "band-study": render_band(figs[BAND.key]),
             "planner": render_planner(figs[PLANNER.key]), "ideal-torques": render_ideal(figs[IDEAL.key]),
             "workspace": render_workspace(figs["experiment_5"]), "plant-crossings": render_plant(figs[PLANT.key]),
-            "failed-crossings": render_failed_crossings(figs["experiment_6"])}
+            "failed-crossings": render_failed_crossings(figs["experiment_6"]),
+            "mode-detectability": render_detectability(figs["experiment_6"]["bound"])}
 
 
 def collect(results: Path) -> dict[str, Any]:

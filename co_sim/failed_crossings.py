@@ -22,7 +22,7 @@ import numpy as np
 
 from . import scenario as sc
 from . import trajectory_file
-from .log import FAULT_FAILED_CROSSING, Log
+from .log import FAULT_FAILED_CROSSING, Log, mode_summary
 from .master import simulate
 
 SCEN_DIR = sc.REPO_ROOT / "co_sim" / "scenarios"
@@ -63,6 +63,9 @@ def singular_direction_at_crossing(s: sc.Scenario) -> np.ndarray:
     return np.array([-math.sin(phi[0]), math.cos(phi[0])])
 
 
+# Experiment 6's singularity band: latencies run from the true pose last leaving |kappa| < 0.15,
+# whatever band the estimator itself is set to (its scenario's kappa_band: the data it ignores)
+REFERENCE_BAND = 0.15
 WIDE_FOLLOWING_ERROR = 1.0  # rad: the following-error fault out of the way (what fault 12 sees)
 
 
@@ -135,10 +138,13 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
         # a detection is false when the robot was in the reference's mode at that instant
         false_alarm = detected and np.sign(log["kappa"][k]) == np.sign(log["kappa_ref"][k])
         key = "on" if est else "off"
+        ref = mode_summary(log, REFERENCE_BAND)
         row[key] = {
             "failed": tr["failed"], "detected": detected, "false_alarm": bool(false_alarm),
-            "latency_ms": sm["failed_crossing_latency_ms"],
-            "latency_from": sm["failed_crossing_latency_from"],
+            "latency_ms": ref["failed_crossing_latency_ms"],
+            "latency_from": ref["failed_crossing_latency_from"],
+            # the summary's: from the estimator's own band
+            "latency_own_band_ms": sm["failed_crossing_latency_ms"],
             "peak_torque_Nm": sm["max_abs_torque_Nm"], "first_fault_code": sm["first_fault_code"],
             "true_mode_final": tr["true_mode_final"],
             "mode_estimate_final": sm["mode_estimate_final"], "belief": tr["belief"],
@@ -148,20 +154,21 @@ def evaluate(case: Case, **settings: Any) -> dict[str, Any]:
             row["log"] = {c: log[c] for c in ("t", "kappa", "kappa_ref", "mode_est", "mode_conf")}
             row["band"] = band
     # the hardware answer: an encoder on distal joint 1 (the mode read, no estimator)
-    sm = simulate(case_scenario(case, False, passive_sensor=True, **settings)).summary
+    res = simulate(case_scenario(case, False, passive_sensor=True, **settings))
+    sm, ref = res.summary, mode_summary(res.log, REFERENCE_BAND)
     row["sensor"] = {"detected": sm["failed_crossing_detected"],
-                     "latency_ms": sm["failed_crossing_latency_ms"],
-                     "latency_from": sm["failed_crossing_latency_from"],
+                     "latency_ms": ref["failed_crossing_latency_ms"],
+                     "latency_from": ref["failed_crossing_latency_from"],
                      "first_fault_code": sm["first_fault_code"]}
     # what fault 12 alone sees: the following-error fault out of the way
     for key, est, sens in (("wide_estimator", True, False), ("wide_sensor", False, True)):
         s = case_scenario(case, est, passive_sensor=sens,
                           following_error_max=WIDE_FOLLOWING_ERROR, **settings)
         res = simulate(s)
-        sm = res.summary
+        sm, ref = res.summary, mode_summary(res.log, REFERENCE_BAND)
         row[key] = {"first_fault_code": sm["first_fault_code"],
-                    "latency_ms": sm["failed_crossing_latency_ms"],
-                    "latency_from": sm["failed_crossing_latency_from"]}
+                    "latency_ms": ref["failed_crossing_latency_ms"],
+                    "latency_from": ref["failed_crossing_latency_from"]}
     # the same without the certain rule (margin 1): how far the reference leads a robot that is
     # still certain, unstopped
     s = case_scenario(case, False, following_error_max=WIDE_FOLLOWING_ERROR, **settings)
@@ -182,7 +189,8 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
         ax.plot(L["t"], L["kappa_ref"], "k:", label="reference kappa")
         ax.step(L["t"], 0.8 * L["mode_est"], "C0", where="post", label="mode estimate x 0.8")
         ax.plot(L["t"], L["mode_conf"], "C1", alpha=0.7, label="confidence")
-        ax.axhspan(-r["band"], r["band"], color="0.9")
+        ax.axhspan(-REFERENCE_BAND, REFERENCE_BAND, color="0.95")
+        ax.axhspan(-r["band"], r["band"], color="0.88")
         ax.set_title(f"{r['cause']}: {r['version']}", fontsize=9)
         ax.set_ylim(-1.1, 1.1)
         ax.set_xlim(0.05, 0.45)
@@ -219,6 +227,13 @@ def _lat(d: dict[str, Any]) -> str:
     return f"{d['latency_ms']:.3g} {'b' if d['latency_from'] == 'band exit' else 'r'}"
 
 
+def _own(d: dict[str, Any], band: float) -> str:
+    """The latency from the estimator's own band exit, when that band is not the reference one."""
+    if d["latency_own_band_ms"] is None or band == REFERENCE_BAND:
+        return ""
+    return f" ({d['latency_own_band_ms']:.3g} from abs(kappa) < {band:g})"
+
+
 def _f(v: Any) -> str:
     if v is None:
         return "-"
@@ -245,7 +260,8 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
              "undecided for |kappa| < "
              f"{band:g}, reaction stop. *failed*: the plant's true mode is not the planned final one "
              "at the first fault (or at the end without one). *latency* (ms): from the true "
-             f"|kappa| last leaving {band:g} to the failed-crossing fault (b), or, for a pose that "
+             f"|kappa| last leaving {REFERENCE_BAND:g} (the experiment's singularity band, whatever the "
+             f"estimator's own) to the failed-crossing fault (b), or, for a pose that "
              f"never entered the band or is still in it at the fault, from the reference's kappa = 0 "
              "crossing (r; the certain rule: |kappa| never came near 0, so the mode is known, and "
              f"fault 12 trips once the reference is {est['certain_margin']:g} past 0 unless the "
@@ -263,7 +279,7 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
     for r in rows:
         a, b = r["on"], r["off"]
         lines.append(f"| {r['cause']} | {r['version']} | {_f(a['failed'])} | {_f(a['detected'])} | "
-                     f"{_lat(a)} | {_f(a['false_alarm'])} | {a['first_fault_code']} | "
+                     f"{_lat(a)}{_own(a, band)} | {_f(a['false_alarm'])} | {a['first_fault_code']} | "
                      f"{_f(a['peak_torque_Nm'])} | {a['true_mode_final']:+d} | "
                      f"{a['belief']:+d} | {b['first_fault_code']} / "
                      f"{b['belief']:+d} / {_f(b['peak_torque_Nm'])} | "
@@ -282,6 +298,14 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
                   f"{mc['undecided_final']} run(s) ended undecided, {mc['wrong_final_estimate']} crossed run(s) "
                   f"ended with the wrong estimate.", ""]
         (out / "montecarlo_false_alarms.json").write_text(json.dumps(mc, indent=2) + "\n")
+    # what any detector could do with the same information (imported here: it imports this module)
+    from . import mode_detectability as md
+    result = md.run(montecarlo_samples, mc_scenario, **settings)
+    md.plot(result, out / "mode_detectability.png")
+    bound = md.summary(result)
+    (out / "mode_detectability.json").write_text(json.dumps(bound, indent=2) + "\n")
+    lines += ["### The ideal-detector bound (co_sim/mode_detectability.py)", "", md.render(bound), "",
+              "![mode detectability](mode_detectability.png)", ""]
     table = [{k: v for k, v in r.items() if k != "log"} for r in rows]
     (out / "failed_crossings.json").write_text(json.dumps(table, indent=2) + "\n")
     (out / "REPORT.md").write_text("\n".join(lines) + "\n")
@@ -296,6 +320,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--fit-extra", type=int, choices=(0, 1, 2, 3),
                    help="estimator fit (default: the scenario's): 0 plain, 1 gain, 2 constant "
                         "acceleration, 3 calibrated torque offset")
+    p.add_argument("--kappa-band", type=float,
+                   help="the estimator's band (default: the scenario's); latencies still run from "
+                        f"abs(kappa) < {REFERENCE_BAND:g}")
     p.add_argument("--certain-margin", type=float,
                    help="reference past kappa = 0 that trips fault 12 when the mode is certain")
     p.add_argument("--applied-torque", action=argparse.BooleanOptionalAction, default=None,
@@ -305,6 +332,7 @@ def main(argv: list[str] | None = None) -> int:
                    help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")
     a = p.parse_args(argv)
     over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra),
+                              ("kappa_band", a.kappa_band),
                               ("certain_margin", a.certain_margin),
                               ("applied_torque", a.applied_torque)) if v is not None}
     section(a.out, a.montecarlo_samples, a.montecarlo_scenario, **over)

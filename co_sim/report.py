@@ -218,6 +218,7 @@ def demo(out: Path, montecarlo_samples: int = 0) -> Path:
 
     from .failed_crossings import section as failed_crossings_section  # experiment 6
     lines += [ln.replace("](failed_crossings.png)", "](failed_crossings/failed_crossings.png)")
+              .replace("](mode_detectability.png)", "](failed_crossings/mode_detectability.png)")
               for ln in failed_crossings_section(out / "failed_crossings", montecarlo_samples)]
 
     if montecarlo_samples > 0:

@@ -9,7 +9,7 @@ import pytest
 
 from co_sim import failed_crossings as fc
 from co_sim import scenario as sc
-from co_sim.log import FAULT_FAILED_CROSSING, SUMMARY_KEYS
+from co_sim.log import FAULT_FAILED_CROSSING, SUMMARY_KEYS, mode_summary
 from co_sim.master import simulate
 
 FALLS_BACK = next(c for c in fc.CASES if c.push_N and c.version == "falls back")
@@ -40,8 +40,8 @@ def test_with_estimator_the_failed_crossing_is_detected(runs):
     k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
     assert log["mode_est"][k] == np.sign(log["kappa"][k]) == 1, "the estimate is the true mode"
     assert log["mode_conf"][k] > 0.99
-    # measured (experiment 6): 27 ms with the scenario's calibrated fit + measured applied
-    # torque (and the plain fit, which gives false alarms under friction errors), 120 ms with the
+    # measured (experiment 6), from the estimator's own band: 23 ms with the scenario's band 0.1,
+    # calibrated fit and measured applied torque (27 ms with the band at 0.15), 120 ms with the
     # library's default fit (free constant acceleration)
     assert sm["failed_crossing_latency_ms"] is not None and sm["failed_crossing_latency_ms"] <= 40.0
     # never the full model of the wrong mode: while the robot is in +1 and the reference in -1
@@ -53,14 +53,41 @@ def test_with_estimator_the_failed_crossing_is_detected(runs):
         assert key in sm
 
 
-def test_hold_reaction_keeps_the_true_mode(runs):
-    s = fc.case_scenario(FALLS_BACK, True).with_changes("estimator", reaction="hold")
-    r = simulate(s)
-    log = r.log
+def test_the_fall_back_is_detected_within_20_ms_of_leaving_the_singularity_band(runs):
+    """Issue #11's goal: within 20 ms of the true pose leaving abs(kappa) < 0.15 (experiment 6's
+    band), with the estimator's band at 0.1 (the bound: the modes are told apart from ~0.1 on);
+    with the estimator's band at 0.15 it was 27 ms."""
+    log, _ = runs[True]
+    ref = mode_summary(log, fc.REFERENCE_BAND)
+    assert ref["failed_crossing_latency_from"] == "band exit"
+    assert 0.0 < ref["failed_crossing_latency_ms"] <= 20.0
+    log15 = simulate(fc.case_scenario(FALLS_BACK, True, kappa_band=fc.REFERENCE_BAND)).log
+    assert mode_summary(log15, fc.REFERENCE_BAND)["failed_crossing_latency_ms"] > 20.0, \
+        "the estimator's band is what makes the difference"
+
+
+def _hold(band: float) -> dict:
+    return simulate(fc.case_scenario(FALLS_BACK, True, kappa_band=band).with_changes(
+        "estimator", reaction="hold")).log
+
+
+def test_hold_reaction_keeps_the_true_mode():
+    """With the detection at the estimator's band 0.15 (abs(kappa) ~ 0.23 at the fault)."""
+    log = _hold(fc.REFERENCE_BAND)
     k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
     assert np.all(np.sign(log["kappa"][k:]) == 1), "held in the true mode"
     assert np.any(log["tau1"][k:] != 0.0), "the hold reaction drives the robot"
     assert np.max(np.abs(log["q1"][-50:] - log["q1_ref"][-50:])) < 0.02, "at rest at the held pose"
+
+
+def test_hold_of_an_early_detection_loses_the_mode():
+    """A limit of the hold reaction, not of the estimator: detected with experiment 6's band 0.1
+    (abs(kappa) < kappa_off at the fault, the simplified model), holding the pose of the fault
+    instant does not keep the robot in its mode; experiment 6 runs the stop reaction."""
+    log = _hold(fc.case_scenario(FALLS_BACK, True).estimator["kappa_band"])
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert np.sign(log["kappa"][k]) == 1 and abs(log["kappa"][k]) < 0.2
+    assert np.sign(log["kappa"][-1]) == -1
 
 
 def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):
