@@ -300,7 +300,7 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
         (out / "montecarlo_false_alarms.json").write_text(json.dumps(mc, indent=2) + "\n")
     # what any detector could do with the same information (imported here: it imports this module)
     from . import mode_detectability as md
-    result = md.run(montecarlo_samples, mc_scenario, **settings)
+    result = md.run(min(montecarlo_samples, md.MONTECARLO_MAX), mc_scenario, **settings)
     md.plot(result, out / "mode_detectability.png")
     bound = md.summary(result)
     (out / "mode_detectability.json").write_text(json.dumps(bound, indent=2) + "\n")

@@ -42,6 +42,7 @@ LSB = 2 * math.pi / 2 ** 17           # rad, one count of a 17-bit encoder
 SIGMA_Q = LSB / math.sqrt(12.0)       # its quantization noise
 DECIDE_LLR = math.log(1e4)            # the estimator's decide_llr: 1e4 : 1
 HORIZON = 60                          # samples after the band exit
+MONTECARLO_MAX = 50                   # Monte Carlo runs the experiment gives the bound (~1 s each)
 NEVER_DECIDES = 1e6                   # decide_llr of an estimator that stays undecided (the largest)
 DETECTORS = ("oracle", "exact model", "calibrated model", "calibrated, variance from its fit",
              "model taken as exact")
@@ -219,7 +220,9 @@ def analyse(log: dict[str, np.ndarray], plant: Params, model: Params, band: floa
     kap = np.abs(log["kappa"])
     i0 = band_exit(log["kappa"], band)
     faults = np.flatnonzero(log["fault_code"] != 0)
-    res: dict[str, Any] = {"min_abs_kappa": float(np.min(kap)), "in_band": i0 is not None}
+    # before the first fault (a stopped robot may coast through the band)
+    res: dict[str, Any] = {"min_abs_kappa": float(np.min(kap[:faults[0] + 1] if len(faults) else kap)),
+                           "in_band": i0 is not None}
     if i0 is not None:
         passage = int(np.argmin(kap[:i0]))
         entry = int(np.flatnonzero(kap[:passage] >= band)[-1]) + 1
@@ -238,7 +241,7 @@ def analyse(log: dict[str, np.ndarray], plant: Params, model: Params, band: floa
     for lv in START_KAPPA:
         k = passage + int(np.flatnonzero(kap[passage:i0] >= lv)[0]) if np.any(kap[passage:i0] >= lv) else None
         if k is not None and lv < band:
-            starts[f"|kappa| = {lv:g}"] = k
+            starts[f"abs(kappa) = {lv:g}"] = k
     t_exit = float(log["t"][i0])
     res.update({"exit_index": i0, "t_exit": t_exit, "true_mode": mode, "passage_index": passage,
                 "entry_index": entry, "scales_calibrated": e_cal.tolist(),
@@ -353,7 +356,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     rows = [r for r in result["cases"] if r["in_band"]]
     fig, axes = plt.subplots(len(rows), 1, figsize=(8, 2.7 * len(rows)), sharex=True, squeeze=False)
     for ax, r in zip(axes[:, 0], rows):
-        for sname, ls in (("band exit", "-"), ("|kappa| = 0.1", "--")):
+        for sname, ls in (("band exit", "-"), ("abs(kappa) = 0.1", "--")):
             st = r["starts"].get(sname)
             if st is None:
                 continue
@@ -370,8 +373,10 @@ def plot(result: dict[str, Any], path: Path) -> None:
         ax.set_ylim(-1e3, 1e6)
         ax.set_ylabel("LLR toward true mode")
         ax.set_title(f"{r['cause']}: {r['version']} (true mode {r['true_mode']:+d})", fontsize=9)
+    axes[0, 0].plot([], [], "r", lw=1, label="estimator's fault 12 (where it trips)")
     axes[0, 0].legend(fontsize=6, loc="upper left", ncol=2)
-    axes[-1, 0].set_xlabel(f"ms after the true pose leaves |kappa| < {result['band']:g}")
+    axes[-1, 0].set_xlabel(f"ms after the true pose leaves |kappa| < {result['band']:g} "
+                           "(solid: accumulated from there, dashed: from |kappa| = 0.1)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -432,15 +437,17 @@ def render(f: dict[str, Any]) -> str:
     for c in f["cases"]:
         if not (c["in_band"] and c["failed"]):
             continue
-        ex, inner = c["starts"]["band exit"], c["starts"].get("|kappa| = 0.1")
+        ex, inner = c["starts"]["band exit"], c["starts"].get("abs(kappa) = 0.1")
         reach = "out of reach" if (ex["exact model"]["decision_ms"] or math.inf) > 20 else "within reach"
+        def at(d: dict[str, Any]) -> str:
+            return "never" if d["decision_ms"] is None else f"{d['decision_ms']:.0f} ms"
         lines += ["", f"{c['cause']}, {c['version']}: accumulated from the band exit alone, a test that "
-                  f"does not know the state there decides at the earliest {_ms(ex['exact model'])} ms "
-                  f"after it with the exact model ({_ms(ex['calibrated model'])} calibrated), one that "
-                  f"knows it (oracle) at {_ms(ex['oracle'])}: 20 ms is {reach} for a detector that "
+                  f"does not know the state there decides at the earliest {at(ex['exact model'])} "
+                  f"after it with the exact model ({at(ex['calibrated model'])} calibrated), one that "
+                  f"knows it (oracle) at {at(ex['oracle'])}: 20 ms is {reach} for a detector that "
                   "ignores the band's samples."
                   + ("" if inner is None else f" Accumulated from abs(kappa) = 0.1 inside the band: "
-                     f"{_ms(inner['calibrated model'])} ms (calibrated model).")
+                     f"{at(inner['calibrated model'])} (calibrated model).")
                   + ("" if c["estimator_ms"] is None else f" The estimator's fault 12: {c['estimator_ms']:.0f} ms.")]
     out = [c for c in f["cases"] if not c["in_band"]]
     lines += ["", "Not through the band before their first fault (mode certain, min abs(kappa)): " +

@@ -72,9 +72,10 @@ def _hold(band: float) -> dict:
 
 
 def test_hold_reaction_keeps_the_true_mode():
-    """With the detection at the estimator's band 0.15 (abs(kappa) ~ 0.23 at the fault)."""
+    """With the detection at the estimator's band 0.15 (abs(kappa) above kappa_off = 0.2 at the fault)."""
     log = _hold(fc.REFERENCE_BAND)
     k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert abs(log["kappa"][k]) > 0.2
     assert np.all(np.sign(log["kappa"][k:]) == 1), "held in the true mode"
     assert np.any(log["tau1"][k:] != 0.0), "the hold reaction drives the robot"
     assert np.max(np.abs(log["q1"][-50:] - log["q1_ref"][-50:])) < 0.02, "at rest at the held pose"

@@ -117,7 +117,7 @@ def test_from_the_band_exit_alone_20_ms_is_out_of_reach(bound):
     the band) and does not know the state there cannot decide within 20 ms, even with the exact
     model; the oracle (true state) can; starting inside the band, before the exit."""
     c = next(c for c in bound["cases"] if c["failed"] and c["in_band"])
-    exit_, inner = c["starts"]["band exit"], c["starts"]["|kappa| = 0.1"]
+    exit_, inner = c["starts"]["band exit"], c["starts"]["abs(kappa) = 0.1"]
     assert exit_["exact model"]["decision_ms"] > 20.0
     assert exit_["oracle"]["decision_ms"] <= 20.0
     assert inner["calibrated model"]["decision_ms"] < 0.0
