@@ -418,6 +418,14 @@ def _ms(d: dict[str, Any]) -> str:
     return f"{d['decision_ms']:.0f}{k}" if d["decided_right"] else f"**wrong** at {d['decision_ms']:.0f}{k}"
 
 
+START_ORDER = ("band exit", *(f"abs(kappa) = {lv:g}" for lv in reversed(START_KAPPA)))
+
+
+def _in_order(starts: dict[str, Any]) -> list[tuple[str, Any]]:
+    """The starts from the band exit inward (figures.json sorts its keys)."""
+    return [(sn, starts[sn]) for sn in START_ORDER if sn in starts]
+
+
 def render(f: dict[str, Any]) -> str:
     """The bound as markdown (the report's section and controller/README.md's generated block)."""
     band = f["band"]
@@ -429,7 +437,7 @@ def render(f: dict[str, Any]) -> str:
     for c in f["cases"]:
         if not c["in_band"]:
             continue
-        for sn, st in c["starts"].items():
+        for sn, st in _in_order(c["starts"]):
             est = "-" if c["estimator_ms"] is None else f"{c['estimator_ms']:.0f}"
             lines.append(f"| {c['cause']} | {c['version']} | {sn} ({st['start_ms']:.0f}, "
                          f"{st['start_abs_kappa']:.2f}) | " + " | ".join(_ms(st[n]) for n in DETECTORS) +
@@ -471,7 +479,7 @@ def render(f: dict[str, Any]) -> str:
         lines += ["", f"False-alarm side, {mc['in_band']} of the first {mc['samples']} Monte Carlo crossings "
                   "through the band (experiment 4's draws): wrong decisions / undecided / latest decision (ms):",
                   "", "| accumulated from | " + " | ".join(DETECTORS) + " |", "|" + "---|" * (len(DETECTORS) + 1)]
-        for sn, by in mc["by_start"].items():
+        for sn, by in _in_order(mc["by_start"]):
             lines.append(f"| {sn} | " + " | ".join(
                 f"{d['wrong']} / {d['undecided']} / " + ("-" if d["decision_ms_max"] is None else
                                                          f"{d['decision_ms_max']:.0f}")
