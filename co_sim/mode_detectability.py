@@ -9,15 +9,20 @@ two (Gaussian, sigma = one LSB / sqrt(12)) accumulates sample by sample, and the
 sample at which it reaches ln(1e4) (the estimator's own odds) is when an ideal sequential test
 could decide. Detectors, from most to least informed:
 
-- ``oracle``: the plant's exact parameters and its true state at the band exit (more than a
-  robot has: a lower bound on any latency);
+- ``oracle``: the plant's exact parameters and its true state at the start (more than a robot
+  has: a lower bound on any latency);
 - ``exact model``: exact parameters, the start angle and rate per axis free (least squares);
-- ``uncertain model``: the controller's model (the scenario's model error) with the start free
-  and the model's inertia, payload and friction scales free as well (a generalised likelihood
-  ratio: each hypothesis takes its best parameters, Gauss-Newton); what a robot with a model
-  off by tens of percent can at best do;
-- ``model taken as exact``: the controller's model with only the start free (what a detector
-  that ignores its model error sees: the false-alarm side).
+- ``calibrated model``: the controller's model (the scenario's model error) with its inertia,
+  payload and friction scales fitted (Gauss-Newton) on the 100 ms before the band, where the
+  mode is known; start free; and the same with the estimator's variance rule (the larger of
+  sigma^2 and the better fit's own residual variance);
+- ``model taken as exact``: the controller's model, start free (what a detector that ignores
+  its model error sees: the false-alarm side).
+
+Each accumulates from the band exit and from where |kappa| first reaches 0.1 and 0.05 after
+the passage (inside the band: the samples a narrower estimator band would use). Along the push
+that falls back, the modes' acceleration difference is set against the acceleration error of
+experiment 4's parameter draws.
 
     python -m co_sim.mode_detectability --out DIR [--montecarlo-samples N]
 """
