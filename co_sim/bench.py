@@ -112,7 +112,7 @@ def sample_breakdown(n: int = 30) -> dict[str, float]:
         for mod, name, key in ((master, "Fmu", "plant FMU instantiate"),
                                (master, "make_controller", "controller create"),
                                (scen, "load", "scenario TOML"),
-                               (trajectory_file, "read", "trajectory CSV read"),
+                               (trajectory_file, "read_cached", "trajectory CSV read"),
                                (master, "simulate", "simulate (all)")):
             wrap(mod, name, key)
         loop = 0.0

@@ -103,7 +103,8 @@ class BindingController:
 
     name = "binding"
 
-    def __init__(self, model: Params, settings: dict[str, Any], trajectory: Path) -> None:
+    def __init__(self, model: Params, settings: dict[str, Any], trajectory: Path,
+                 text: str | None = None) -> None:
         try:
             from controller import binding
         except ImportError as e:  # the package is part of the repository
@@ -130,7 +131,7 @@ class BindingController:
                                    mode_certain_horizon=e["certain_horizon"],
                                    failed_crossing_reaction=e["reaction"],
                                    passive_sensor=e["passive_sensor"])
-            self.traj = binding.Trajectory.load(trajectory, model, tol=cfg.traj_tol)
+            self.traj = _controller_trajectory(binding, trajectory, text, model, cfg.traj_tol)
             self.ctrl = binding.Controller(cfg, self.traj)
         except binding.ControllerError as e:  # bad trajectory or settings, named by the library
             raise CoSimError(f"controller (binding): {e}") from None
@@ -153,12 +154,36 @@ class BindingController:
         self.ctrl = None  # type: ignore[assignment]
 
 
+# What the C trajectory check reads of the parameters (the IGM: base distance, link lengths,
+# working modes; the other fields are checked with the controller's config at fbc_create).
+TRAJECTORY_GEOMETRY = ("d", "l1", "l2", "working_mode")
+_c_trajectories: dict[str, tuple[tuple, Any]] = {}
+
+
+def _controller_trajectory(binding: Any, path: Path, text: str | None, model: Params,
+                           tol: float) -> Any:
+    """The C library's checked trajectory. With the file's text (trajectory_file.read_cached):
+    kept per path and reused while the text, the geometry and the tolerance are unchanged
+    (the C controller only reads it), so a Monte Carlo worker checks it once."""
+    if text is None or "\0" in text:  # no text, or one the C string cannot carry: its own read
+        return binding.Trajectory.load(path, model, tol=tol)
+    key = (text, tuple(getattr(model, f) for f in TRAJECTORY_GEOMETRY), tol)
+    hit = _c_trajectories.get(str(path))
+    if hit is not None and hit[0] == key:
+        return hit[1]
+    tr = binding.Trajectory.parse(text, str(path), model, tol=tol)  # what load does after reading
+    _c_trajectories.clear()  # one kept: a worker runs one trajectory at a time
+    _c_trajectories[str(path)] = (key, tr)
+    return tr
+
+
 def make_controller(implementation: str, model: Params, settings: dict[str, Any],
                     trajectory: Path, period: float, start_time: float,
-                    fmi_version: int = 2) -> ControllerAdapter:
-    """The controller adapter for 'binding' or 'fmu' (the FiveBarController FMU of fmi_version)."""
+                    fmi_version: int = 2, text: str | None = None) -> ControllerAdapter:
+    """The controller adapter for 'binding' or 'fmu' (the FiveBarController FMU of fmi_version);
+    text: the trajectory file's text when the caller has read it (the binding reuses its check)."""
     if implementation == "binding":
-        return BindingController(model, settings, trajectory)
+        return BindingController(model, settings, trajectory, text)
     if implementation == "fmu":
         from .controller_fmu import FmuController
         return FmuController(CONTROLLER_FMUS[fmi_version], model, settings, trajectory, period,
@@ -178,7 +203,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
     impl = implementation or s.controller["implementation"]
     params = plant_params(s)
     model = controller_params(params, s.model_error)
-    traj = trajectory_file.read(s.trajectory_file)
+    traj, traj_text = trajectory_file.read_cached(s.trajectory_file)
     h = s.simulation["period"]
     t0 = traj.t_first
     n_steps = int(round((traj.t_last + s.simulation["settle_time"] - t0) / h))
@@ -199,7 +224,7 @@ def simulate(s: Scenario, implementation: str | None = None, plant_fmu: Path | N
             start[name] = s.plant[key]
     try:
         ctrl = make_controller(impl, model, settings, s.trajectory_file, h, t0,
-                               s.plant["fmi_version"])
+                               s.plant["fmi_version"], traj_text)
     except FmuError as e:
         raise CoSimError(str(e)) from None
     script = Script(s.disturbances, _crossing_time(traj))

@@ -12,7 +12,7 @@ velocity and acceleration column within REST_TOL of zero, so that no truncated f
 can end in a stop commanded at speed.
 """
 from .csvfile import (COLUMNS, MAX_BYTES, MAX_ROWS, REST_TOL, TrajectoryCsv, TrajectoryFileError,
-                      read, write)
+                      parse, read, write)
 
 __all__ = ["COLUMNS", "MAX_BYTES", "MAX_ROWS", "REST_TOL", "TrajectoryCsv", "TrajectoryFileError",
-           "read", "write"]
+           "parse", "read", "write"]

@@ -82,6 +82,12 @@ def read(path: str | Path) -> TrajectoryCsv:
         text = read_text(path, "trajectory file", MAX_BYTES)
     except InputFileError as e:
         raise TrajectoryFileError(str(e)) from None
+    return parse(path, text)
+
+
+def parse(path: str | Path, text: str) -> TrajectoryCsv:
+    """Check the text of a trajectory CSV read from path (named in the errors) as read does."""
+    path = Path(path)
     raw = text.encode()
     lines = text.split("\n")
     meta: dict[str, Any] = {}

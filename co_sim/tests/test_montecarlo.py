@@ -136,3 +136,80 @@ def test_batch_in_a_warm_worker_equals_samples_run_alone(tmp_path: Path, line_tr
         assert set(a) == set(b) and {k: v for k, v in a.items() if k not in timing} == \
             {k: v for k, v in b.items() if k not in timing}, f"sample {i}"
     assert json.loads((tmp_path / "b5.json").read_text()) != json.loads((tmp_path / "b3.json").read_text())
+
+
+def _same_size_edit(path: Path) -> None:
+    """Change the leading digit of a middle row's y (~0.08 m), same size and mtime."""
+    st = path.stat()
+    lines = path.read_text().split("\n")
+    row = lines[len(lines) // 2].split(",")
+    i = next(k for k, ch in enumerate(row[2]) if ch in "123456789")
+    row[2] = row[2][:i] + ("1" if row[2][i] != "1" else "2") + row[2][i + 1:]
+    lines[len(lines) // 2] = ",".join(row)
+    path.write_text("\n".join(lines))
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+    assert path.stat().st_size == st.st_size and path.stat().st_mtime_ns == st.st_mtime_ns
+
+
+def test_trajectory_cache_rereads_an_edited_file_and_keeps_files_apart(tmp_path: Path) -> None:
+    """The per-worker trajectory cache serves a file's data only while its text is unchanged:
+    an edit of the same size and modification time is seen; two files never share data."""
+    import numpy as np
+
+    from co_sim import trajectory_file
+    from co_sim.tests.conftest import line_trajectory
+
+    a = line_trajectory(tmp_path / "a.csv")
+    b = line_trajectory(tmp_path / "b.csv", end=(0.02, 0.05))
+    ta, _ = trajectory_file.read_cached(a)
+    assert trajectory_file.read_cached(a)[0] is ta          # unchanged: served from the cache
+    tb, _ = trajectory_file.read_cached(b)
+    assert tb.path == b and np.array_equal(tb.data, trajectory_file.read(b).data)
+    assert not np.array_equal(tb.data, ta.data)
+    _same_size_edit(a)
+    ta2, _ = trajectory_file.read_cached(a)
+    assert ta2 is not ta and np.array_equal(ta2.data, trajectory_file.read(a).data)
+    assert not np.array_equal(ta2.data, ta.data)
+    with pytest.raises(ValueError):                          # shared: nobody may change it
+        ta2.data[0, 0] = 1.0
+
+
+def test_controller_trajectory_cache_follows_text_and_geometry(tmp_path: Path) -> None:
+    """The C trajectory kept per worker is checked again after an edit (the edited x no longer
+    matches q: refused) and for another geometry (refused: q is not its IGM)."""
+    from controller import binding
+    from co_sim import master, trajectory_file
+    from co_sim.tests.conftest import line_trajectory
+    import fivebar_params
+
+    p = fivebar_params.load()
+    a = line_trajectory(tmp_path / "a.csv")
+    _, text = trajectory_file.read_cached(a)
+    t1 = master._controller_trajectory(binding, a, text, p, 1e-6)
+    assert master._controller_trajectory(binding, a, text, p.with_changes(m1=2 * p.m1), 1e-6) is t1
+    assert t1.rows().tobytes() == binding.Trajectory.load(a, p, tol=1e-6).rows().tobytes()
+    with pytest.raises(binding.ControllerError, match="IGM"):
+        master._controller_trajectory(binding, a, text, p.with_changes(l1=1.01 * p.l1), 1e-6)
+    _same_size_edit(a)
+    _, text2 = trajectory_file.read_cached(a)
+    with pytest.raises(binding.ControllerError, match=str(a)):
+        master._controller_trajectory(binding, a, text2, p, 1e-6)
+
+
+def test_cached_set_up_gives_the_same_summaries(tmp_path: Path, line_traj: Path, plant_fmu2: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """Samples run with the per-worker trajectory caches equal, field by field (timings
+    aside), the same samples with every trajectory read and checked afresh."""
+    from co_sim import trajectory_file
+
+    scen = str(scenario(tmp_path, line_traj, "line-mm", "multimodel"))
+    ranges = {"inertia": 0.3, "payload": 0.3, "friction": 0.3}
+    idx = [0, 4, 9]
+    timing = {"wall_time_s", "loop_time_s", "real_time_factor", "loop_real_time_factor"}
+    montecarlo.run_batch(scen, idx, ranges, 7, [str(tmp_path / f"c{i}.json") for i in idx])
+    monkeypatch.setattr(trajectory_file, "read_cached", lambda p: (trajectory_file.read(p), None))
+    montecarlo.run_batch(scen, idx, ranges, 7, [str(tmp_path / f"u{i}.json") for i in idx])
+    for i in idx:
+        c, u = (json.loads((tmp_path / f"{k}{i}.json").read_text()) for k in "cu")
+        assert {k: v for k, v in c.items() if k not in timing} == \
+            {k: v for k, v in u.items() if k not in timing}, f"sample {i}"
