@@ -216,7 +216,9 @@ int fmu_layer_allowed(fmu_instance *in, int mask, const char *function)
                  state_name(in->state));
         return 0;
     }
-    fmu_logf(&in->env, FMU_OK, FMU_LOG_CALLS, "%s", function);
+    /* tested here: a varargs call that returns at once still costs ~30 instructions, 3 per step */
+    if (in->env.logging_on && in->env.category_on[FMU_LOG_CALLS])
+        fmu_logf(&in->env, FMU_OK, FMU_LOG_CALLS, "%s", function);
     return 1;
 }
 
@@ -334,6 +336,17 @@ static const fmu_var_info *check_var(fmu_instance *in, fmu_type type, uint32_t v
     return v;
 }
 
+/* 1 if every vr is a known Real variable other than the independent one: the model's get_reals
+ * may take the whole call (otherwise the value-by-value loop runs and names any bad vr). */
+static int reals_in_one_call(const fmu_instance *in, const uint32_t vr[], size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        const fmu_var_info *v = fmu_find_var(in->md, vr[i]);
+        if (!v || v->type != FMU_REAL || v->causality == FMU_INDEPENDENT) return 0;
+    }
+    return 1;
+}
+
 fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], size_t n, void *values)
 {
     if (n > 0 && (!vr || !values)) {
@@ -341,6 +354,8 @@ fmu_status fmu_layer_get(fmu_instance *in, fmu_type type, const uint32_t vr[], s
                  type_names[type], n);
         return FMU_ERROR;
     }
+    if (type == FMU_REAL && in->md->get_reals && reals_in_one_call(in, vr, n))
+        return in->md->get_reals(in->model, vr, n, values);
     fmu_status worst = FMU_OK;
     for (size_t i = 0; i < n; i++) {
         const fmu_var_info *v = check_var(in, type, vr[i], "Get");

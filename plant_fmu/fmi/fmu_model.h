@@ -162,6 +162,10 @@ typedef struct {
      *  Getters may be called in any state after instantiate; in initialization mode outputs
      *  are computed from the current parameters if possible. NULL for unused types. */
     fmu_status (*get_real)(void *m, uint32_t vr, double *value);
+    /** Optional: n Real values in one call (every vr checked by the layer: known, Real, not the
+     *  independent variable), so the model's per-call work (consistency, loads) is done once
+     *  per call, not once per value. NULL: get_real value by value. */
+    fmu_status (*get_reals)(void *m, const uint32_t vr[], size_t n, double values[]);
     fmu_status (*set_real)(void *m, uint32_t vr, double value);
     fmu_status (*get_integer)(void *m, uint32_t vr, int32_t *value);
     fmu_status (*set_integer)(void *m, uint32_t vr, int32_t value);

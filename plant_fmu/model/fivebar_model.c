@@ -34,11 +34,6 @@ fb_loads fb_applied_loads(const fb_data *d)
     return ld;
 }
 
-double fb_tolerance(const fb_data *d, int i, double yi)
-{
-    return i < 4 ? d->rtol + d->atol : d->rtol * fabs(yi) + d->atol;
-}
-
 int fb_sun_ok(fb_model *m, int flag, const char *what)
 {
     if (flag >= 0) return 1;
@@ -336,19 +331,11 @@ static double quantize(double q, int cpr)
 /* kappa = sin(phi2 - phi1) from the trig of the reported state (as fb_kappa) */
 static double kappa(const fb_trig *t) { return t->s[3] * t->c[2] - t->c[3] * t->s[2]; }
 
-static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
+/* A variable of the state (not a parameter) of a consistent instance */
+static fmu_status state_value(fb_model *m, uint32_t vr, double *value)
 {
-    fb_model *m = mv;
-    double *pp = param_ptr(&m->d, vr);
-    if (pp) {
-        *value = *pp;
-        return FMU_OK;
-    }
-    if (ensure_consistent(m) != FMU_OK) return FMU_ERROR;
     const fb_params *par = &m->d.par;
     const double *y = m->d.y, *p = y, *v = y + 4;
-    const fb_loads ld = fb_applied_loads(&m->d);
-    const double *ta = ld.tau;
     const fb_trig *tr = &m->d.trig; /* of p */
     double B1[2], B2[2], Phi[2], E;
     switch (vr) {
@@ -395,8 +382,8 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
         if (derivatives_of_step(m) != 0) return FMU_ERROR;
         *value = y[vr == FB_VR_LAMBDA_1 ? 8 : 9];
         break;
-    case FB_VR_TAUAPPLIED_1: *value = ta[0]; break;
-    case FB_VR_TAUAPPLIED_2: *value = ta[1]; break;
+    case FB_VR_TAUAPPLIED_1: *value = fb_applied_loads(&m->d).tau[0]; break;
+    case FB_VR_TAUAPPLIED_2: *value = fb_applied_loads(&m->d).tau[1]; break;
     default:
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "GetReal: %s (vr %u) has no value", var_name(vr), vr);
         return FMU_ERROR;
@@ -408,6 +395,26 @@ static fmu_status fb_get_real(void *mv, uint32_t vr, double *value)
     }
     return FMU_OK;
 }
+
+/* n values in one call (the bench reads its 9 outputs so): the consistency check once */
+static fmu_status fb_get_reals(void *mv, const uint32_t vr[], size_t n, double values[])
+{
+    fb_model *m = mv;
+    int consistent = 0;
+    for (size_t i = 0; i < n; i++) {
+        const double *pp = param_ptr(&m->d, vr[i]);
+        if (pp) {
+            values[i] = *pp;
+            continue;
+        }
+        if (!consistent && ensure_consistent(m) != FMU_OK) return FMU_ERROR;
+        consistent = 1;
+        if (state_value(m, vr[i], &values[i]) != FMU_OK) return FMU_ERROR;
+    }
+    return FMU_OK;
+}
+
+static fmu_status fb_get_real(void *mv, uint32_t vr, double *value) { return fb_get_reals(mv, &vr, 1, value); }
 
 static fmu_status fb_get_integer(void *mv, uint32_t vr, int32_t *value)
 {
@@ -506,6 +513,7 @@ const fmu_model_desc FMU_MODEL = {
     .do_step = fb_do_step,
     .get_time = fb_get_time,
     .get_real = fb_get_real,
+    .get_reals = fb_get_reals,
     .set_real = fb_set_real,
     .get_integer = fb_get_integer,
     .set_integer = fb_set_integer,

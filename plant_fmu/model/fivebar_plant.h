@@ -7,6 +7,7 @@
 #ifndef FIVEBAR_PLANT_H
 #define FIVEBAR_PLANT_H
 
+#include <math.h>
 #include <stdint.h>
 
 #include <nvector/nvector_serial.h>
@@ -67,8 +68,12 @@ typedef struct {
 fb_loads fb_applied_loads(const fb_data *d);
 
 /** Error-weight tolerance of state component i (0..7) with value yi: angles absolute
- *  (rtol x 1 rad + atol, they are periodic), velocities relative + absolute. */
-double fb_tolerance(const fb_data *d, int i, double yi);
+ *  (rtol x 1 rad + atol, they are periodic), velocities relative + absolute. Inline: ERKStep
+ *  computes the weights at every reset, i.e. every communication step. */
+static inline double fb_tolerance(const fb_data *d, int i, double yi)
+{
+    return i < 4 ? d->rtol + d->atol : d->rtol * fabs(yi) + d->atol;
+}
 
 /** 1 if a SUNDIALS flag is a success, else logs "what failed with flag" and returns 0. */
 int fb_sun_ok(fb_model *m, int flag, const char *what);

@@ -222,6 +222,26 @@ def test_reset_gives_a_fresh_instance(plant_factory, version):
     assert np.array_equal(a, b)
 
 
+@pytest.mark.parametrize("version", [2, 3])
+def test_reals_in_one_call_equal_value_by_value(plant_factory, version):
+    """A get of many Reals in one call (the model's get_reals, what the bench's 9 outputs use)
+    gives the same bits as one call per value, parameters and time mixed in; an unknown value
+    reference among them is still named."""
+    p = plant_factory(version)
+    p.init({"tau[1]": 0.3, "tau[2]": -0.2, "encoder.countsPerRev": 4096})
+    for k in range(3):
+        p.step(k * 1e-3, 1e-3)
+    names = [n for n, t in p.types.items() if t == "Real"]
+    assert "time" in names and "q[1]" in names and "geometry.l1" in names
+    for subset in ([n for n in names if n != "time"], names, names[::-1]):
+        one_call = p.get_many(subset)
+        each = np.array([p.get(n) for n in subset])
+        assert one_call.tobytes() == each.tobytes()
+    with pytest.raises(Exception):
+        p.fmu.getReal([p.vr["q[1]"], 9999]) if version == 2 else p.fmu.getFloat64([p.vr["q[1]"], 9999])
+    assert "unknown value reference 9999" in p.messages()
+
+
 def test_outputs_available_in_initialization_mode(plant_factory):
     p = plant_factory(2)
     p.set({"q0[1]": 1.9, "q0[2]": 1.25})
