@@ -168,15 +168,26 @@ static int erk_create(fb_model *m, double t)
  * makes ERKStep evaluate f at the start of every step: measured, ERKStep 6.4 reuses the last
  * stage of this table as the next step's first (FSAL) when steps follow each other, which
  * RK4 is not. */
-static int rk4_advance(fb_model *m, double t, double tout, double refine, long *nsteps)
+static double rk4_hmax(fb_model *m)
 {
-    double hmax = RK4_H_REF * pow(m->d.rtol / RK4_RTOL_REF, 0.25);
-    if (m->d.max_step > 0.0 && m->d.max_step < hmax) hmax = m->d.max_step;
     /* stability: friction damps each actuated joint at a rate <= (fv + fc / vSmooth) / I1 (the
      * kinetic energy is at least I1 qd^2 / 2 per joint); RK4 is stable for h rate < 2.78 */
     const fb_params *par = &m->d.par;
     const double rate = (par->fv + par->fc / par->v_smooth) / par->I1;
+    double *key = m->rk4_key; /* pow costs ~80 instructions: computed when an input changed */
+    if (key[0] == m->d.rtol && key[1] == m->d.max_step && key[2] == rate) return m->rk4_hmax;
+    double hmax = RK4_H_REF * pow(m->d.rtol / RK4_RTOL_REF, 0.25);
+    if (m->d.max_step > 0.0 && m->d.max_step < hmax) hmax = m->d.max_step;
     if (rate > 0.0 && 2.5 / rate < hmax) hmax = 2.5 / rate;
+    key[0] = m->d.rtol; /* rtol > 0: the zeroed key of a new instance never matches */
+    key[1] = m->d.max_step;
+    key[2] = rate;
+    return m->rk4_hmax = hmax;
+}
+
+static int rk4_advance(fb_model *m, double t, double tout, double refine, long *nsteps)
+{
+    const double hmax = rk4_hmax(m);
     const double n = refine * ceil((tout - t) / hmax * (1.0 - 1e-12)); /* 1 ms at rtol 1e-8: one step */
     if (!(n >= 1.0 && n <= RK_MAX_STEPS)) {
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR,

@@ -60,6 +60,7 @@ typedef struct {
     int32_t erk_method; /* the method erk was set up for */
     N_Vector xv; /* its state (p, v) */
     fb_loads erk_loads; /* the loads held over ERKStep's current communication step */
+    double rk4_key[3], rk4_hmax; /* RK4's largest step for (rtol, maxStep, damping rate) = key */
     fb_trig end_trig;   /* trig of the state an integrator just reached (if end_trig_valid) */
     int end_trig_valid;
 } fb_model;
