@@ -7,6 +7,7 @@
 #ifndef FIVEBAR_PLANT_H
 #define FIVEBAR_PLANT_H
 
+#include <math.h>
 #include <stdint.h>
 
 #include <nvector/nvector_serial.h>
@@ -59,6 +60,7 @@ typedef struct {
     int32_t erk_method; /* the method erk was set up for */
     N_Vector xv; /* its state (p, v) */
     fb_loads erk_loads; /* the loads held over ERKStep's current communication step */
+    double rk4_key[3], rk4_hmax; /* RK4's largest step for (rtol, maxStep, damping rate) = key */
     fb_trig end_trig;   /* trig of the state an integrator just reached (if end_trig_valid) */
     int end_trig_valid;
 } fb_model;
@@ -67,8 +69,12 @@ typedef struct {
 fb_loads fb_applied_loads(const fb_data *d);
 
 /** Error-weight tolerance of state component i (0..7) with value yi: angles absolute
- *  (rtol x 1 rad + atol, they are periodic), velocities relative + absolute. */
-double fb_tolerance(const fb_data *d, int i, double yi);
+ *  (rtol x 1 rad + atol, they are periodic), velocities relative + absolute. Inline: ERKStep
+ *  computes the weights at every reset, i.e. every communication step. */
+static inline double fb_tolerance(const fb_data *d, int i, double yi)
+{
+    return i < 4 ? d->rtol + d->atol : d->rtol * fabs(yi) + d->atol;
+}
 
 /** 1 if a SUNDIALS flag is a success, else logs "what failed with flag" and returns 0. */
 int fb_sun_ok(fb_model *m, int flag, const char *what);
