@@ -34,8 +34,9 @@ extern "C" {
  *      passive-joint sensor; fields appended to fbc_config and fbc_output;
  *   6: measured applied torque for the estimator: fbc_mode_config.applied_torque (appended
  *      to fbc_mode_config, which fbc_config embeds: rebuild against this header),
- *      fbc_set_applied_torque). */
-#define FBC_API_VERSION 6
+ *      fbc_set_applied_torque;
+ *   7: fbc_mode_update_dgm (the DGM pair given), fbc_forward_dynamics_sensitivity). */
+#define FBC_API_VERSION 7
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -97,6 +98,14 @@ void fbc_tau_simplified(const fb_params *par, const double q[2], const double qd
  *  lambda may be NULL; FB_ERR_SINGULAR only if the constraint Jacobian loses rank. */
 fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const double pd[4],
                                const double tau[2], double pdd[4], double lambda[2]);
+
+/** fbc_forward_dynamics (pdd, lambda: the same bits) plus the response of the actuated
+ *  accelerations to the motor torques, dqdd_dtau[i][j] = d qdd_i / d tau_j: qdd is affine in
+ *  tau, so this is the reduced inverse inertia (the upper-left 2x2 block of the KKT matrix's
+ *  inverse; symmetric, and regular at Type 2 like the solve), from the same factorisation. */
+fb_status fbc_forward_dynamics_sensitivity(const fb_params *par, const double p[4],
+                                           const double pd[4], const double tau[2],
+                                           double pdd[4], double lambda[2], double dqdd_dtau[2][2]);
 
 /* ------------------------------------------------------------------------- */
 /* Trajectory (CSV contract of ARCHITECTURE.md)                              */
@@ -236,6 +245,7 @@ typedef struct {
     double kappa_prev, kappa_steps[3];    /* last |kappa| and its last 3 steps (certainty bound) */
     double cal_A[2][2], cal_b[2];         /* running normal equations of the offset (fit_extra 3) */
     double cmd[FBC_MODE_MAX_DELAY][2];    /* last torque commands, newest first */
+    double phi_last[2][2];                /* passive angles of the newest sample, modes +1, -1 */
     fbc_mode_output out;
 } fbc_mode_estimator;
 
@@ -254,6 +264,12 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
  *  controller's parameters. No allocation. Returns the estimate (owned by e). */
 const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
                                        const double q[2], const double tau[2]);
+
+/** fbc_mode_update with the DGM of q already computed (the controller's step has it): dgm and
+ *  its status dgm_status from fb_dgm_both(model, q, dgm). The same bits as fbc_mode_update. */
+const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_params *model,
+                                           double t, const double q[2], const double tau[2],
+                                           const fb_dgm_pair *dgm, fb_status dgm_status);
 
 /** sizeof(fbc_mode_estimator), for bindings that allocate it. */
 size_t fbc_mode_estimator_size(void);

@@ -386,7 +386,8 @@ static void hold_reference(const fbc_controller *c, fbc_reference *r, fbc_output
  * else estimated; 0 when unknown. Writes the mode outputs; *sure: the mode is certain and the
  * measured |kappa| above mode.certain_kappa (the early failed-crossing rule applies). -1 on a
  * sensor fault. */
-static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output *o, int *sure)
+static int robot_mode(fbc_controller *c, double t, const double q[2], const fb_dgm_pair *dgm,
+                      fb_status dgm_status, fbc_output *o, int *sure)
 {
     const fbc_config *g = &c->cfg;
     int mode = 0;
@@ -405,7 +406,8 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], fbc_output
                 return -1;
             }
         }
-        const fbc_mode_output *m = fbc_mode_update(&c->est, &g->model, t, q, tau);
+        const fbc_mode_output *m = fbc_mode_update_dgm(&c->est, &g->model, t, q, tau, dgm,
+                                                       dgm_status);
         c->tau_meas[0] = c->tau_meas[1] = NAN; /* one reading per step */
         akap = m->abs_kappa;
         mode = m->mode;
@@ -518,9 +520,13 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
              "qdd_ref = (%g, %g)", t, r.q[0], r.q[1], r.qd[0], r.qd[1], r.qdd[0], r.qdd[1]);
         return finish(c, o);
     }
+    /* both DGM branches from one elbow computation, which also gives |B1B2|
+     * (fbc_b1b2_distance's value); the estimator takes them too. Checked further down. */
+    fb_dgm_pair d;
+    const fb_status sd = fb_dgm_both(par, q, &d);
     const int known = g->mode_estimator || g->passive_sensor;
     int sure = 0;
-    const int mode = known ? robot_mode(c, t, q, o, &sure) : 0;
+    const int mode = known ? robot_mode(c, t, q, &d, sd, o, &sure) : 0;
     if (c->fault && !hold_active(c)) return finish(c, o);
     /* failed crossing: the reference beyond the band by a margin in the other mode, or, with the
      * mode certain, already past kappa = 0 by mode_certain_margin. Checked before the
@@ -575,10 +581,6 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
             return finish(c, o);
         }
     }
-    /* both DGM branches from one elbow computation, which also gives |B1B2|
-     * (fbc_b1b2_distance's value); the angles of the chosen branch only */
-    fb_dgm_pair d;
-    const fb_status sd = fb_dgm_both(par, q, &d);
     if (d.s < g->b1b2_min) {
         TRIP(c, FBC_FAULT_B1B2, "t = %g: |B1B2| = %g m below %g m", t, d.s, g->b1b2_min);
         return finish(c, o);

@@ -118,12 +118,12 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
 #define CALIB_GAIN 0.03
 #define CALIB_RIDGE 1e-3
 
-/* Joint accelerations of hypothesis a at (q, qd) under tau; 0 on success. */
-static int predict(const fb_params *par, const double q[2], const double qd[2],
-                   const double tau[2], int a, double qdd[2])
+/* Joint accelerations of hypothesis a at (q, qd) under tau, phi the passive angles of branch
+ * a at q (the DGM); 0 on success. */
+static int predict(const fb_params *par, const double q[2], const double phi[2],
+                   const double qd[2], const double tau[2], double qdd[2])
 {
-    double C[2], phi[2], phid[2], pdd[4];
-    if (fb_dgm(par, q, a, C, phi) != FB_OK) return -1;
+    double phid[2], pdd[4];
     const double p[4] = {q[0], q[1], phi[0], phi[1]};
     if (fb_passive_velocity(par, p, qd, phid) != FB_OK) return -1;
     const double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
@@ -208,19 +208,19 @@ static double window_rss(const fbc_mode_estimator *e, int h)
 
 static double sigmoid(double x) { return 1.0 / (1.0 + exp(-x)); }
 
-/* Predictions of interval j (both hypotheses) at q_j with rate qd; with fit_extra = 3 also
- * d qdd / d tau (qdd is affine in tau: the difference for a unit torque is exact). */
+/* Predictions of interval j (both hypotheses) at q_j with rate qd, phi[h] the passive angles
+ * of q_j on branch h; with fit_extra = 3 also d qdd / d tau (qdd is affine in tau: the
+ * difference for a unit torque is exact). */
 static int predict_interval(fbc_mode_estimator *e, const fb_params *model, int j,
-                            const double qd[2], const double tau[2])
+                            const double phi[2][2], const double qd[2], const double tau[2])
 {
     for (int h = 0; h < 2; h++) {
-        const int a = h == 0 ? 1 : -1;
-        if (predict(model, e->q[j], qd, tau, a, e->acc[h][j]) != 0) return -1;
+        if (predict(model, e->q[j], phi[h], qd, tau, e->acc[h][j]) != 0) return -1;
         if (e->cfg.fit_extra != 3) continue;
         for (int i = 0; i < 2; i++) {
             const double tu[2] = {tau[0] + (i == 0), tau[1] + (i == 1)};
             double qdd[2];
-            if (predict(model, e->q[j], qd, tu, a, qdd) != 0) return -1;
+            if (predict(model, e->q[j], phi[h], qd, tu, qdd) != 0) return -1;
             e->minv[h][j][0][i] = qdd[0] - e->acc[h][j][0];
             e->minv[h][j][1][i] = qdd[1] - e->acc[h][j][1];
         }
@@ -324,6 +324,15 @@ static void update_certainty(fbc_mode_estimator *e, double akap)
 const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *model, double t,
                                        const double q[2], const double tau[2])
 {
+    fb_dgm_pair d;
+    const fb_status st = fb_dgm_both(model, q, &d);
+    return fbc_mode_update_dgm(e, model, t, q, tau, &d, st);
+}
+
+const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_params *model,
+                                           double t, const double q[2], const double tau[2],
+                                           const fb_dgm_pair *dgm, fb_status dgm_status)
+{
     const fbc_mode_config *g = &e->cfg;
     const int cap = FBC_MODE_RING;
     /* the torque that acted on the plant over the interval ending now: measured (applied_torque),
@@ -335,9 +344,14 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
     const int d = g->applied_torque ? 0 : g->delay_steps;
     const double tau_applied[2] = {e->cmd[d][0], e->cmd[d][1]};
 
-    double C[2], phi[2];
-    const int reach = fb_dgm(model, q, 1, C, phi) == FB_OK;
-    const double akap = reach ? fabs(fb_kappa(phi)) : 0.0;
+    /* fb_dgm's arithmetic: the angles of both branches from the one pair */
+    const int reach = dgm_status == FB_OK;
+    double phi[2][2] = {{0}};
+    if (reach) {
+        fb_dgm_angles(dgm, 1, phi[0]);
+        fb_dgm_angles(dgm, -1, phi[1]);
+    }
+    const double akap = reach ? fabs(fb_kappa(phi[0])) : 0.0;
     e->out.abs_kappa = akap;
     update_certainty(e, akap);
     if (!reach || akap < g->kappa_band) {
@@ -368,9 +382,11 @@ const fbc_mode_output *fbc_mode_update(fbc_mode_estimator *e, const fb_params *m
         const int j = (k - 1 + cap) % cap, i = e->count >= 3 ? (k - 2 + cap) % cap : j;
         const double dt = e->t[k] - e->t[i];
         const double qd[2] = {(e->q[k][0] - e->q[i][0]) / dt, (e->q[k][1] - e->q[i][1]) / dt};
-        if (predict_interval(e, model, j, qd, tau_applied) != 0)
+        /* sample k-1 was appended by the previous call, which kept its angles */
+        if (predict_interval(e, model, j, e->phi_last, qd, tau_applied) != 0)
             e->count = 0; /* no prediction: start the window again */
     }
+    memcpy(e->phi_last, phi, sizeof phi);
     /* the window holds count samples; the newest has no acceleration yet, so fit the first
      * count - 1 (they all have one) */
     if (e->count - 1 < g->window + 1) {

@@ -46,6 +46,28 @@ static double quantize(double q, double res) { return res > 0 ? round(q / res) *
  * acted over the last interval (applied = 1, mode.applied_torque). Returns the number of
  * samples whose decided estimate differed from the true mode; *final the last estimate,
  * *crossed whether the true mode changed. */
+/* The library's own plant model over h under the torque ta: RK4 on (p, pd) at h / 10. */
+static void plant_step(const fb_params *par, double p[4], double pd[4], const double ta[2],
+                       double h)
+{
+    for (int s = 0; s < 10; s++) {
+        double k1[8], k2[8], k3[8], k4[8], x[8], a[4];
+        const double dt = h / 10;
+        double *ks[4] = {k1, k2, k3, k4};
+        for (int st = 0; st < 4; st++) {
+            const double c = st == 0 ? 0 : (st == 3 ? 1 : 0.5);
+            for (int i = 0; i < 8; i++)
+                x[i] = (i < 4 ? p[i] : pd[i - 4]) + (st ? c * dt * ks[st - 1][i] : 0.0);
+            fbc_forward_dynamics(par, x, x + 4, ta, a, NULL);
+            for (int i = 0; i < 4; i++) { ks[st][i] = x[4 + i]; ks[st][4 + i] = a[i]; }
+        }
+        for (int i = 0; i < 4; i++) {
+            p[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+            pd[i] += dt / 6 * (k1[4 + i] + 2 * k2[4 + i] + 2 * k3[4 + i] + k4[4 + i]);
+        }
+    }
+}
+
 static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
 
 static int run_plant_offset(const fb_params *par, int mode0, const double tau[2],
@@ -94,22 +116,7 @@ static int run_plant_offset(const fb_params *par, int mode0, const double tau[2]
         const double ta[2] = {line[delay][0], line[delay][1]};
         acted[0] = ta[0];
         acted[1] = ta[1];
-        for (int s = 0; s < 10; s++) { /* RK4 on (p, pd) */
-            double k1[8], k2[8], k3[8], k4[8], x[8], a[4];
-            const double dt = h / 10;
-            double *ks[4] = {k1, k2, k3, k4};
-            for (int st = 0; st < 4; st++) {
-                const double c = st == 0 ? 0 : (st == 3 ? 1 : 0.5);
-                for (int i = 0; i < 8; i++)
-                    x[i] = (i < 4 ? p[i] : pd[i - 4]) + (st ? c * dt * ks[st - 1][i] : 0.0);
-                fbc_forward_dynamics(par, x, x + 4, ta, a, NULL);
-                for (int i = 0; i < 4; i++) { ks[st][i] = x[4 + i]; ks[st][4 + i] = a[i]; }
-            }
-            for (int i = 0; i < 4; i++) {
-                p[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-                pd[i] += dt / 6 * (k1[4 + i] + 2 * k2[4 + i] + 2 * k3[4 + i] + k4[4 + i]);
-            }
-        }
+        plant_step(par, p, pd, ta, h);
     }
     *crossed = (fb_kappa(p + 2) > 0 ? 1 : -1) != mode0;
     memcpy(offset_end, e.out.tau_offset, sizeof offset_end);
@@ -412,6 +419,90 @@ static void test_certain_rule_and_precedence(const fb_params *par)
     fbc_trajectory_free(tr);
 }
 
+/* The controller hands the estimator the DGM pair its step computes (fbc_mode_update_dgm); the
+ * standalone fbc_mode_update computes its own. Closed loop through kappa = 0 on the library's
+ * plant model (17-bit encoders, the torque acting one sample late, a torque the command does
+ * not contain): beside the controller a standalone estimator fed the same samples and torques
+ * must hold the same bytes after every step; all fits, command history and applied torque. */
+static void test_dgm_pair_bit_identical(const fb_params *par)
+{
+    const double Ca[2] = {0.0, 0.12}, Cb[2] = {0.0, 0.05}, res = 2 * M_PI / 131072.0, h = 1e-3;
+    const size_t n = tu_make_rows(par, Ca, Cb, 0.6, h, rows, MAXR);
+    fbc_trajectory *tr = fbc_trajectory_from_rows(rows, n, par, 1e-6, msg, sizeof msg);
+    CHECK(tr != NULL, "trajectory: %s", msg);
+    for (int fit = 0; fit <= 3; fit++)
+        for (int applied = 0; applied <= 1; applied++) {
+            fbc_config c = fbc_config_default();
+            c.mode_estimator = 1;
+            c.mode.fit_extra = fit;
+            c.mode.applied_torque = applied;
+            fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
+            CHECK(ctl != NULL, "create: %s", msg);
+            fbc_mode_estimator e;
+            fbc_mode_init(&e, &c.mode, 1);
+            const fbc_mode_estimator *ce = fbc_get_mode_estimator(ctl);
+            CHECK(memcmp(&e, ce, sizeof e) == 0, "fit %d applied %d: initial states differ", fit,
+                  applied);
+            double r[FBC_TRAJ_COLS], C[2], phi[2];
+            fbc_trajectory_row(tr, 0, r);
+            fb_dgm(par, r + 7, 1, C, phi);
+            double p[4] = {r[7], r[8], phi[0], phi[1]}, pd[4] = {0};
+            double cmd[2] = {0, 0}, acted[2] = {0, 0};
+            size_t same = 0, fitted = 0, decisive = 0;
+            for (size_t k = 0; k < n && fbc_fault_code(ctl) == 0; k++) {
+                const double q[2] = {quantize(p[0], res), quantize(p[1], res)}, qd[2] = {pd[0], pd[1]};
+                if (applied) fbc_set_applied_torque(ctl, acted);
+                fbc_output o;
+                fbc_step(ctl, k * h, q, qd, &o);
+                fbc_mode_update(&e, par, k * h, q, applied ? acted : cmd);
+                if (memcmp(&e, ce, sizeof e) != 0) {
+                    CHECK(0, "fit %d applied %d: estimator states differ at step %zu", fit,
+                          applied, k);
+                    break;
+                }
+                /* and the path before the pair: the newest interval's predictions are the
+                 * forward dynamics at fb_dgm's angles of its own sample */
+                if (e.count >= 2) {
+                    const int cap = FBC_MODE_RING, kn = (e.head - 1 + cap) % cap;
+                    const int j = (kn - 1 + cap) % cap, i = e.count >= 3 ? (kn - 2 + cap) % cap : j;
+                    const double dt = e.t[kn] - e.t[i];
+                    const double *ta = e.cmd[applied ? 0 : c.mode.delay_steps];
+                    for (int hh = 0; hh < 2; hh++) {
+                        double Cj[2], ph[2], phd[2], pdd[4];
+                        const double rq[2] = {(e.q[kn][0] - e.q[i][0]) / dt, (e.q[kn][1] - e.q[i][1]) / dt};
+                        fb_dgm(par, e.q[j], hh == 0 ? 1 : -1, Cj, ph);
+                        const double pj[4] = {e.q[j][0], e.q[j][1], ph[0], ph[1]};
+                        fb_passive_velocity(par, pj, rq, phd);
+                        const double pdj[4] = {rq[0], rq[1], phd[0], phd[1]};
+                        fbc_forward_dynamics(par, pj, pdj, ta, pdd, NULL);
+                        CHECK(memcmp(pdd, e.acc[hh][j], sizeof e.acc[hh][j]) == 0, "fit %d applied "
+                              "%d step %zu: prediction of mode %d not at its sample's DGM", fit,
+                              applied, k, hh == 0 ? 1 : -1);
+                    }
+                }
+                same++;
+                fitted += e.out.llr != 0.0;
+                decisive += fabs(e.out.llr) >= c.mode.decide_llr;
+                acted[0] = cmd[0] + 0.002; /* last step's command, plus an unknown torque */
+                acted[1] = cmd[1] - 0.002;
+                cmd[0] = o.tau[0];
+                cmd[1] = o.tau[1];
+                plant_step(par, p, pd, acted, h);
+            }
+            /* not vacuous: the whole run compared, through the band, windows fitted and (but
+             * fit 2, which this smooth crossing leaves undecided: measured) decisive */
+            CHECK(same == n && fitted > 100 && (decisive > 0 || fit == 2) && fb_kappa(p + 2) < 0,
+                  "fit %d applied %d: %zu of %zu steps compared (fault %d: %s), %zu fitted and %zu "
+                  "decisive windows, final kappa %g", fit, applied, same, n, fbc_fault_code(ctl),
+                  fbc_fault_message(ctl), fitted, decisive, fb_kappa(p + 2));
+            if (fit == 3)
+                CHECK(e.out.tau_offset[0] != 0.0 && e.out.tau_offset[1] != 0.0, "applied %d: no "
+                      "offset calibrated", applied);
+            fbc_destroy(ctl);
+        }
+    fbc_trajectory_free(tr);
+}
+
 int main(void)
 {
     const fb_params par = fb_params_default();
@@ -422,5 +513,6 @@ int main(void)
     test_certain_rule_and_precedence(&par);
     test_passive_sensor_and_reactions(&par);
     test_estimator_in_controller(&par);
+    test_dgm_pair_bit_identical(&par);
     return tu_report("test_mode");
 }
