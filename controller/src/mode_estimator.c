@@ -119,15 +119,15 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
 #define CALIB_RIDGE 1e-3
 
 /* Joint accelerations of hypothesis a at (q, qd) under tau, phi the passive angles of branch
- * a at q (the DGM); 0 on success. */
+ * a at q (the DGM); with dq (non-NULL) also d qdd / d tau. 0 on success. */
 static int predict(const fb_params *par, const double q[2], const double phi[2],
-                   const double qd[2], const double tau[2], double qdd[2])
+                   const double qd[2], const double tau[2], double qdd[2], double dq[2][2])
 {
     double phid[2], pdd[4];
     const double p[4] = {q[0], q[1], phi[0], phi[1]};
     if (fb_passive_velocity(par, p, qd, phid) != FB_OK) return -1;
     const double pd[4] = {qd[0], qd[1], phid[0], phid[1]};
-    if (fbc_forward_dynamics(par, p, pd, tau, pdd, NULL) != FB_OK) return -1;
+    if (fbc_forward_dynamics_sensitivity(par, p, pd, tau, pdd, NULL, dq) != FB_OK) return -1;
     if (!isfinite(pdd[0]) || !isfinite(pdd[1])) return -1;
     qdd[0] = pdd[0];
     qdd[1] = pdd[1];
@@ -210,21 +210,14 @@ static double sigmoid(double x) { return 1.0 / (1.0 + exp(-x)); }
 
 /* Predictions of interval j (both hypotheses) at q_j with rate qd, phi[h] the passive angles
  * of q_j on branch h; with fit_extra = 3 also d qdd / d tau (qdd is affine in tau: the
- * difference for a unit torque is exact). */
+ * reduced inverse inertia, from the forward dynamics' own factorisation). */
 static int predict_interval(fbc_mode_estimator *e, const fb_params *model, int j,
                             const double phi[2][2], const double qd[2], const double tau[2])
 {
-    for (int h = 0; h < 2; h++) {
-        if (predict(model, e->q[j], phi[h], qd, tau, e->acc[h][j]) != 0) return -1;
-        if (e->cfg.fit_extra != 3) continue;
-        for (int i = 0; i < 2; i++) {
-            const double tu[2] = {tau[0] + (i == 0), tau[1] + (i == 1)};
-            double qdd[2];
-            if (predict(model, e->q[j], phi[h], qd, tu, qdd) != 0) return -1;
-            e->minv[h][j][0][i] = qdd[0] - e->acc[h][j][0];
-            e->minv[h][j][1][i] = qdd[1] - e->acc[h][j][1];
-        }
-    }
+    for (int h = 0; h < 2; h++)
+        if (predict(model, e->q[j], phi[h], qd, tau, e->acc[h][j],
+                    e->cfg.fit_extra == 3 ? e->minv[h][j] : NULL) != 0)
+            return -1;
     return 0;
 }
 

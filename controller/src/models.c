@@ -134,20 +134,24 @@ void fbc_tau_simplified(const fb_params *par, const double q[2], const double qd
         tau[i] = inertia * qdd[i] + grav * cos(q[i]) + fb_friction(par, qd[i]);
 }
 
-fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const double pd[4],
-                               const double tau[2], double pdd[4], double lambda[2])
+/* The KKT solve of fbc_forward_dynamics; with dq (non-NULL) also the response of qdd to unit
+ * motor torques: two more right-hand sides [e_j; 0] through the same elimination (the pivots
+ * and the first column's arithmetic are unchanged: pdd has the same bits either way). */
+static fb_status kkt_solve(const fb_params *par, const double p[4], const double pd[4],
+                           const double tau[2], double pdd[4], double lambda[2], double dq[2][2])
 {
     for (int j = 0; j < 4; j++)
         if (!isfinite(p[j]) || !isfinite(pd[j]) || (j < 2 && !isfinite(tau[j])))
             return FB_ERR_NONFINITE;
-    double M[4][4], h[4], J[2][4], g[2], K[6][7];
+    const int nc = dq ? 9 : 7; /* columns: KKT matrix, right-hand side(s) */
+    double M[4][4], h[4], J[2][4], g[2], K[6][9];
     fb_mass_matrix(par, p, M);
     fb_bias(par, p, pd, h);
     fb_constraint_jacobian(par, p, J);
     fb_constraint_gamma(par, p, pd, g);
-    /* augmented KKT matrix [M J^T | Q - h; J 0 | -gamma] */
+    /* augmented KKT matrix [M J^T | Q - h | e_1 e_2; J 0 | -gamma | 0 0] */
     for (int r = 0; r < 6; r++)
-        for (int c = 0; c < 7; c++) K[r][c] = 0.0;
+        for (int c = 0; c < 9; c++) K[r][c] = 0.0;
     for (int r = 0; r < 4; r++) {
         for (int c = 0; c < 4; c++) K[r][c] = M[r][c];
         K[r][4] = J[0][r];
@@ -158,6 +162,7 @@ fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const do
     }
     K[4][6] = -g[0];
     K[5][6] = -g[1];
+    K[0][7] = K[1][8] = 1.0;
     /* Gaussian elimination with partial pivoting (the KKT matrix is indefinite) */
     double scale = 0.0;
     for (int r = 0; r < 6; r++)
@@ -168,19 +173,39 @@ fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const do
             if (fabs(K[r][c]) > fabs(K[piv][c])) piv = r;
         if (!(fabs(K[piv][c]) > 1e-14 * scale)) return FB_ERR_SINGULAR;
         if (piv != c)
-            for (int k = 0; k < 7; k++) { double t = K[c][k]; K[c][k] = K[piv][k]; K[piv][k] = t; }
+            for (int k = 0; k < nc; k++) { double t = K[c][k]; K[c][k] = K[piv][k]; K[piv][k] = t; }
         for (int r = c + 1; r < 6; r++) {
             const double f = K[r][c] / K[c][c];
-            for (int k = c; k < 7; k++) K[r][k] -= f * K[c][k];
+            for (int k = c; k < nc; k++) K[r][k] -= f * K[c][k];
         }
     }
-    double x[6];
-    for (int r = 5; r >= 0; r--) {
-        double s = K[r][6];
-        for (int k = r + 1; k < 6; k++) s -= K[r][k] * x[k];
-        x[r] = s / K[r][r];
+    for (int col = 6; col < nc; col++) {
+        double x[6];
+        for (int r = 5; r >= 0; r--) {
+            double s = K[r][col];
+            for (int k = r + 1; k < 6; k++) s -= K[r][k] * x[k];
+            x[r] = s / K[r][r];
+        }
+        if (col == 6) {
+            for (int j = 0; j < 4; j++) pdd[j] = x[j];
+            if (lambda) { lambda[0] = x[4]; lambda[1] = x[5]; }
+        } else {
+            dq[0][col - 7] = x[0];
+            dq[1][col - 7] = x[1];
+        }
     }
-    for (int j = 0; j < 4; j++) pdd[j] = x[j];
-    if (lambda) { lambda[0] = x[4]; lambda[1] = x[5]; }
     return FB_OK;
+}
+
+fb_status fbc_forward_dynamics(const fb_params *par, const double p[4], const double pd[4],
+                               const double tau[2], double pdd[4], double lambda[2])
+{
+    return kkt_solve(par, p, pd, tau, pdd, lambda, NULL);
+}
+
+fb_status fbc_forward_dynamics_sensitivity(const fb_params *par, const double p[4],
+                                           const double pd[4], const double tau[2],
+                                           double pdd[4], double lambda[2], double dqdd_dtau[2][2])
+{
+    return kkt_solve(par, p, pd, tau, pdd, lambda, dqdd_dtau);
 }

@@ -6,6 +6,7 @@
 #define M_PI 3.14159265358979323846 /* not in strict C11 */
 #endif
 #include <stdlib.h>
+#include <string.h>
 
 #include "test_util.h"
 
@@ -386,6 +387,129 @@ static void test_forward_dynamics(fb_params par)
     CHECK(fbc_forward_dynamics(&par, p, pd, bad, pdd, lam) == FB_ERR_NONFINITE, "NaN torque accepted");
 }
 
+/* Infinity-norm condition number of the KKT matrix [M J^T; J 0] at p and the norm of its
+ * inverse (Gauss-Jordan with partial pivoting); -1 if singular. */
+static double kkt_condition(const fb_params *par, const double p[4], double *inv_norm)
+{
+    double M[4][4], J[2][4], A[6][12] = {{0}}, nA = 0.0, nI = 0.0;
+    *inv_norm = NAN;
+    fb_mass_matrix(par, p, M);
+    fb_constraint_jacobian(par, p, J);
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) A[r][c] = M[r][c];
+    for (int r = 0; r < 4; r++)
+        for (int k = 0; k < 2; k++) A[r][4 + k] = A[4 + k][r] = J[k][r];
+    for (int r = 0; r < 6; r++) {
+        double row = 0.0;
+        for (int c = 0; c < 6; c++) row += fabs(A[r][c]);
+        nA = fmax(nA, row);
+        A[r][6 + r] = 1.0;
+    }
+    for (int c = 0; c < 6; c++) {
+        int piv = c;
+        for (int r = c + 1; r < 6; r++)
+            if (fabs(A[r][c]) > fabs(A[piv][c])) piv = r;
+        if (A[piv][c] == 0.0) return -1.0;
+        for (int k = 0; k < 12; k++) { double t = A[c][k]; A[c][k] = A[piv][k]; A[piv][k] = t; }
+        const double d = A[c][c];
+        for (int k = 0; k < 12; k++) A[c][k] /= d;
+        for (int r = 0; r < 6; r++)
+            if (r != c) {
+                const double f = A[r][c];
+                for (int k = 0; k < 12; k++) A[r][k] -= f * A[c][k];
+            }
+    }
+    for (int r = 0; r < 6; r++) {
+        double row = 0.0;
+        for (int c = 0; c < 6; c++) row += fabs(A[r][6 + c]);
+        nI = fmax(nI, row);
+    }
+    *inv_norm = nI;
+    return nA * nI;
+}
+
+/* fbc_forward_dynamics_sensitivity against a central difference of fbc_forward_dynamics in
+ * the torque, at random poses of both assembly modes, far from (|kappa| > 0.3) and near
+ * (|kappa| < 0.01, down to the stretched pose) the Type 2 singularity, random rates and
+ * torques. The central difference's truncation error is h^2/6 times the third derivative in
+ * tau: 0, qdd is affine in tau (the second difference, checked against the same bound, is
+ * rounding only). What is left is rounding: each 6x6 solve (x = [pdd; lambda], Gaussian
+ * elimination) has a relative error within 3n u kappa_inf(K) (n = 6, growth taken as 1), so
+ * the difference of two divided by 2h errs by at most 18 u kappa (|x+| + |x-|) / 2h, and the
+ * sensitivity column (the solution for a unit torque, |x| <= |K^-1|) by 18 u kappa |K^-1|:
+ * the tolerance is their sum. A wrong sensitivity (the torque on a wrong joint, the
+ * constraint dropped, a sign) misses by orders of magnitude; a transposed one cannot be told
+ * apart: the block is symmetric (the KKT matrix is), also checked. pdd and lambda have
+ * fbc_forward_dynamics' bits. */
+static void test_forward_dynamics_sensitivity(fb_params par)
+{
+    par.tilt = 0.3;
+    const double u = 0x1p-53, h = 0.5; /* N.m: exact for any h (affine); a large h divides the rounding */
+    int far[2] = {0, 0}, near[2] = {0, 0};
+    double worst = 0.0, kmax = 0.0; /* largest error / tolerance, largest condition number */
+    for (int n = 0; n < 4000; n++) {
+        double C[2], q[2], phi[2];
+        const int is_near = n % 2;
+        if (is_near) {
+            if (tu_singular_point(&par, tu_urand(-0.05, 0.05), 0.05, 0.15, C) != 0) continue;
+            if (fb_igm(&par, C, par.working_mode, q, phi) != FB_OK) continue;
+            const double dq = pow(10.0, tu_urand(-9, -3)); /* from the stretched pose outwards */
+            q[0] += tu_urand(-dq, dq);
+            q[1] += tu_urand(-dq, dq);
+        } else {
+            tu_random_pose(&par, 0.3, 0.05, C);
+            fb_igm(&par, C, par.working_mode, q, phi);
+        }
+        for (int a = -1; a <= 1; a += 2) {
+            if (fb_dgm(&par, q, a, C, phi) != FB_OK) continue;
+            const double p[4] = {q[0], q[1], phi[0], phi[1]};
+            const double ak = fabs(fb_kappa(phi));
+            if (is_near ? ak >= 0.01 : ak <= 0.3) continue;
+            const double pd[4] = {tu_urand(-2, 2), tu_urand(-2, 2), tu_urand(-2, 2), tu_urand(-2, 2)};
+            const double tau[2] = {tu_urand(-1, 1), tu_urand(-1, 1)};
+            double S[2][2], pdd[4], lam[2], pdd0[4], lam0[2], inv;
+            CHECK(fbc_forward_dynamics_sensitivity(&par, p, pd, tau, pdd, lam, S) == FB_OK &&
+                  fbc_forward_dynamics(&par, p, pd, tau, pdd0, lam0) == FB_OK, "solve failed");
+            CHECK(memcmp(pdd, pdd0, sizeof pdd) == 0 && memcmp(lam, lam0, sizeof lam) == 0,
+                  "pdd / lambda not fbc_forward_dynamics' bits");
+            const double kap = kkt_condition(&par, p, &inv), e = 18 * u * kap;
+            kmax = fmax(kmax, kap);
+            for (int j = 0; j < 2; j++) {
+                double tp[2] = {tau[0], tau[1]}, tm[2] = {tau[0], tau[1]}, fp[4], fm[4], lp[2], lm[2];
+                tp[j] += h;
+                tm[j] -= h;
+                fbc_forward_dynamics(&par, p, pd, tp, fp, lp);
+                fbc_forward_dynamics(&par, p, pd, tm, fm, lm);
+                double xp = fmax(fabs(lp[0]), fabs(lp[1])), xm = fmax(fabs(lm[0]), fabs(lm[1]));
+                double x0 = fmax(fabs(lam0[0]), fabs(lam0[1]));
+                for (int r = 0; r < 4; r++) {
+                    xp = fmax(xp, fabs(fp[r]));
+                    xm = fmax(xm, fabs(fm[r]));
+                    x0 = fmax(x0, fabs(pdd0[r]));
+                }
+                const double tol = e * ((xp + xm) / (2 * h) + inv);
+                for (int i = 0; i < 2; i++) {
+                    const double cd = (fp[i] - fm[i]) / (2 * h);
+                    const double second = fabs(fp[i] - 2 * pdd0[i] + fm[i]);
+                    CHECK(second <= e * (xp + 2 * x0 + xm), "not affine in tau: second difference "
+                          "%g at kappa %+g", second, fb_kappa(phi));
+                    CHECK(fabs(S[i][j] - cd) <= tol, "d qdd%d / d tau%d = %.17g, central "
+                          "difference %.17g (tolerance %g) at kappa %+g", i + 1, j + 1, S[i][j],
+                          cd, tol, fb_kappa(phi));
+                    worst = fmax(worst, fabs(S[i][j] - cd) / tol);
+                }
+            }
+            CHECK(fabs(S[0][1] - S[1][0]) <= 2 * e * inv, "not symmetric: %.17g, %.17g", S[0][1],
+                  S[1][0]);
+            (is_near ? near : far)[a > 0]++;
+        }
+    }
+    CHECK(far[0] >= 500 && far[1] >= 500 && near[0] >= 500 && near[1] >= 500,
+          "poses: far %d / %d, near %d / %d (modes -1 / +1)", far[0], far[1], near[0], near[1]);
+    printf("forward dynamics sensitivity: poses far %d / %d, near %d / %d; worst error / tolerance "
+           "%.3g, largest KKT condition number %.3g\n", far[0], far[1], near[0], near[1], worst, kmax);
+}
+
 int main(void)
 {
     srand(12345);
@@ -398,5 +522,6 @@ int main(void)
     test_simplified_model(par);
     test_criterion(&par);
     test_forward_dynamics(par);
+    test_forward_dynamics_sensitivity(par);
     return tu_report("test_models");
 }
