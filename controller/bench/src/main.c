@@ -347,6 +347,11 @@ int main(int argc, char **argv) {
                 snprintf(note, sizeof note, "t = %.4f s: stale, the law holds the last complete cycle: %s", t,
                          m.stale_why);
                 bench_log_note(lg, note);
+                if (cfg.ctrl.mode.applied_torque) { /* of the held cycle, as q: never a fresh one */
+                    snprintf(note, sizeof note, "t = %.4f s: stale: the estimator's applied torque = "
+                             "(%.17g, %.17g) N.m, of the held cycle", t, m.tau_actual[0], m.tau_actual[1]);
+                    bench_log_note(lg, note);
+                }
             }
             if (!done && phase == RUN) {
                 /* both backends read the sensor when the config has one (the fmu one from the

@@ -124,3 +124,52 @@ def test_first_miss_is_a_fault_with_tpdo_max_missed_1(crossing: Path, tmp_path: 
             "consecutive cycles") in run.stderr, run.stderr
     log = check_log_complete(run)
     assert log["fault_code"][-1] == 103 and log["tau1"][-1] == 0.0 and log["tau2"][-1] == 0.0
+
+
+RATED_NM = 1.5  # the virtual drives' rated torque (0x6076): 0x6077 is in per mille of it
+
+
+@pytest.mark.parametrize("fault", ["tpdo-loss@0.23:2x1", "tpdo-lag@0.23:1"])
+def test_stale_cycle_feeds_the_estimator_the_held_cycles_torque(crossing: Path, tmp_path: Path,
+                                                                fault: str) -> None:
+    """[estimator] applied_torque = true, pdo_layout = "full": 0x6077 is held in the last
+    complete cycle's snapshot with the positions. On a stale cycle (one drive's TPDOs lost, or
+    one SYNC late: two stale cycles) the estimator gets that cycle's torque on both axes, never
+    the fresh frame the other drive sent in the stale window. The drives trace each TPDO's
+    position and torque by the SYNC it sampled; the bench notes, per stale cycle, the applied
+    torque it handed the estimator, and the log row the positions. The check can fail: the
+    fresh frames' torque differs from the held cycle's (asserted)."""
+    cfg = base_config("cia402", "free")
+    cfg["cia402"].update(tpdo_timeout="50 ms", tpdo_max_missed=3, pdo_layout="full")
+    cfg["estimator"] = {"enabled": True, "applied_torque": True}
+    with drives_for(tmp_path, cfg, crossing, ["--fault", fault]) as d:
+        run = run_bench(write_toml(tmp_path / "applied.toml", cfg), crossing, tmp_path / "applied.csv")
+        events = d.stop()
+    assert run.returncode == 0, run.stderr
+    log = check_log_complete(run)
+    assert crossed(log)
+    trace = [e for e in events if e["event"] == "tpdo"]
+    torque = {(e["node"], e["sampled"]): e["torque"] for e in trace}
+    position = {(e["node"], e["sampled"]): e["position"] for e in trace}
+    stale = _stale_notes(run.stderr)
+    fed = [(float(m[1]), float(m[2]), float(m[3])) for m in re.finditer(
+        r"t = ([0-9.]+) s: stale: the estimator's applied torque = \(([^,]+), ([^)]+)\) N.m", run.stderr)]
+    assert stale and len(fed) == len(stale), (stale, fed)
+    cycles = [c for _, c, _ in stale]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles))), cycles  # consecutive
+    held = cycles[0] - 1  # the last complete cycle, held through them
+    fresh_differs = 0
+    for (node, cycle, _), (t, tau1, tau2) in zip(stale, fed):
+        # what the estimator got: the held cycle's 0x6077 on both axes ...
+        for axis, tau in ((1, tau1), (2, tau2)):
+            assert abs(tau - torque[(axis, held)] * RATED_NM * 1e-3) < 1e-12, (
+                f"stale cycle {cycle} (node {node}): axis {axis} torque {tau} N.m, the held cycle "
+                f"{held}'s 0x6077 = {torque[(axis, held)]} per mille, the fresh frame's "
+                f"{torque.get((axis, cycle))}")
+        other = 2 if node == 1 else 1  # the drive whose frame of this SYNC came in time
+        fresh_differs += torque[(other, cycle)] != torque[(other, held)]
+        # ... with the held cycle's positions on the same row
+        row = int(np.argmin(np.abs(log["t"] - t)))
+        counts = [int(round(log[f"q{a}"][row] * COUNTS / (2 * np.pi))) for a in (1, 2)]
+        assert counts == [position[(1, held)], position[(2, held)]], (row, counts, held)
+    assert fresh_differs == len(stale), "a fresh frame carried the held cycle's torque: no test"

@@ -580,11 +580,13 @@ class VirtualDrives:
         d.send_tpdos(q, qd, now, event=False, phi1=phi1)
 
     def _trace(self, d: Drive, q: float, qd: float, t: float, sampled: int) -> None:
-        """Around a tpdo-loss / tpdo-lag injection: which SYNC's position each TPDO carried."""
+        """Around a tpdo-loss / tpdo-lag injection: which SYNC's position each TPDO carried, and
+        its torque actual value 0x6077 (per mille; what the drive reports as it sends)."""
         if any(i.kind in ("tpdo-loss", "tpdo-lag") and i.t - TRACE_BEFORE <= t <= i.t + TRACE_AFTER
                for i in self.injections):
+            v = d.values(q, qd)
             self.events.write("tpdo", node=d.id, sync=self.syncs, sampled=sampled,
-                              position=d.values(q, qd)[0x6064])
+                              position=v[0x6064], torque=v[0x6077])
 
     def _late(self, d: Drive, q: float, qd: float, phi1: float = math.nan) -> bool:
         """tpdo-late: send this cycle's TPDOs late_delay seconds late, for the injected cycles."""
