@@ -337,13 +337,11 @@ const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_param
     const int d = g->applied_torque ? 0 : g->delay_steps;
     const double tau_applied[2] = {e->cmd[d][0], e->cmd[d][1]};
 
-    /* fb_dgm's arithmetic: the angles of both branches from the one pair */
+    /* fb_dgm's arithmetic: the angles of a branch from the one pair (of the other branch
+     * only outside the band, below) */
     const int reach = dgm_status == FB_OK;
     double phi[2][2] = {{0}};
-    if (reach) {
-        fb_dgm_angles(dgm, 1, phi[0]);
-        fb_dgm_angles(dgm, -1, phi[1]);
-    }
+    if (reach) fb_dgm_angles(dgm, 1, phi[0]);
     const double akap = reach ? fabs(fb_kappa(phi[0])) : 0.0;
     e->out.abs_kappa = akap;
     update_certainty(e, akap);
@@ -362,6 +360,7 @@ const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_param
         return &e->out;
     }
     e->in_band = 0;
+    fb_dgm_angles(dgm, -1, phi[1]);
 
     /* append sample k; complete sample k-1 (its acceleration needs the central rate) */
     const int k = e->head;
