@@ -49,6 +49,7 @@ def fmu_parameters(model: Params, settings: dict[str, Any], trajectory: Path) ->
                       "modeKappaBand": e["kappa_band"], "modeDelaySteps": int(e["delay_steps"]),
                       "modeRefMargin": e["ref_margin"], "modeConfirm": int(e["confirm"]),
                       "modeFitExtra": int(e["fit_extra"]),
+                      "modeDecision": {"window": 0, "sequential": 1}[e.get("decision", "window")],
                       "modeCertainKappa": e["certain_kappa"],
                       "modeCertainMargin": e["certain_margin"],
                       "modeCertainHorizon": e["certain_horizon"],

@@ -257,6 +257,7 @@ def section(out: Path, montecarlo_samples: int, mc_scenario: Path = MC_SCENARIO,
     lines = ["## Experiment 6: failed crossings and the assembly-mode estimator", "",
              "Robust trajectory + multi-model CTC with the model error above, 17-bit encoders, one "
              f"sample of delay; estimator window {window} samples, fit_extra {est['fit_extra']}, "
+             f"decision {est['decision']}, "
              "undecided for |kappa| < "
              f"{band:g}, reaction stop. *failed*: the plant's true mode is not the planned final one "
              "at the first fault (or at the end without one). *latency* (ms): from the true "
@@ -328,13 +329,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--applied-torque", action=argparse.BooleanOptionalAction, default=None,
                    help="the estimator takes the measured applied torque (the plant's tauApplied), "
                         "not its delayed commands (default: the scenario's)")
+    p.add_argument("--decision", choices=("window", "sequential"),
+                   help="the estimator's decision after the band (default: the scenario's): the full "
+                        "window's fit, or a fit that grows sample by sample from the band exit")
     p.add_argument("--montecarlo-scenario", type=Path, default=MC_SCENARIO,
                    help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")
     a = p.parse_args(argv)
     over = {k: v for k, v in (("window", a.window), ("fit_extra", a.fit_extra),
                               ("kappa_band", a.kappa_band),
                               ("certain_margin", a.certain_margin),
-                              ("applied_torque", a.applied_torque)) if v is not None}
+                              ("applied_torque", a.applied_torque),
+                              ("decision", a.decision)) if v is not None}
     section(a.out, a.montecarlo_samples, a.montecarlo_scenario, **over)
     print(f"wrote {a.out / 'REPORT.md'}")
     return 0

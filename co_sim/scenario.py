@@ -111,6 +111,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "certain_margin": F("float", 0.05, "ratio", 0.0, 1.0),  # ref past 0, mode certain: fault 12
         "certain_horizon": F("float", 0.05, "time", 0.0, 10.0),  # ... unless |kappa| gets to 0 within
         "confirm": F("int", 3, lo=1, hi=200),  # decisive windows of one sign that decide
+        "decision": F("str", "window", choices=("window", "sequential")),  # fit grows from the band exit
     },
     "montecarlo": {  # half-widths of the uniform draws of model_error
         "samples": F("int", 200, lo=1, hi=10**6),

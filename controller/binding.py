@@ -58,7 +58,7 @@ class FbcModeConfig(C.Structure):
     _fields_ = [("window", C.c_int), ("sigma_q", C.c_double), ("decide_llr", C.c_double),
                 ("kappa_band", C.c_double), ("delay_steps", C.c_int), ("fit_extra", C.c_int),
                 ("confirm", C.c_int), ("certain_kappa", C.c_double),
-                ("applied_torque", C.c_int)]
+                ("applied_torque", C.c_int), ("decision", C.c_int)]
 
 
 class FbcModeOutput(C.Structure):
@@ -68,9 +68,10 @@ class FbcModeOutput(C.Structure):
 
 
 REACTIONS = {"stop": 0, "hold": 1}           # fbc_reaction
+DECISIONS = {"window": 0, "sequential": 1}   # fbc_mode_decision (mode.decision: a name or its code)
 CROSSING_STATES = {0: "approaching", 1: "in band", 2: "crossed", 3: "returned"}
 MODE_FIELDS = ("window", "sigma_q", "decide_llr", "kappa_band", "delay_steps", "fit_extra",
-               "confirm", "certain_kappa", "applied_torque")
+               "confirm", "certain_kappa", "applied_torque", "decision")
 
 
 class FbcConfig(C.Structure):
@@ -436,8 +437,13 @@ def mode_config_to_c(mode: dict) -> FbcModeConfig:
                               f"(known: {', '.join(MODE_FIELDS)})")
     c = lib().fbc_mode_config_default()
     for k, v in mode.items():
-        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_extra", "confirm", "applied_torque")
-                   else float(v))
+        if k == "decision" and isinstance(v, str):
+            if v not in DECISIONS:
+                raise ControllerError(f"config: mode.decision = {v!r}: must be one of "
+                                      f"{sorted(DECISIONS)}")
+            v = DECISIONS[v]
+        setattr(c, k, int(v) if k in ("window", "delay_steps", "fit_extra", "confirm",
+                                      "applied_torque", "decision") else float(v))
     return c
 
 

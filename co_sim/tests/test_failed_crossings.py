@@ -56,14 +56,37 @@ def test_with_estimator_the_failed_crossing_is_detected(runs):
 def test_the_fall_back_is_detected_within_20_ms_of_leaving_the_singularity_band(runs):
     """Issue #11's goal: within 20 ms of the true pose leaving abs(kappa) < 0.15 (experiment 6's
     band), with the estimator's band at 0.1 (the bound: the modes are told apart from ~0.1 on);
-    with the estimator's band at 0.15 it was 27 ms."""
+    with the estimator's band at 0.15 it was 27 ms. (0 ms: the fault at the first sample out of
+    abs(kappa) < 0.15, the sequential decision having accumulated from 0.1.)"""
     log, _ = runs[True]
     ref = mode_summary(log, fc.REFERENCE_BAND)
     assert ref["failed_crossing_latency_from"] == "band exit"
-    assert 0.0 < ref["failed_crossing_latency_ms"] <= 20.0
+    assert 0.0 <= ref["failed_crossing_latency_ms"] <= 20.0
     log15 = simulate(fc.case_scenario(FALLS_BACK, True, kappa_band=fc.REFERENCE_BAND)).log
     assert mode_summary(log15, fc.REFERENCE_BAND)["failed_crossing_latency_ms"] > 20.0, \
         "the estimator's band is what makes the difference"
+
+
+def test_sequential_decision_detects_within_20_ms_of_its_own_band_without_false_alarm():
+    """decision = sequential (experiment 6's scenario): the fit grows sample by sample from the
+    band exit, so the push that falls back is detected within 20 ms of the true pose leaving the
+    estimator's own band (the full window + confirmations: more than 20 ms); on every case of
+    experiment 6 no false alarm (fault 12 while the robot is in the reference's mode) and the
+    same first fault as with the window decision."""
+    assert fc.case_scenario(FALLS_BACK, True).estimator["decision"] == "sequential"
+    own = {d: simulate(fc.case_scenario(FALLS_BACK, True, decision=d)).summary[
+        "failed_crossing_latency_ms"] for d in ("sequential", "window")}
+    assert own["sequential"] is not None and own["window"] is not None
+    assert own["sequential"] <= 20.0 < own["window"], own
+    for case in fc.CASES:
+        first = {}
+        for d in ("sequential", "window"):
+            r = simulate(fc.case_scenario(case, True, decision=d))
+            hits = np.flatnonzero(r.log["fault_code"] == FAULT_FAILED_CROSSING)
+            assert not (len(hits) and np.sign(r.log["kappa"][hits[0]]) ==
+                        np.sign(r.log["kappa_ref"][hits[0]])), f"{case}, {d}: a false alarm"
+            first[d] = r.summary["first_fault_code"]
+        assert first["sequential"] == first["window"], (case, first)
 
 
 def _hold(band: float) -> dict:
@@ -211,10 +234,11 @@ def test_a_torque_loss_misleads_the_command_history_not_the_measured_torque():
     the calibrated fit on the estimator's own delayed commands believes the commanded torque
     acted and names a failed crossing while the robot is in the reference's mode (a false
     alarm); fed the torque that reached the plant (the plant's tauApplied, applied_torque), it
-    does not."""
+    does not. (With the window decision; measured, the sequential one names no failed crossing
+    here on either torque: fault 5, as the window on the measured torque.)"""
     runs = {}
     for applied in (False, True):
-        s = fc.case_scenario(LATE, True, fit_extra=3, applied_torque=applied)
+        s = fc.case_scenario(LATE, True, fit_extra=3, applied_torque=applied, decision="window")
         runs[applied] = (r := simulate(s)).log, r.summary
     log, sm = runs[False]
     lost = (log["tau1_applied"] == 0.0) & (log["tau1"] != 0.0)

@@ -151,6 +151,7 @@ static fmu_status set_integer(void *mv, uint32_t vr, int32_t v)
     case FBC_VR_MODEDELAYSTEPS: m->cfg.mode.delay_steps = v; return FMU_OK;
     case FBC_VR_MODECONFIRM: m->cfg.mode.confirm = v; return FMU_OK;
     case FBC_VR_MODEFITEXTRA: m->cfg.mode.fit_extra = v; return FMU_OK;
+    case FBC_VR_MODEDECISION: m->cfg.mode.decision = v; return FMU_OK;
     case FBC_VR_FAILEDCROSSINGREACTION: m->cfg.failed_crossing_reaction = v; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not a settable Integer", vr);
@@ -241,6 +242,7 @@ static fmu_status get_integer(void *mv, uint32_t vr, int32_t *v)
     case FBC_VR_MODEDELAYSTEPS: *v = m->cfg.mode.delay_steps; return FMU_OK;
     case FBC_VR_MODECONFIRM: *v = m->cfg.mode.confirm; return FMU_OK;
     case FBC_VR_MODEFITEXTRA: *v = m->cfg.mode.fit_extra; return FMU_OK;
+    case FBC_VR_MODEDECISION: *v = m->cfg.mode.decision; return FMU_OK;
     case FBC_VR_FAILEDCROSSINGREACTION: *v = m->cfg.failed_crossing_reaction; return FMU_OK;
     }
     fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "value reference %u is not an Integer", vr);

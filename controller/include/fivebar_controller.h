@@ -35,8 +35,9 @@ extern "C" {
  *   6: measured applied torque for the estimator: fbc_mode_config.applied_torque (appended
  *      to fbc_mode_config, which fbc_config embeds: rebuild against this header),
  *      fbc_set_applied_torque;
- *   7: fbc_mode_update_dgm (the DGM pair given), fbc_forward_dynamics_sensitivity). */
-#define FBC_API_VERSION 7
+ *   7: fbc_mode_update_dgm (the DGM pair given), fbc_forward_dynamics_sensitivity;
+ *   8: sequential decision of the estimator, fbc_mode_config.decision (appended)). */
+#define FBC_API_VERSION 8
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -193,6 +194,13 @@ typedef enum {
     FBC_CROSS_RETURNED = 3     /* decided after a band passage: back in the start mode */
 } fbc_crossing_state;
 
+/** Decision after a band passage (fbc_mode_config.decision). */
+typedef enum {
+    FBC_DECIDE_WINDOW = 0,    /* the full window's fit, confirm windows in a row */
+    FBC_DECIDE_SEQUENTIAL = 1 /* the fit grows sample by sample from the band exit (a sequential
+                                 test) until it is the full window, confirm fits in a row */
+} fbc_mode_decision;
+
 /** Estimator settings. Start from fbc_mode_config_default(). */
 typedef struct {
     int window;         /* samples of the fit window, [4, FBC_MODE_MAX_WINDOW]; default 20 */
@@ -215,6 +223,7 @@ typedef struct {
                            acted over the interval ending at t (a drive's "torque actual value",
                            CiA 402 0x6077), used as is; 0: it is the previous command, delayed
                            by delay_steps; default 0 */
+    int decision;       /* fbc_mode_decision: how a band passage is decided; default window */
 } fbc_mode_config;
 
 /** Estimate after one sample. */

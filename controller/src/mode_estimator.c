@@ -13,6 +13,12 @@
  * (undecided); after leaving it the window refills and the first decisive window (|LLR| >=
  * decide_llr) sets the new estimate, held until the next band passage.
  *
+ * decision = sequential: after the band exit the fit does not wait for the full window: it
+ * covers all the samples since the exit (the start angle and rate still free, the variance rule
+ * the same), growing by one per sample until it is the window, so the evidence accumulates
+ * from the exit as in a sequential test (co_sim/mode_detectability.py's ideal one); the same
+ * confirm fits in a row decide.
+ *
  * Certainty: the mode can change only where kappa passes through 0. While the measured |kappa|
  * stays above a bound (certain_kappa plus 3x the recent per-sample step of |kappa|, so a sign
  * change between two samples is not missed) since the mode was last known, the mode is known,
@@ -88,6 +94,10 @@ int fbc_mode_config_check(const fbc_mode_config *c, char *msg, size_t n)
                  c->applied_torque);
         return -1;
     }
+    if (c->decision != FBC_DECIDE_WINDOW && c->decision != FBC_DECIDE_SEQUENTIAL) {
+        snprintf(msg, n, "mode.decision = %d: must be 0 (window) or 1 (sequential)", c->decision);
+        return -1;
+    }
     if (!isfinite(c->certain_kappa) || !(c->certain_kappa > 0.0) ||
         !(c->certain_kappa < c->kappa_band)) {
         snprintf(msg, n, "mode.certain_kappa = %g: must be in (0, mode.kappa_band = %g)",
@@ -116,6 +126,9 @@ void fbc_mode_init(fbc_mode_estimator *e, const fbc_mode_config *cfg, int mode0)
  * 0.05 gave 11 / 6 / 2 / 0 / 0 Monte Carlo false alarms and 0 / 0 / 1 / 1 / 1 on the 8
  * scenarios. */
 #define CALIB_GAIN 0.03
+/* Sequential decision: the growing fit starts once it has this many residual degrees of
+ * freedom (both axes). */
+#define SEQ_MIN_DOF 4
 #define CALIB_RIDGE 1e-3
 
 /* Joint accelerations of hypothesis a at (q, qd) under tau, phi the passive angles of branch
@@ -380,8 +393,11 @@ const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_param
     }
     memcpy(e->phi_last, phi, sizeof phi);
     /* the window holds count samples; the newest has no acceleration yet, so fit the first
-     * count - 1 (they all have one) */
-    if (e->count - 1 < g->window + 1) {
+     * count - 1 (they all have one): the full window, or (sequential, undecided) all the samples
+     * since the band exit once they outnumber the free parameters */
+    const int full = g->window + 1, have = e->count - 1 < full ? e->count - 1 : full;
+    const int grow = g->decision == FBC_DECIDE_SEQUENTIAL && e->held == 0;
+    if (have < full && !(grow && have >= fit_params(g->fit_extra) + SEQ_MIN_DOF / 2)) {
         e->out.llr = 0.0;
         if (e->held == 0) e->out.confidence = 0.0;
         goto done;
@@ -389,13 +405,13 @@ const fbc_mode_output *fbc_mode_update_dgm(fbc_mode_estimator *e, const fb_param
     {
         const int saved_head = e->head, saved_count = e->count;
         e->head = k; /* fit the window ending at sample k-1 */
-        e->count = g->window + 1;
+        e->count = have;
         /* the mode is known here: calibrate the torque offset first (fit_extra = 3) */
         if (g->fit_extra == 3 && e->held != 0) calibrate(e);
         const double rp = window_rss(e, 0), rm = window_rss(e, 1);
         e->head = saved_head;
         e->count = saved_count;
-        const int dof = 2 * (g->window + 1) - 2 * fit_params(g->fit_extra);
+        const int dof = 2 * have - 2 * fit_params(g->fit_extra);
         const double var = fmax(g->sigma_q * g->sigma_q, fmin(rp, rm) / dof);
         const double llr = (rm - rp) / (2.0 * fmax(var, 1e-30));
         e->out.llr = llr;

@@ -30,6 +30,8 @@ static void test_settings(void)
     b = c; b.mode.decide_llr = 0; tu_expect_bad_config(&b, "mode.decide_llr = 0");
     b = c; b.mode.fit_extra = 4; tu_expect_bad_config(&b, "mode.fit_extra = 4");
     b = c; b.mode.applied_torque = 2; tu_expect_bad_config(&b, "mode.applied_torque = 2");
+    b = c; b.mode.decision = 2; tu_expect_bad_config(&b, "mode.decision = 2");
+    CHECK(c.mode.decision == FBC_DECIDE_WINDOW, "default decision");
     b = c; b.mode.certain_kappa = 0; tu_expect_bad_config(&b, "mode.certain_kappa = 0");
     b = c; b.mode.certain_kappa = 0.15; tu_expect_bad_config(&b, "mode.certain_kappa = 0.15");
     b = c; b.mode_certain_margin = -1; tu_expect_bad_config(&b, "mode_certain_margin = -1");
@@ -69,10 +71,11 @@ static void plant_step(const fb_params *par, double p[4], double pd[4], const do
 }
 
 static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
+static int first_decided; /* first sample decided after an undecided one (-1: none) */
 
 static int run_plant_offset(const fb_params *par, int mode0, const double tau[2],
                             const double unknown[2], int delay, int n, int fit_extra, int applied,
-                            int *final, int *crossed, int *max_state)
+                            int decision, int *final, int *crossed, int *max_state)
 {
     const double res = 2 * M_PI / 131072.0, h = 1e-3;
     const double C0[2] = {0.0, 0.12};
@@ -89,12 +92,15 @@ static int run_plant_offset(const fb_params *par, int mode0, const double tau[2]
     mc.delay_steps = delay;
     mc.fit_extra = fit_extra;
     mc.applied_torque = applied;
+    mc.decision = decision;
     fbc_mode_estimator e;
     fbc_mode_init(&e, &mc, mode0);
     double line[8][2] = {{0}}, acted[2] = {0, 0}; /* acted: over the last interval */
     int wrong = 0;
     *max_state = 0;
     int was_in_band = 0;
+    first_decided = -1;
+    int undecided = 0;
     for (int k = 0; k < n; k++) {
         const double qm[2] = {quantize(p[0], res), quantize(p[1], res)};
         const double prev[2] = {k ? tau[0] : 0.0, k ? tau[1] : 0.0};
@@ -108,6 +114,8 @@ static int run_plant_offset(const fb_params *par, int mode0, const double tau[2]
                   "offset moved while undecided at sample %d", k);
         const int truth = fb_kappa(p + 2) > 0 ? 1 : -1;
         wrong += o->mode != 0 && o->mode != truth;
+        undecided |= o->mode == 0;
+        if (undecided && o->mode != 0 && first_decided < 0) first_decided = k;
         if (o->state > *max_state) *max_state = o->state;
         *final = o->mode;
         /* the command of this sample enters the delay line */
@@ -127,7 +135,8 @@ static int run_plant(const fb_params *par, int mode0, const double tau[2], int d
                      int fit_extra, int *final, int *crossed, int *max_state)
 {
     const double none[2] = {0, 0};
-    return run_plant_offset(par, mode0, tau, none, delay, n, fit_extra, 0, final, crossed, max_state);
+    return run_plant_offset(par, mode0, tau, none, delay, n, fit_extra, 0, FBC_DECIDE_WINDOW, final,
+                            crossed, max_state);
 }
 
 /* fit_extra = 3: a torque offset the estimator is not told of (friction of the plant) is
@@ -138,7 +147,7 @@ static void test_calibrated_offset(const fb_params *par)
     int final, crossed, st;
     const double tq[2] = {0.1, -0.1}, unknown[2] = {0.01, 0.01};
     for (int m = -1; m <= 1; m += 2) {
-        int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, 0, &final, &crossed, &st);
+        int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 3, 0, FBC_DECIDE_WINDOW, &final, &crossed, &st);
         CHECK(crossed, "mode %d: the torques must cross", m);
         /* measured: within 17 % at the band (the estimator's discretization and the 17-bit
          * quantization against the RK4 plant) */
@@ -148,7 +157,7 @@ static void test_calibrated_offset(const fb_params *par)
         CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED,
               "calibrated, mode %d: %d wrong samples, final %d, state %d", m, wrong, final, st);
         /* without calibration it has nothing: the offset stays 0 */
-        wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, &final, &crossed, &st);
+        wrong = run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, FBC_DECIDE_WINDOW, &final, &crossed, &st);
         CHECK(offset_end[0] == 0.0 && offset_end[1] == 0.0, "fit_extra 0 calibrates nothing");
         /* measured: the plain fit is fooled by the offset from mode -1 (217 wrong samples) */
         if (m < 0) CHECK(wrong > 0, "plain fit with the unknown offset, mode -1: never wrong?");
@@ -167,8 +176,8 @@ static void test_applied_torque(const fb_params *par)
     for (int m = -1; m <= 1; m += 2) {
         for (int fit = 0; fit <= 3; fit += 3)
             for (int d = 0; d <= 2; d += 2) {
-                const int wrong = run_plant_offset(par, m, tq, unknown, d, 400, fit, 1, &final,
-                                                   &crossed, &st);
+                const int wrong = run_plant_offset(par, m, tq, unknown, d, 400, fit, 1,
+                                                   FBC_DECIDE_WINDOW, &final, &crossed, &st);
                 CHECK(crossed, "mode %d: the torques must cross", m);
                 CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED, "applied torque, "
                       "mode %d fit %d delay %d: %d wrong samples, final %d, state %d", m, fit, d,
@@ -176,7 +185,7 @@ static void test_applied_torque(const fb_params *par)
             }
         /* the same data with the command history: fooled (measured 217 wrong samples from -1) */
         if (m < 0)
-            CHECK(run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, &final, &crossed, &st) > 0,
+            CHECK(run_plant_offset(par, m, tq, unknown, 1, 400, 0, 0, FBC_DECIDE_WINDOW, &final, &crossed, &st) > 0,
                   "command history with the unknown torque, mode -1: never wrong?");
     }
     /* in the controller: a missing reading is a named measurement fault */
@@ -228,6 +237,33 @@ static void test_estimator_on_model_data(const fb_params *par)
             wrong = run_plant(par, m, tq, d, 300, 2, &final, &crossed, &st);
             CHECK(wrong == 0, "fit_extra 2, mode %d delay %d: %d wrong samples", m, d, wrong);
         }
+}
+
+/* mode.decision = sequential: the fit grows from the band exit, so the same crossing is decided
+ * earlier than with the full window, and right: both modes (both directions through kappa = 0),
+ * plain and calibrated fits, with an unknown torque offset; at rest it never decides. */
+static void test_sequential_decision(const fb_params *par)
+{
+    int final, crossed, st;
+    const double zero[2] = {0, 0}, tq[2] = {0.1, -0.1}, unknown[2] = {0.01, 0.01};
+    for (int m = -1; m <= 1; m += 2) {
+        CHECK(run_plant_offset(par, m, zero, zero, 1, 200, 3, 1, FBC_DECIDE_SEQUENTIAL, &final,
+                               &crossed, &st) == 0 && final == m && st == FBC_CROSS_APPROACHING,
+              "sequential at rest in mode %d: final %d state %d", m, final, st);
+        for (int fit = 0; fit <= 3; fit += 3) {
+            int wrong = run_plant_offset(par, m, tq, unknown, 1, 400, fit, 1, FBC_DECIDE_WINDOW,
+                                         &final, &crossed, &st);
+            const int window_at = first_decided;
+            CHECK(crossed && wrong == 0 && window_at > 0, "window, mode %d fit %d: %d wrong, "
+                  "decided at %d", m, fit, wrong, window_at);
+            wrong = run_plant_offset(par, m, tq, unknown, 1, 400, fit, 1, FBC_DECIDE_SEQUENTIAL,
+                                     &final, &crossed, &st);
+            CHECK(wrong == 0 && final == -m && st == FBC_CROSS_CROSSED, "sequential, mode %d fit "
+                  "%d: %d wrong samples, final %d, state %d", m, fit, wrong, final, st);
+            CHECK(first_decided > 0 && first_decided < window_at, "sequential, mode %d fit %d: "
+                  "decided at sample %d, the window at %d", m, fit, first_decided, window_at);
+        }
+    }
 }
 
 /* A reference at rest at C = (0, 0.12) (kappa = 0.69, mode +1). */
@@ -510,6 +546,7 @@ int main(void)
     test_estimator_on_model_data(&par);
     test_calibrated_offset(&par);
     test_applied_torque(&par);
+    test_sequential_decision(&par);
     test_certain_rule_and_precedence(&par);
     test_passive_sensor_and_reactions(&par);
     test_estimator_in_controller(&par);

@@ -52,6 +52,22 @@ def test_crossing_is_seen_in_both_directions(plant_dir, mode0, torque, max_ms):
     assert d["decided"] and not d["wrong"] and d["delay_ms"] <= max_ms, d
 
 
+@pytest.mark.parametrize("mode0", [1, -1], ids=["plus-to-minus", "minus-to-plus"])
+def test_sequential_decision_is_right_and_earlier(plant_dir, mode0):
+    """mode.decision = "sequential": the fit grows from the band exit; on the fast crossing it
+    decides right, sooner than the full window (both directions); at rest it never decides."""
+    at = {}
+    for d in ("window", "sequential"):
+        r = synthetic(plant_dir, mode0, (0.1, -0.1), 0.3, fit_extra=0, decision=d)
+        check_never_wrong(r)
+        assert r["mode"][-1] == -mode0 and r["state"][-1] == 2, d
+        at[d] = decision(r, BAND, -mode0)
+        assert at[d]["decided"] and not at[d]["wrong"], (d, at[d])
+    assert at["sequential"]["delay_ms"] < at["window"]["delay_ms"], at
+    r = synthetic(plant_dir, mode0, (0.0, 0.0), 0.1, decision="sequential")
+    assert np.all(r["mode"] == mode0) and np.all(r["state"] == 0)
+
+
 def test_at_rest_the_start_mode_is_kept(plant_dir):
     """No torque, at rest: no dynamic evidence either way, and none is needed: the mode
     cannot change without passing the band, so the start mode stays, fully confident."""
@@ -157,3 +173,7 @@ def test_bad_settings_are_named():
         ModeEstimator(1, windows=20)
     with pytest.raises(ControllerError, match="mode.applied_torque = 2"):
         ModeEstimator(1, applied_torque=2)
+    with pytest.raises(ControllerError, match="mode.decision = 'cusum': must be one of"):
+        ModeEstimator(1, decision="cusum")
+    with pytest.raises(ControllerError, match=r"mode.decision = 2: must be 0 \(window\) or 1"):
+        ModeEstimator(1, decision=2)

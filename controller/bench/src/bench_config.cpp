@@ -303,6 +303,9 @@ void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
     // the drives' measured torque (fmu: the plant's tauApplied; cia402: 0x6077) instead of the
     // delayed commands
     m.applied_torque = e.boolean("applied_torque", m.applied_torque != 0) ? 1 : 0;
+    const char *decision = m.decision == FBC_DECIDE_SEQUENTIAL ? "sequential" : "window";
+    m.decision = e.str("decision", {"window", "sequential"}, decision) == "sequential"
+                     ? FBC_DECIDE_SEQUENTIAL : FBC_DECIDE_WINDOW;
     e.finish();
     char msg[256];
     if (fbc_config_check(&k, msg, sizeof msg) != 0)

@@ -142,6 +142,24 @@ def test_bench_window_setting_reaches_the_estimator(robust: Path, tmp_path: Path
     assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
 
 
+def test_bench_decision_setting_reaches_the_estimator(robust: Path, tmp_path: Path) -> None:
+    """[estimator] decision = "sequential" (with the calibrated fit, as experiment 6; with the
+    default fit it decides this crossing where the window does): the library's estimate with that
+    decision, row by row; not the window decision's (it decides the crossing earlier)."""
+    fit = {"fit_extra": 3}
+    _, run = run_with_estimator(tmp_path, robust, decision="sequential", **fit)
+    assert run.returncode == 0, run.stderr
+    log = run.log()
+    n = controller_rows(log, robust)
+    mode, conf = replay(log, n, decision="sequential", **fit)
+    assert np.array_equal(log["mode_est"][:n], mode)
+    assert np.max(np.abs(log["mode_conf"][:n] - conf)) < 1e-12
+    window_mode, window_conf = replay(log, n, decision="window", **fit)
+    assert differs(mode, conf, window_mode, window_conf)
+    decided = lambda m: int(np.flatnonzero((m != 0) & (np.cumsum(m == 0) > 0))[0])  # noqa: E731
+    assert decided(mode) < decided(window_mode), "the sequential decision comes first"
+
+
 def test_failed_crossing_trips_fault_12_on_the_bench(robust: Path, tmp_path: Path) -> None:
     """The drive limit lowered (as co_sim/failed_crossings.py's "falls back" case): the robot
     falls back while the reference goes on; the estimate says so and the bench stops. The
@@ -196,6 +214,7 @@ BAD_ESTIMATOR = {
     "certain horizon": (_estimator(certain_horizon="11 s"), ["[estimator] certain_horizon", "out of range"]),
     "sigma unit": (_estimator(sigma_q="1 mm"), ["[estimator] sigma_q", "unit 'mm' is wrong"]),
     "reaction": (_estimator(reaction="brake"), ["[estimator] reaction = \"brake\"", "stop, hold"]),
+    "decision": (_estimator(decision="cusum"), ["[estimator] decision = \"cusum\"", "window, sequential"]),
 }
 
 
