@@ -326,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--certain-margin", type=float,
                    help="reference past kappa = 0 that trips fault 12 when the mode is certain")
     p.add_argument("--applied-torque", action=argparse.BooleanOptionalAction, default=None,
-                   help="the estimator takes the measured applied torque (the plant's tauApplied), "
+                   help="the estimator takes the measured applied torque (the plant's tauActed), "
                         "not its delayed commands (default: the scenario's)")
     p.add_argument("--montecarlo-scenario", type=Path, default=MC_SCENARIO,
                    help=f"scenario of the false-alarm Monte Carlo (default {MC_SCENARIO.name})")

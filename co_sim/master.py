@@ -31,10 +31,12 @@ PLANT_FMU = {2: FMU_DIR / "FiveBar.fmu", 3: FMU_DIR / "FiveBar-fmi3.fmu"}
 # the controller FMU of the plant's FMI version (the same model source and variable table)
 CONTROLLER_FMUS = {2: FMU_DIR / "FiveBarController.fmu", 3: FMU_DIR / "FiveBarController-fmi3.fmu"}
 CONTROLLER_FMU = CONTROLLER_FMUS[2]
-# tauApplied: the torque that acted over the last step (after the drive's saturation and any
-# scripted loss), what a drive reports as its torque actual value
+# tauActed: the torque that acted over the last step (after the drive's saturation and any
+# scripted loss), what a drive reports as its torque actual value; fed to the controller's
+# tauApplied inputs. (The plant's tauApplied, the clamp of its current input, reads the same
+# here, after the step and before the next tau is set, but declares a dependency on tau.)
 PLANT_OUTPUTS = ("q[1]", "q[2]", "qd[1]", "qd[2]", "ee.x", "ee.y", "kappa", "constraint.residual",
-                 "phi[1]", "tauApplied[1]", "tauApplied[2]")
+                 "phi[1]", "tauActed[1]", "tauActed[2]")
 PLANT_INPUTS = ("tau[1]", "tau[2]")
 FEXT_INPUTS = ("fext.x", "fext.y")  # only when a scenario scripts them
 # What every controller adapter returns from step(), in this order.

@@ -105,7 +105,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "ref_margin": F("float", 0.05, "ratio", 0.0, 1.0),
         "reaction": F("str", "stop", choices=("stop", "hold")),
         "passive_sensor": F("bool", False),  # phi1 measured: the mode is read, not inferred
-        "applied_torque": F("bool", False),  # the drives' measured torque (plant tauApplied) feeds the estimator
+        "applied_torque": F("bool", False),  # the drives' measured torque (plant tauActed) feeds the estimator
         "fit_extra": F("int", 2, choices=(0, 1, 2, 3)),  # 1 gain, 2 constant accel., 3 calibrated offset
         "certain_kappa": F("float", 0.02, "ratio", 0.0, 1.0, lo_open=True),  # certainty bound floor
         "certain_margin": F("float", 0.05, "ratio", 0.0, 1.0),  # ref past 0, mode certain: fault 12

@@ -23,7 +23,7 @@
 #define FB_SUN_COMM NULL
 #endif
 
-#define STATE_MAGIC 0x4642504c414e5433ull /* "FBPLANT3" */
+#define STATE_MAGIC 0x4642504c414e5434ull /* "FBPLANT4" (fb_data layout with tau_acted) */
 
 static double sat(double tau, double tmax) { return tau > tmax ? tmax : (tau < -tmax ? -tmax : tau); }
 
@@ -240,6 +240,7 @@ static fmu_status fb_do_step(void *mv, double t, double h)
 {
     fb_model *m = mv;
     const double tout = t + h;
+    const fb_loads held = fb_applied_loads(&m->d); /* inputs cannot change during the step */
     /* ERKStep is one-step: it starts from the projected state, a load change needs nothing;
      * IDA restarts when the loads changed. IDA's interpolant at tout closes the loop only to
      * the local error (~1e-9 m at rtol 1e-8): the reported state (and a restart from it) is
@@ -247,6 +248,8 @@ static fmu_status fb_do_step(void *mv, double t, double h)
     const int rc = m->d.method == FB_METHOD_IDA ? fb_ida_advance(m, t, tout) : fb_erk_advance(m, t, tout);
     if (rc != 0) return FMU_ERROR;
     finish_step(m, tout);
+    m->d.tau_acted[0] = held.tau[0];
+    m->d.tau_acted[1] = held.tau[1];
     return FMU_OK;
 }
 
@@ -384,6 +387,8 @@ static fmu_status state_value(fb_model *m, uint32_t vr, double *value)
         break;
     case FB_VR_TAUAPPLIED_1: *value = fb_applied_loads(&m->d).tau[0]; break;
     case FB_VR_TAUAPPLIED_2: *value = fb_applied_loads(&m->d).tau[1]; break;
+    case FB_VR_TAUACTED_1: *value = m->d.tau_acted[0]; break;
+    case FB_VR_TAUACTED_2: *value = m->d.tau_acted[1]; break;
     default:
         fmu_logf(m->env, FMU_ERROR, FMU_LOG_ERROR, "GetReal: %s (vr %u) has no value", var_name(vr), vr);
         return FMU_ERROR;

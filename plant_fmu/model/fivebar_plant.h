@@ -32,6 +32,8 @@ typedef struct {
     double rtol, atol, max_step;
     double tau[2];      /* commanded torques (inputs) */
     double fext[2];     /* external force on C (inputs), N */
+    double tau_acted[2]; /* saturated torques held over the last communication step (0 before
+                          * the first): tauActed, state, independent of the current tau */
     double t;
     double y[NY], yp[NY];
     fb_trig trig;       /* sin, cos of y's angles: the reported state's, for the outputs */

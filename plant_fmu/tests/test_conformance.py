@@ -5,6 +5,7 @@ documentation/, stopTime, eventModeUsed."""
 from __future__ import annotations
 
 import ctypes
+import math
 import re
 import zipfile
 from pathlib import Path
@@ -147,6 +148,75 @@ def test_initial_dependencies_hold(plant_factory, version):
         if name not in INITIAL_TAU:
             assert yb[name] == ya[name], f"{name} changed with tau in initialization mode"
     assert yb["lambda[1]"] != ya["lambda[1]"] and yb["tauApplied[2]"] == 0.3
+
+
+# ---- tauActed: the torque of the last step, state (no feedthrough) -------------------------
+
+ACTED = ("tauActed[1]", "tauActed[2]")
+APPLIED = ("tauApplied[1]", "tauApplied[2]")
+
+
+@pytest.mark.parametrize("path", [FMU2, FMU3], ids=["fmi2", "fmi3"])
+def test_tau_acted_declares_no_dependency(path):
+    """What a dependency-aware master (OMSimulator) reads: dependencies="" in the Outputs
+    (not undeclared, which means every input) and no input among its InitialUnknown's."""
+    md = read_model_description(str(path))
+    outputs = {u.variable.name: u for u in md.outputs}
+    initial = {u.variable.name: u for u in md.initialUnknowns}
+    for name in ACTED:
+        assert outputs[name].dependencies == [], name
+        assert not [d.name for d in initial[name].dependencies if d.causality == "input"], name
+
+
+def _torque(k: int, tau_max: float) -> tuple[float, float]:
+    """A torque changing at every step, axis 1 beyond the limit on part of the way."""
+    return (2.0 * tau_max * math.sin(0.05 * k), 0.3 * tau_max * math.cos(0.11 * k))
+
+
+@pytest.mark.parametrize("method", [1, 2, 3])
+@pytest.mark.parametrize("version", [2, 3])
+def test_tau_acted_is_the_previous_steps_tau_applied(plant_factory, version, method):
+    """At every step, after the new tau is set: tauActed = the tauApplied read before the
+    previous step (the saturated torque that acted over it), 0 before the first step."""
+    p = plant_factory(version)
+    p.init({"solver.method": method})
+    tau_max = p.get("drive.tauMax")
+    before = (0.0, 0.0)  # no torque has acted at the start
+    saturated = 0
+    for k in range(150):
+        a = _torque(k, tau_max)
+        p.set({"tau[1]": a[0], "tau[2]": a[1]})
+        assert tuple(p.get(n) for n in ACTED) == before, f"step {k}"
+        before = tuple(p.get(n) for n in APPLIED)
+        saturated += abs(a[0]) > tau_max
+        p.step(k * 1e-3, 1e-3)
+        assert tuple(p.get(n) for n in ACTED) == before, f"after step {k}"
+    assert saturated > 20 and before != (0.0, 0.0)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_tau_acted_through_the_fmu_state(plant_factory, version):
+    """tauActed is state: a restored (or deserialized, in another instance) state gives the
+    value of the saved point back, not the one of the instance's last step."""
+    p = plant_factory(version)
+    p.init()
+    for k in range(20):
+        p.set(dict(zip(("tau[1]", "tau[2]"), _torque(k, 1.0))))
+        p.step(k * 1e-3, 1e-3)
+    saved = tuple(p.get(n) for n in ACTED)
+    fmu = p.fmu
+    state = fmu.getFMUstate() if version == 2 else fmu.getFMUState()
+    p.set({"tau[1]": 0.01, "tau[2]": -0.02})
+    p.step(20e-3, 1e-3)
+    assert tuple(p.get(n) for n in ACTED) == (0.01, -0.02) != saved
+    (fmu.setFMUstate if version == 2 else fmu.setFMUState)(state)
+    assert tuple(p.get(n) for n in ACTED) == saved
+    blob = fmu.serializeFMUstate(state) if version == 2 else fmu.serializeFMUState(state)
+    q = plant_factory(version)
+    q.init()
+    st = q.fmu.deSerializeFMUstate(blob) if version == 2 else q.fmu.deserializeFMUState(blob)
+    (q.fmu.setFMUstate if version == 2 else q.fmu.setFMUState)(st)
+    assert tuple(q.get(n) for n in ACTED) == saved and q.get("time") == pytest.approx(20e-3)
 
 
 # ---- GUID / instantiationToken -----------------------------------------------------------
