@@ -1,8 +1,10 @@
 """The SSP of plant + controller: co_sim/ssp/SystemStructure.ssd packed with both FMUs.
 
 The .ssd names the components, their connectors and the connections (controller
-torque -> plant torque, plant joints -> controller measurements) and carries the
-start pose inline. The controller FMU reads its trajectory from its own
+torque -> plant torque, plant joints -> controller measurements, plant tauActed -> controller
+tauApplied: the torque that acted over the last step, read by the controller only with
+controller.modeAppliedTorque = true, false in the shipped SSP) and carries the start pose
+inline. The controller FMU reads its trajectory from its own
 resources/trajectory.csv, so the SSP holds a copy of that FMU with the trajectory
 put there.
 
@@ -64,8 +66,23 @@ def _with_trajectory(fmu: Path, trajectory: Path) -> bytes:
     return buf.getvalue()
 
 
-def build_ssp(out: Path, trajectory: str | Path | None) -> Path:
-    """Write the .ssp: the .ssd (start pose from the trajectory), both FMUs, the trajectory."""
+def _add_parameters(root: etree._Element, parameters: dict[str, Any]) -> None:
+    """Append <ssv:Parameter name="component.variable"> entries to the system's parameter set
+    (bool: ssv:Boolean, int: ssv:Integer, float: ssv:Real)."""
+    params = root.find(".//ssv:ParameterSet/ssv:Parameters", NS)
+    for name, value in parameters.items():
+        if params.find(f"ssv:Parameter[@name='{name}']", NS) is not None:
+            raise SspError(f"parameter {name!r} is already in {SSD_TEMPLATE}")
+        kind, text = (("Boolean", str(value).lower()) if isinstance(value, bool) else
+                      ("Integer", str(value)) if isinstance(value, int) else ("Real", repr(float(value))))
+        p = etree.SubElement(params, f"{{{NS['ssv']}}}Parameter", name=name)
+        etree.SubElement(p, f"{{{NS['ssv']}}}{kind}", value=text)
+
+
+def build_ssp(out: Path, trajectory: str | Path | None, parameters: dict[str, Any] | None = None) -> Path:
+    """Write the .ssp: the .ssd (start pose from the trajectory), both FMUs, the trajectory;
+    parameters: more start values "component.variable" -> value (e.g.
+    {"controller.modeEstimator": True, "controller.modeAppliedTorque": True})."""
     for f in (PLANT_FMU[2], CONTROLLER_FMU):
         if not f.exists():
             raise SspError(f"{f} is missing: run `make build`")
@@ -77,6 +94,7 @@ def build_ssp(out: Path, trajectory: str | Path | None) -> Path:
     _set_parameter(root, "plant.q0[1]", tr.col("q1")[0])
     _set_parameter(root, "plant.q0[2]", tr.col("q2")[0])
     _set_parameter(root, "plant.assemblyMode0", 1 if tr.col("kappa")[0] > 0 else -1)
+    _add_parameters(root, parameters or {})
     de = root.find("ssd:DefaultExperiment", NS)
     de.set("startTime", repr(tr.t_first))
     de.set("stopTime", repr(tr.t_last + SETTLE_TIME))
@@ -132,7 +150,9 @@ def run_ssp(ssp: str | Path, step_size: float = 1e-3) -> dict[str, np.ndarray]:
             start = {}
             for p in params.parameters:
                 if p.name.startswith(c.name + "."):
-                    start[p.name[len(c.name) + 1:]] = float(p.value) if p.type == "Real" else int(p.value)
+                    start[p.name[len(c.name) + 1:]] = (float(p.value) if p.type == "Real" else
+                                                       p.value == "true" if p.type == "Boolean"
+                                                       else int(p.value))
             comps[c.name] = (c, Fmu(work / c.source, ins, outs, start, c.name, start_time=t0), ins, outs)
         value: dict[str, float] = {}
         for name in INITIAL_SOURCES:

@@ -11,8 +11,13 @@ import pytest
 from lxml import etree
 
 from co_sim import scenario as sc
-from co_sim.master import CONTROLLER_FMU, simulate
+from co_sim.controller_fmu import fmu_parameters
+from co_sim.master import CONTROLLER_FMU, controller_settings, plant_params, simulate
+from co_sim.model_error import controller_params
 from co_sim.ssp import NS, build_ssp, run_omsimulator, run_ssp
+
+# the plant's torque of the last step -> the controller's input for it (no feedthrough)
+ACTED_LINKS = [("plant", f"tauActed[{i}]", "controller", f"tauApplied[{i}]") for i in (1, 2)]
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +33,9 @@ def test_fmpy_reads_and_runs_the_ssp(ssp: Path) -> None:
 
     ssd = read_ssd(str(ssp))                       # validates against the SSP 1.0 schema
     assert {e.name for e in ssd.system.elements} == {"plant", "controller"}
-    assert len(ssd.system.connections) == 6
+    links = [(k.startElement, k.startConnector, k.endElement, k.endConnector)
+             for k in ssd.system.connections]
+    assert len(links) == 8 and all(k in links for k in ACTED_LINKS)
     r = simulate_ssp(str(ssp), stop_time=0.01, step_size=1e-3)
     assert len(r) == 10 and "plant.q[1]" in r.dtype.names
 
@@ -48,6 +55,61 @@ def test_ssp_run_equals_cosimulation(ssp: Path, line_traj: Path, tmp_path: Path)
                           ("controller.ee.xRef", "x_ref"), ("controller.kappaRef", "kappa_ref")):
         np.testing.assert_allclose(r[ssp_name], L[col], rtol=0, atol=1e-9, err_msg=ssp_name)
     assert np.sign(r["plant.kappa"][-1]) != np.sign(r["plant.kappa"][0])
+
+
+def _applied_torque_case(traj: Path, tmp: Path, delay_steps: int) -> tuple[sc.Scenario, dict]:
+    """The co-simulation with the estimator on and fed the plant's applied torque
+    (applied_torque = true), and the SSP parameters that set the controller FMU the same way
+    (co_sim's own mapping, controller_fmu.fmu_parameters)."""
+    s = sc.parse({"trajectory": {"file": str(traj)}, "controller": {"variant": "multimodel"},
+                  "sensor": {"encoder_counts": 0, "velocity": "plant", "delay_steps": delay_steps},
+                  "estimator": {"enabled": True, "applied_torque": True}},
+                 str(tmp / f"applied-torque-{delay_steps}.toml"))
+    params = plant_params(s)
+    start = fmu_parameters(controller_params(params, s.model_error), controller_settings(s, params), traj)
+    ssp_params = {f"controller.{k}": v for k, v in start.items()
+                  if k.startswith("mode") or k in ("passiveSensor", "failedCrossingReaction")}
+    assert ssp_params["controller.modeAppliedTorque"] is True
+    return s, ssp_params
+
+
+MODE_OUTPUTS = (("controller.tau[1]", "tau1"), ("controller.tau[2]", "tau2"),
+                ("controller.modeEstimate", "mode_est"), ("controller.modeConfidence", "mode_conf"),
+                ("controller.faultCode", "fault_code"))
+
+
+def test_ssp_run_with_applied_torque_equals_cosimulation(line_traj: Path, tmp_path: Path) -> None:
+    """controller.modeAppliedTorque = true in the SSP (plant.tauActed -> controller.tauApplied):
+    ssp-run (Jacobi, one period of delay) gives the master's outputs with applied_torque =
+    true and delay_steps = 1 (binding), estimator outputs included; the estimator decides on
+    the way, so a wrong torque input would show (it does: feeding it kappa instead)."""
+    s, ssp_params = _applied_torque_case(line_traj, tmp_path, delay_steps=1)
+    ssp = build_ssp(tmp_path / "applied.ssp", line_traj, ssp_params)
+    r, L = run_ssp(ssp), simulate(s).log
+    assert set(L["mode_est"]) == {-1.0, 0.0, 1.0} and L["mode_conf"].max() > 0.9
+    for ssp_name, col in MODE_OUTPUTS:
+        np.testing.assert_allclose(r[ssp_name], L[col], rtol=0, atol=1e-9, err_msg=ssp_name)
+    wrong = run_ssp(_rewired(ssp, tmp_path / "wrong.ssp",
+                             'startConnector="tauActed[1]"', 'startConnector="kappa"'))
+    assert not np.allclose(wrong["controller.modeConfidence"], L["mode_conf"], rtol=0, atol=1e-9)
+
+
+def _rewired(ssp: Path, out: Path, old: str, new: str) -> Path:
+    """A copy of the SSP with the text old of its .ssd replaced by new."""
+    with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                text = data.decode()
+                assert old in text, old
+                data = text.replace(old, new).encode()
+            dst.writestr(item, data)
+    return out
+
+
+def _tau_applied_wired(ssp: Path, out: Path) -> Path:
+    """The SSP with the plant's tauApplied in place of its tauActed (connectors, connections)."""
+    return _rewired(ssp, out, '"tauActed[', '"tauApplied[')
 
 
 # ---- what OMSimulator needs, checked without it ---------------------------------------
@@ -132,6 +194,14 @@ def test_a_dependency_aware_master_sees_no_algebraic_loop(ssp: Path) -> None:
     assert "plant.tau[1]" in loop or "plant.tau[2]" in loop, loop
 
 
+def test_wiring_tau_applied_instead_of_tau_acted_closes_a_loop(ssp: Path, tmp_path: Path) -> None:
+    """The plant's tauApplied is the clamp of its current tau (declared): connected to the
+    controller's tauApplied it closes tau -> tauApplied -> controller -> tau at one point."""
+    wired = _tau_applied_wired(ssp, tmp_path / "tau-applied.ssp")
+    loop = _loop(wired, honour_dependencies=True)
+    assert any(n.startswith("plant.tauApplied[") for n in loop), loop
+
+
 # ---- OMSimulator itself, when one is built (OMSIMULATOR=/path/to/bin/OMSimulator) ---------
 
 @pytest.mark.skipif(not os.environ.get("OMSIMULATOR"),
@@ -155,3 +225,26 @@ def test_omsimulator_runs_the_ssp_as_shipped(ssp: Path, line_traj: Path, tmp_pat
     k_oms, k_jac = oms["plant.kappa"], jacobi["plant.kappa"]
     assert np.max(np.abs(k_oms - k_jac)) > 1e-4  # the delay shows on the way
     assert abs(k_oms[-1] - k_jac[-1]) < 1e-6     # and vanishes at rest
+
+
+@pytest.mark.skipif(not os.environ.get("OMSIMULATOR"),
+                    reason="OMSIMULATOR (path of a built OMSimulator 2.1.3 executable) not set")
+def test_omsimulator_feeds_the_torque_that_acted(line_traj: Path, tmp_path: Path) -> None:
+    """modeAppliedTorque = true: with plant.tauActed -> controller.tauApplied OMSimulator finds
+    no loop and its run is the co-simulation's with delay_steps = 0 and applied_torque = true
+    (the controller at t reads the torque of [t - h, t]); wired from the plant's tauApplied
+    (feedthrough), it reports the loop, solves it and the controller reads the command of the
+    same point instead: other outputs."""
+    s, ssp_params = _applied_torque_case(line_traj, tmp_path, delay_steps=0)
+    ssp = build_ssp(tmp_path / "applied.ssp", line_traj, ssp_params)
+    exe = Path(os.environ["OMSIMULATOR"])
+    oms, log = run_omsimulator(exe, ssp, tmp_path / "acted")
+    assert "Alg. loop" not in log and "0 errors" in log, log
+    L = simulate(s).log
+    assert len(oms["time"]) == len(L["t"]) and set(L["mode_est"]) == {-1.0, 0.0, 1.0}
+    for name, col in MODE_OUTPUTS:
+        np.testing.assert_allclose(oms[name], L[col], rtol=0, atol=1e-9, err_msg=name)
+    looped, log = run_omsimulator(exe, _tau_applied_wired(ssp, tmp_path / "applied-loop.ssp"),
+                                  tmp_path / "applied")
+    assert "Alg. loop" in log, log
+    assert not np.allclose(looped["controller.modeConfidence"], L["mode_conf"], rtol=0, atol=1e-9)
