@@ -4,9 +4,11 @@ print the results as the Markdown table of plant_fmu/README.md ("Known limits pe
     .venv/bin/python tools/fmi_tool_checks.py [--fmusim EXE] [--fmucheck EXE] [--omsimulator EXE]
         [--ssp FILE.ssp ...]
 
-A tool not given is reported as not run. fmpy (a project dependency) always runs. The
-reference of every comparison is fmpy's run of the same FMU (fmpy.simulate_fmu) or, for the
-SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp) and the co-simulation with delay_steps = 0. The
+A tool not given is reported as not run. fmpy (a project dependency) always runs. The plant's
+inputs fext.x, fext.y and output tauActed are checked through fmusim's --input-file (inputs
+sampled on the communication grid). The reference of every comparison is fmpy's run of the
+same FMU (fmpy.simulate_fmu) or, for the SSP, `co_sim ssp-run` (co_sim.ssp.run_ssp) and the
+co-simulation with delay_steps = 0. The
 SSPs are by default the one co_sim/tests/test_ssp.py runs (plant + controller on the
 straight line through kappa = 0 of co_sim/tests/conftest.py, line_trajectory) and the one
 `make ssp-cosim` ships, build/ssp/FiveBarSystem.ssp (robust trajectory), when it is built.
@@ -32,6 +34,7 @@ CONTROLLERS = ["FiveBarController.fmu", "FiveBarController-fmi3.fmu"]
 # the free crossing of plant_fmu/tests/conftest.py (kappa changes sign within 0.5 s)
 FREE = {"qd0[1]": 1.0, "qd0[2]": -1.0, "friction.fv": 0.0, "friction.fc": 0.0}
 STOP, DT = 0.5, 1e-3
+PLANT_INPUTS = ("tau[1]", "tau[2]", "fext.x", "fext.y")
 
 
 def fmpy_kappa(fmu: Path) -> np.ndarray:
@@ -71,6 +74,7 @@ def check_fmusim(exe: Path, work: Path) -> list[tuple[str, str, str]]:
             got = np.genfromtxt(out, delimiter=",", names=True)["kappa"]
             diff = np.max(np.abs(got - fmpy_kappa(FMUS / f)))
             rows.append(("fmusim", what, f"runs; kappa = fmpy's to {diff:.1e}"))
+        rows += check_fmusim_inputs(exe, FMUS / f, work)
     for f in CONTROLLERS:
         out = work / f"fmusim-{f}.csv"
         r = subprocess.run([str(exe), "--interface-type", "cs", "--stop-time", str(STOP),
@@ -80,6 +84,60 @@ def check_fmusim(exe: Path, work: Path) -> list[tuple[str, str, str]]:
                      "runs" if r.returncode == 0 else f"FAILED exit {r.returncode}"))
         rows.append(("fmusim", f"{f} cs, crossingState (Enumeration) at the start pose, estimator on",
                      check_crossing_state(exe, FMUS / f, work)))
+    return rows
+
+
+def _fmusim_with_inputs(exe: Path, fmu: Path, work: Path, inputs: dict[str, np.ndarray],
+                        outputs: list[str]) -> tuple[np.ndarray | None, np.ndarray, str]:
+    """fmusim (--input-file) and fmpy.simulate_fmu on the same inputs, sampled on the
+    communication grid (so both tools' interpolation gives the samples at the grid points):
+    (fmusim's result or None, fmpy's, fmusim's error)."""
+    from fmpy import simulate_fmu
+    t = np.arange(int(round(0.1 / DT)) + 1) * DT
+    inputs = {n: inputs.get(n, 0.0 * t) for n in PLANT_INPUTS}  # every input: no tool warns
+    u = np.rec.fromarrays([t] + [inputs[n] for n in inputs], names=["time", *inputs])
+    csv = work / f"inputs-{fmu.name}-{outputs[0]}.csv"
+    csv.write_text("time," + ",".join(inputs) + "\n" + "".join(
+        ",".join(repr(float(x)) for x in row) + "\n" for row in u))
+    out = work / f"fmusim-{csv.name}"
+    cmd = [str(exe), "--interface-type", "cs", "--stop-time", repr(float(t[-1])), "--output-interval",
+           str(DT), "--input-file", str(csv), "--output-file", str(out)]
+    for n in outputs:
+        cmd += ["--output-variable", n]
+    r = subprocess.run(cmd + [str(fmu)], capture_output=True, text=True, timeout=600)
+    ref = simulate_fmu(str(fmu), stop_time=t[-1], output_interval=DT, input=u, output=outputs)
+    if r.returncode != 0 or not out.exists():
+        return None, ref, f"FAILED exit {r.returncode}: {(r.stdout + r.stderr).strip()[-200:]}"
+    return np.genfromtxt(out, delimiter=",", names=True, deletechars=""), ref, ""
+
+
+def check_fmusim_inputs(exe: Path, fmu: Path, work: Path) -> list[tuple[str, str, str]]:
+    """The newer plant variables through fmusim's input file: the force fext.x, fext.y at C
+    (its effect on q against fmpy's run) and tauActed (the saturated torque of the previous
+    grid point, 0 at the start, against that and fmpy's reading)."""
+    t = np.arange(int(round(0.1 / DT)) + 1) * DT
+    rows = []
+    got, ref, err = _fmusim_with_inputs(exe, fmu, work, {"fext.x": 5.0 * np.sin(40.0 * t),
+                                                          "fext.y": -3.0 + 0.0 * t}, ["q[1]", "q[2]"])
+    what = f"{fmu.name} cs --input-file fext.x, fext.y (0.1 s)"
+    if got is None:
+        rows.append(("fmusim", what, err))
+    else:
+        _, free, _ = _fmusim_with_inputs(exe, fmu, work, {}, ["q[1]"])  # no force
+        rows.append(("fmusim", what, f"q = fmpy's to {max(np.max(np.abs(got[n] - ref[n])) for n in ('q[1]', 'q[2]')):.1e} "
+                     f"(the force moves q[1] by {np.max(np.abs(ref['q[1]'] - free['q[1]'])):.1e} rad)"))
+    tau_max = 1.5  # drive.tauMax's start value
+    tau = {"tau[1]": 3.0 * np.cos(60.0 * t), "tau[2]": 0.2 * np.sin(90.0 * t)}
+    got, ref, err = _fmusim_with_inputs(exe, fmu, work, tau, ["tauActed[1]", "tauActed[2]"])
+    what = f"{fmu.name} cs --input-file tau[1], tau[2] (0.1 s, axis 1 beyond drive.tauMax), tauActed"
+    if got is None:
+        rows.append(("fmusim", what, err))
+    else:
+        want = [np.r_[0.0, np.clip(tau[f"tau[{i}]"][:-1], -tau_max, tau_max)] for i in (1, 2)]
+        dev = max(np.max(np.abs(got[f"tauActed[{i}]"] - want[i - 1])) for i in (1, 2))
+        vs_fmpy = max(np.max(np.abs(got[f"tauActed[{i}]"] - ref[f"tauActed[{i}]"])) for i in (1, 2))
+        rows.append(("fmusim", what, f"tauActed = the saturated input of the previous point (0 at the "
+                     f"start) to {dev:.1e}, = fmpy's to {vs_fmpy:.1e}"))
     return rows
 
 
