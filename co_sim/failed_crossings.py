@@ -327,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--certain-margin", type=float,
                    help="reference past kappa = 0 that trips fault 12 when the mode is certain")
     p.add_argument("--applied-torque", action=argparse.BooleanOptionalAction, default=None,
-                   help="the estimator takes the measured applied torque (the plant's tauApplied), "
+                   help="the estimator takes the measured applied torque (the plant's tauActed), "
                         "not its delayed commands (default: the scenario's)")
     p.add_argument("--decision", choices=("window", "sequential"),
                    help="the estimator's decision after the band (default: the scenario's): the full "
