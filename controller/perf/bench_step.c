@@ -6,9 +6,10 @@
  * samples recorded; then the recorded samples are replayed through fbc_step, timed in batches
  * (the same inputs give the same steps: the closed loop's work, no plant in the timing). A
  * crossing that faulted would time the cheap faulted path: the fault column shows it.
- * Usage: bench_controller_step [repeats [row [dump]]]   (prints a Markdown table; row: only
- * that one, e.g. under callgrind --toggle-collect=fbc_step; dump: no timing, the closed loop's
- * fbc_output and estimator output bytes of every step to stdout, to compare two builds) */
+ * Usage: bench_controller_step [repeats [row [dump | rows]]]   (prints a Markdown table; row:
+ * only that one, e.g. under callgrind --toggle-collect=fbc_step; dump: no timing, the closed
+ * loop's fbc_output and estimator output bytes of every step to stdout, to compare two builds;
+ * rows: the number of rows this build has, for compare_step.sh) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,7 +19,12 @@
 #include "fivebar_controller.h"
 
 #define BATCH 100
+/* the sequential decision's row only where the library has it (a baseline before API 8 does not) */
+#if FBC_API_VERSION >= 8
+#define ROWS 7
+#else
 #define ROWS 6
+#endif
 
 static double now(void)
 {
@@ -58,6 +64,10 @@ int main(int argc, char **argv)
 {
     const int repeats = argc > 1 ? atoi(argv[1]) : 20, only = argc > 2 ? atoi(argv[2]) : -1;
     const int dump = argc > 3 && strcmp(argv[3], "dump") == 0;
+    if (argc > 3 && strcmp(argv[3], "rows") == 0) {
+        printf("%d\n", ROWS);
+        return 0;
+    }
     const fb_params par = fb_params_default();
     /* rest-to-rest vertical crossing at x = 0, 0.6 s, 1 kHz */
     const size_t n = 601;
@@ -81,7 +91,11 @@ int main(int argc, char **argv)
     if (!tr) { fprintf(stderr, "%s\n", msg); return 1; }
     const char *names[ROWS] = {"full", "simplified", "multimodel (hysteresis)", "multimodel (blend)",
                                "multimodel (blend) + mode estimator, fit 2 (default)",
-                               "multimodel (blend) + mode estimator, fit 3"};
+                               "multimodel (blend) + mode estimator, fit 3",
+#if FBC_API_VERSION >= 8
+                               "multimodel (blend) + mode estimator, fit 3, sequential decision"
+#endif
+    };
     if (!dump)
         printf("| variant | median ns/step | p95 ns/step | steps | fault | crossed |\n|---|---|---|---|---|---|\n");
     double worst = 0;
@@ -91,7 +105,10 @@ int main(int argc, char **argv)
         c.variant = v < 2 ? (fbc_variant)v : FBC_VARIANT_MULTIMODEL;
         c.blend = v >= 3;
         c.mode_estimator = v >= 4;
-        c.mode.fit_extra = v == 5 ? 3 : 2;
+        c.mode.fit_extra = v >= 5 ? 3 : 2;
+#if FBC_API_VERSION >= 8
+        if (v == 6) c.mode.decision = FBC_DECIDE_SEQUENTIAL;
+#endif
         fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
         if (!ctl) { fprintf(stderr, "%s\n", msg); return 1; }
         /* the closed loop, recorded */

@@ -32,7 +32,7 @@ while [ "$r" -le "$ROUNDS" ]; do
 done
 # the closed loop's outputs (fbc_output and the estimator's, every step), byte for byte
 echo "outputs of the closed loop, base against new:"
-for row in 0 1 2 3 4 5; do
+for row in 0 1 2 3 4 5; do  # rows both sides have
     "$W/bench_base" 0 "$row" dump > "$W/dump.base"
     "$W/bench_new" 0 "$row" dump > "$W/dump.new"
     if cmp -s "$W/dump.base" "$W/dump.new"; then r="identical ($(wc -c < "$W/dump.new") bytes)"
@@ -42,9 +42,11 @@ done
 # instructions per fbc_step: the closed-loop recording and one replay (2 x 601 steps); the
 # bench's exit status (the 2 us budget, meaningless under valgrind) is ignored
 echo "instructions per fbc_step (callgrind):"
-for row in 0 1 2 3 4 5; do
+for row in $(seq 0 $(($("$W/bench_new" 0 -1 rows) - 1))); do
     line=""
     for side in base new; do
+        # a row the baseline does not have (the sequential decision, API 8): new only
+        [ "$side" = base ] && [ "$row" -ge "$("$W/bench_base" 0 -1 rows)" ] && { line=" base -"; continue; }
         valgrind --tool=callgrind --toggle-collect=fbc_step --callgrind-out-file=/dev/null \
             "$W/bench_$side" 1 "$row" > "$W/out.$side.$row" 2> "$W/cg.$side.$row" || true
         ir=$(sed -n 's/.*Collected : *//p' "$W/cg.$side.$row")
