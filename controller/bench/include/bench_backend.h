@@ -38,7 +38,7 @@ const char *bench_fault_name(int code);
 typedef struct {
     double q[2], qd[2];   /* actuated joints (rad, rad/s) */
     double tau_actual[2]; /* torque that acted over the last period, as the drive reports it
-                             (N.m; cia402 0x6077, fmu the plant's tauApplied), NAN when unknown */
+                             (N.m; cia402 0x6077, fmu the plant's tauActed), NAN when unknown */
     int has_pose;         /* 1: the backend measures the passive side too (FMU) */
     double bus_latency;   /* SYNC sent -> last TPDO of this cycle received (s); -1 when no bus */
     unsigned stale;       /* bit i: axis i has no data of this cycle (its TPDO missed the window):

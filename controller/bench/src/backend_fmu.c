@@ -23,11 +23,12 @@
 
 #define MAX_DELAY 101
 
-/* Contract variables (ARCHITECTURE.md) read every cycle, in this order. */
+/* Contract variables (ARCHITECTURE.md) read every cycle, in this order; tauActed: the torque
+ * that acted over the step just taken (no dependency on the next input). */
 enum { V_Q1, V_Q2, V_QD1, V_QD2, V_PHI1, V_PHI2, V_X, V_Y, V_KAPPA, V_TA1, V_TA2, N_OUT };
 static const char *const out_names[N_OUT] = {"q[1]", "q[2]", "qd[1]", "qd[2]", "phi[1]",
-                                             "phi[2]", "ee.x", "ee.y", "kappa", "tauApplied[1]",
-                                             "tauApplied[2]"};
+                                             "phi[2]", "ee.x", "ee.y", "kappa", "tauActed[1]",
+                                             "tauActed[2]"};
 
 typedef struct {
     bench_backend base;

@@ -300,7 +300,7 @@ void parse_estimator(Section &e, fbc_config &k, const std::string &where) {
     k.failed_crossing_reaction = e.str("reaction", {"stop", "hold"}, react) == "hold" ? FBC_REACT_HOLD
                                                                                      : FBC_REACT_STOP;
     k.passive_sensor = e.boolean("passive_sensor", k.passive_sensor != 0) ? 1 : 0;
-    // the drives' measured torque (fmu: the plant's tauApplied; cia402: 0x6077) instead of the
+    // the drives' measured torque (fmu: the plant's tauActed; cia402: 0x6077) instead of the
     // delayed commands
     m.applied_torque = e.boolean("applied_torque", m.applied_torque != 0) ? 1 : 0;
     const char *decision = m.decision == FBC_DECIDE_SEQUENTIAL ? "sequential" : "window";

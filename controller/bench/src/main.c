@@ -358,7 +358,7 @@ int main(int argc, char **argv) {
                  * plant, the cia402 one from 0x60E4); a missing reading is NaN: the controller's
                  * non-finite fault */
                 if (cfg.ctrl.passive_sensor) fbc_set_passive_angle(ctrl, m.has_passive_angle ? m.passive_angle : NAN);
-                /* the torque that acted over the last period (fmu: the plant's tauApplied; cia402:
+                /* the torque that acted over the last period (fmu: the plant's tauActed; cia402:
                  * 0x6077 of this SYNC, full layout) */
                 if (cfg.ctrl.mode.applied_torque) fbc_set_applied_torque(ctrl, m.tau_actual);
                 int fc = fbc_step(ctrl, t, m.q, m.qd, &out);

@@ -69,7 +69,7 @@ def differs(mode: np.ndarray, conf: np.ndarray, mode2: np.ndarray, conf2: np.nda
 
 
 def test_bench_applied_torque_is_the_torque_that_acted(robust: Path, tmp_path: Path) -> None:
-    """[estimator] applied_torque = true: the estimator takes the plant's tauApplied, read with q.
+    """[estimator] applied_torque = true: the estimator takes the plant's tauActed, read with q.
     The plant's drive limit lowered to 0.2 N.m ([fmu] parameters drive.tauMax; the controller
     allows 1.5 N.m, the commands peak near 0.56 N.m, the robot still crosses) and [fmu]
     delay_steps = 2: the torque that acted over (t_{k-1}, t_k] is the command of row k - 3
