@@ -10,7 +10,7 @@ import pytest
 from co_sim import failed_crossings as fc
 from co_sim import scenario as sc
 from co_sim.log import FAULT_FAILED_CROSSING, SUMMARY_KEYS, mode_summary
-from co_sim.master import simulate
+from co_sim.master import simulate, tau_max
 
 FALLS_BACK = next(c for c in fc.CASES if c.push_N and c.version == "falls back")
 
@@ -94,24 +94,41 @@ def _hold(band: float) -> dict:
         "estimator", reaction="hold")).log
 
 
+def _check_hold(log: dict) -> int:
+    """The hold reaction's promise, from the plant's true kappa: the true mode kept after the
+    fault, no other fault, the robot driven to the held pose and at rest there, within the drive
+    limit; returns the fault step."""
+    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
+    assert np.sign(log["kappa"][k]) == 1, "the robot fell back into its start mode"
+    assert np.all(np.sign(log["kappa"][k:]) == 1), "held in the true mode"
+    assert np.all(log["fault_code"][k:] == FAULT_FAILED_CROSSING), "no other fault while holding"
+    assert np.any(log["tau1"][k:] != 0.0), "the hold reaction drives the robot"
+    held = slice(-50, None)
+    for i in (1, 2):
+        assert np.all(log[f"q{i}_ref"][held] == log[f"q{i}_ref"][-1]), "the held pose reached"
+        assert np.max(np.abs(log[f"q{i}"][held] - log[f"q{i}_ref"][held])) < 0.02, "at the held pose"
+        assert np.max(np.abs(log[f"qd{i}"][held])) < 0.05, "at rest"
+        limit = tau_max(fc.case_scenario(FALLS_BACK, True))
+        assert np.max(np.abs(log[f"tau{i}_demand"][k:])) <= limit, "within the drive limit"
+    return k
+
+
 def test_hold_reaction_keeps_the_true_mode():
     """With the detection at the estimator's band 0.15 (abs(kappa) above kappa_off = 0.2 at the fault)."""
     log = _hold(fc.REFERENCE_BAND)
-    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
-    assert abs(log["kappa"][k]) > 0.2
-    assert np.all(np.sign(log["kappa"][k:]) == 1), "held in the true mode"
-    assert np.any(log["tau1"][k:] != 0.0), "the hold reaction drives the robot"
-    assert np.max(np.abs(log["q1"][-50:] - log["q1_ref"][-50:])) < 0.02, "at rest at the held pose"
+    assert abs(log["kappa"][_check_hold(log)]) > 0.2
 
 
-def test_hold_of_an_early_detection_loses_the_mode():
-    """A limit of the hold reaction, not of the estimator: detected with experiment 6's band 0.1
-    (abs(kappa) < kappa_off at the fault, the simplified model), holding the pose of the fault
-    instant does not keep the robot in its mode; experiment 6 runs the stop reaction."""
+def test_hold_of_an_early_detection_keeps_the_true_mode():
+    """Detected with experiment 6's band 0.1 (abs(kappa) < kappa_off at the fault, the simplified
+    model): holding the pose of the fault instant let the robot fall through kappa = 0 into the
+    other mode; the hold goes on along the joint path to abs(kappa) >= kappa_on + ref_margin (the
+    full model of the true mode) and keeps it."""
     log = _hold(fc.case_scenario(FALLS_BACK, True).estimator["kappa_band"])
-    k = int(np.flatnonzero(log["fault_code"] == FAULT_FAILED_CROSSING)[0])
-    assert np.sign(log["kappa"][k]) == 1 and abs(log["kappa"][k]) < 0.2
-    assert np.sign(log["kappa"][-1]) == -1
+    k = _check_hold(log)
+    assert abs(log["kappa"][k]) < 0.2
+    e = fc.case_scenario(FALLS_BACK, True)
+    assert abs(log["kappa_ref"][-1]) >= e.controller["kappa_on"] + e.estimator["ref_margin"], "held off the singularity"
 
 
 def test_controller_fmu_reports_the_same_estimate_as_the_library(runs):

@@ -36,8 +36,9 @@ extern "C" {
  *      to fbc_mode_config, which fbc_config embeds: rebuild against this header),
  *      fbc_set_applied_torque;
  *   7: fbc_mode_update_dgm (the DGM pair given), fbc_forward_dynamics_sensitivity;
- *   8: sequential decision of the estimator, fbc_mode_config.decision (appended)). */
-#define FBC_API_VERSION 8
+ *   8: sequential decision of the estimator, fbc_mode_config.decision (appended);
+ *   9: the hold reaction goes to a pose off the singularity, fbc_hold_target). */
+#define FBC_API_VERSION 9
 
 /** Length of the message buffers embedded in the controller. */
 #define FBC_MSG_LEN 256
@@ -176,6 +177,14 @@ const char *fbc_trajectory_meta(const fbc_trajectory *traj, const char *key);
 
 /** Interpolated reference at time t (no allocation); -1 if t is not finite. */
 int fbc_trajectory_eval(const fbc_trajectory *traj, double t, fbc_reference *ref);
+
+/** Target of the hold reaction of a failed crossing at time t: the first row at or after t
+ *  with |kappa| >= kappa_min, kappa keeping one sign from t to it (on along the joint path,
+ *  away from kappa = 0: the joints keep tracking when a robot falls back, and |kappa| depends
+ *  on q only; the controller takes kappa_min = kappa_on + mode_ref_margin and holds that q on
+ *  the robot's own branch). Its q in q. Returns the row index, or -1 when there is none (q
+ *  unchanged; the controller then holds the fault pose). */
+long fbc_hold_target(const fbc_trajectory *traj, double t, double kappa_min, double q[2]);
 
 /* ------------------------------------------------------------------------- */
 /* Assembly-mode estimator (src/mode_estimator.c)                            */
@@ -327,8 +336,9 @@ typedef enum {
 /** What the controller does on FBC_FAULT_FAILED_CROSSING. */
 typedef enum {
     FBC_REACT_STOP = 0, /* zero torque, as every other fault */
-    FBC_REACT_HOLD = 1  /* hold the pose of the fault instant in the true mode, with that mode's
-                           model (multi-model weight on its own |kappa|); any later fault stops */
+    FBC_REACT_HOLD = 1  /* hold a pose in the true mode off the singularity (fbc_hold_target,
+                           reached by a smooth set-point move), with that mode's model
+                           (multi-model weight on its own |kappa|); any later fault stops */
 } fbc_reaction;
 
 /** Controller configuration. Start from fbc_config_default() and change fields. */

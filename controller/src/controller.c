@@ -27,8 +27,10 @@ struct fbc_controller {
     double tau_meas[2]; /* applied torque for the next step (mode.applied_torque; NaN: none) */
     unsigned long disagreements;
     int holding;       /* hold reaction active */
-    double hold_q[2], hold_C[2], hold_kappa;
     int hold_mode;
+    /* hold move: quintic from (hold_q0, hold_qd0) at hold_t0 to hold_q at rest at + hold_T */
+    double hold_t0, hold_T, hold_q0[2], hold_qd0[2], hold_q[2];
+    double qdd_peak[2]; /* peak |qdd_ref| of the reference: the hold move's acceleration bound */
     double akap[KAPPA_HIST], akap_t[KAPPA_HIST]; /* measured |kappa|, newest first (its rate) */
 };
 
@@ -225,6 +227,9 @@ fbc_controller *fbc_create(const fbc_config *cfg, const fbc_trajectory *traj, ch
     fbc_trajectory_span(traj, &t0, &t1);
     fbc_trajectory_eval(traj, t0, &r0);
     c->start_mode = r0.kappa >= 0.0 ? 1 : -1;
+    double row[FBC_TRAJ_COLS];
+    for (size_t k = 0; fbc_trajectory_row(traj, k, row) == 0; k++)
+        for (int i = 0; i < 2; i++) c->qdd_peak[i] = fmax(c->qdd_peak[i], fabs(row[11 + i]));
     fbc_reset(c);
     return c;
 }
@@ -366,18 +371,98 @@ static int finish(fbc_controller *c, fbc_output *o)
     return c->fault;
 }
 
-/* The reference of the hold reaction: the pose of the fault instant, at rest. */
-static void hold_reference(const fbc_controller *c, fbc_reference *r, fbc_output *o)
+long fbc_hold_target(const fbc_trajectory *traj, double t, double kappa_min, double q[2])
+{
+    double r[FBC_TRAJ_COLS];
+    double sign = 0.0;
+    for (size_t k = 0; fbc_trajectory_row(traj, k, r) == 0; k++) {
+        if (r[0] < t) continue;
+        if (sign == 0.0) sign = r[13] >= 0.0 ? 1.0 : -1.0;
+        if (r[13] * sign < 0.0) return -1; /* the reference passes kappa = 0 again first */
+        if (fabs(r[13]) >= kappa_min) {
+            q[0] = r[7];
+            q[1] = r[8];
+            return (long)k;
+        }
+    }
+    return -1;
+}
+
+/* Quintic from position 0 at velocity v0 (acceleration 0) to D at rest in T, at s = tau/T in
+ * [0, 1]: position, velocity and acceleration. */
+static void quintic(double D, double v0, double T, double s, double *p, double *v, double *a)
+{
+    if (s >= 1.0) { /* at rest at the target, exactly */
+        *p = D;
+        *v = *a = 0.0;
+        return;
+    }
+    const double c = v0 * T, a3 = 10.0 * D - 6.0 * c, a4 = -15.0 * D + 8.0 * c,
+                 a5 = 6.0 * D - 3.0 * c;
+    *p = c * s + s * s * s * (a3 + s * (a4 + s * a5));
+    *v = (c + s * s * (3.0 * a3 + s * (4.0 * a4 + s * 5.0 * a5))) / T;
+    *a = s * (6.0 * a3 + s * (12.0 * a4 + s * 20.0 * a5)) / (T * T);
+}
+
+/* Duration of the hold move: the shortest (in 5 % steps from 10 ms) whose peak acceleration on
+ * each axis stays within the reference's own peak, which the drives were planned for. */
+static double hold_duration(const fbc_controller *c)
+{
+    double T = 0.01;
+    for (int it = 0; it < 200; it++, T *= 1.05) {
+        int ok = 1;
+        for (int i = 0; i < 2 && ok; i++)
+            for (int k = 0; k <= 50 && ok; k++) {
+                double p, v, a;
+                quintic(c->hold_q[i] - c->hold_q0[i], c->hold_qd0[i], T, k / 50.0, &p, &v, &a);
+                ok = fabs(a) <= c->qdd_peak[i];
+            }
+        if (ok) break;
+    }
+    return T;
+}
+
+/* 1 when |kappa| along the hold move never falls below its value at the start (the move
+ * does not approach the Type 2 locus; sampled like hold_duration). */
+static int move_away_from_singularity(const fbc_controller *c)
+{
+    double k0 = NAN;
+    for (int k = 0; k <= 50; k++) {
+        double q[2], C[2], phi[2], v, a;
+        for (int i = 0; i < 2; i++) {
+            quintic(c->hold_q[i] - c->hold_q0[i], c->hold_qd0[i], c->hold_T, k / 50.0, &q[i], &v, &a);
+            q[i] += c->hold_q0[i];
+        }
+        if (fb_dgm(&c->cfg.model, q, c->hold_mode, C, phi) != FB_OK) return 0;
+        const double ak = fabs(fb_kappa(phi));
+        if (k == 0) k0 = ak;
+        else if (ak < k0) return 0;
+    }
+    return 1;
+}
+
+/* The reference of the hold reaction at time t: the hold move, then its target at rest; the
+ * Cartesian pose and kappa of q_ref on the held mode's branch (NaN if unreachable: a fault). */
+static void hold_reference(const fbc_controller *c, double t, fbc_reference *r, fbc_output *o)
 {
     memset(r, 0, sizeof *r);
-    r->q[0] = c->hold_q[0];
-    r->q[1] = c->hold_q[1];
-    r->x = c->hold_C[0];
-    r->y = c->hold_C[1];
-    r->kappa = c->hold_kappa;
+    const double s = fmin(fmax((t - c->hold_t0) / c->hold_T, 0.0), 1.0);
+    for (int i = 0; i < 2; i++) {
+        double p, v, a;
+        quintic(c->hold_q[i] - c->hold_q0[i], c->hold_qd0[i], c->hold_T, s, &p, &v, &a);
+        r->q[i] = s >= 1.0 ? c->hold_q[i] : c->hold_q0[i] + p;
+        r->qd[i] = v;
+        r->qdd[i] = a;
+    }
+    double C[2] = {NAN, NAN}, phi[2] = {NAN, NAN};
+    if (fb_dgm(&c->cfg.model, r->q, c->hold_mode, C, phi) != FB_OK) C[0] = C[1] = NAN;
+    r->x = C[0];
+    r->y = C[1];
+    r->kappa = isfinite(C[0]) ? fb_kappa(phi) : NAN;
     for (int i = 0; i < 2; i++) {
         o->q_ref[i] = r->q[i];
-        o->qd_ref[i] = o->qdd_ref[i] = 0.0;
+        o->qd_ref[i] = r->qd[i];
+        o->qdd_ref[i] = r->qdd[i];
     }
     o->x_ref = r->x; o->y_ref = r->y; o->kappa_ref = r->kappa;
 }
@@ -452,8 +537,8 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], const fb_d
 /* Trip the failed-crossing fault (why: appended to the message); with the hold reaction
  * start holding the pose in the robot's mode. 1 when the step must stop (reaction stop, or no
  * hold possible), 0 when holding. */
-static int failed_crossing(fbc_controller *c, double t, const double q[2], int mode, int sure,
-                           const char *why, fbc_reference *r, fbc_output *o)
+static int failed_crossing(fbc_controller *c, double t, const double q[2], const double qd[2],
+                           int mode, int sure, const char *why, fbc_reference *r, fbc_output *o)
 {
     const fbc_config *g = &c->cfg;
     TRIP(c, FBC_FAULT_FAILED_CROSSING, "t = %g: robot in mode %+d (confidence %.3f, %s%s), "
@@ -466,10 +551,22 @@ static int failed_crossing(fbc_controller *c, double t, const double q[2], int m
     if (fb_dgm(&g->model, q, mode, C, phi) != FB_OK) return 1; /* cannot hold: stop */
     c->holding = 1;
     c->hold_mode = mode;
-    c->hold_q[0] = q[0]; c->hold_q[1] = q[1];
-    c->hold_C[0] = C[0]; c->hold_C[1] = C[1];
-    c->hold_kappa = fb_kappa(phi);
-    hold_reference(c, r, o);
+    c->hold_t0 = t;
+    for (int i = 0; i < 2; i++) {
+        c->hold_q0[i] = c->hold_q[i] = q[i];
+        c->hold_qd0[i] = qd[i];
+    }
+    /* not the fault pose itself: close to kappa = 0 (an early detection, on the simplified
+     * model) the robot held there can fall through into the other mode. The joints kept
+     * tracking: on along the reference's joint path, away from kappa = 0 (|kappa| depends on q
+     * only), to past kappa_on by a margin (the full model of this mode); the fault pose when the
+     * move would come closer to kappa = 0 than the fault pose (e.g. the robot far from q_ref) */
+    if (fbc_hold_target(c->traj, t, g->kappa_on + g->mode_ref_margin, c->hold_q) >= 0) {
+        c->hold_T = hold_duration(c);
+        if (!move_away_from_singularity(c)) memcpy(c->hold_q, c->hold_q0, sizeof c->hold_q);
+    }
+    c->hold_T = hold_duration(c);
+    hold_reference(c, t, r, o);
     return 0;
 }
 
@@ -502,7 +599,7 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
             r.qdd[1] = o->qdd_ref[1] = ra.qdd[1];
         }
     }
-    if (hold_active(c)) hold_reference(c, &r, o);
+    if (hold_active(c)) hold_reference(c, t, &r, o);
     o->mode_est = c->cfg.mode_estimator ? c->est.out.mode : 0;
     o->mode_conf = c->cfg.mode_estimator ? c->est.out.confidence : 0.0;
     o->crossing_state = c->est.out.state;
@@ -534,7 +631,7 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
     const double band_margin = g->mode.kappa_band + g->mode_ref_margin;
     const double margin = sure ? fmin(g->mode_certain_margin, band_margin) : band_margin;
     const int other = known && mode != 0 && !c->holding && mode != (r.kappa > 0.0 ? 1 : -1);
-    if (other && fabs(r.kappa) > margin && failed_crossing(c, t, q, mode, sure, "", &r, o))
+    if (other && fabs(r.kappa) > margin && failed_crossing(c, t, q, qd, mode, sure, "", &r, o))
         return finish(c, o);
     if (g->stale_steps > 0) {
         /* A joint whose reference moves faster than stale_qd_ref_min cannot keep the same
@@ -572,7 +669,7 @@ int fbc_step(fbc_controller *c, double t, const double q[2], const double qd[2],
                 char why[80];
                 snprintf(why, sizeof why, "; following error |q%d_ref - q%d| = %.3g", i + 1, i + 1,
                          fabs(o->error[i]));
-                if (failed_crossing(c, t, q, mode, sure, why, &r, o)) return finish(c, o);
+                if (failed_crossing(c, t, q, qd, mode, sure, why, &r, o)) return finish(c, o);
                 i = -1; /* holding: check again against the hold reference */
                 continue;
             }

@@ -307,7 +307,8 @@ static void test_passive_sensor_and_reactions(const fb_params *par)
           "fault names time, estimate and confidence: %s", o.fault_message);
     fbc_destroy(ctl);
 
-    /* hold: the pose of the fault instant held in the true mode with its model */
+    /* hold, the reference never in mode -1 (no hold target): the pose of the fault instant held
+     * in the true mode with its model */
     c.failed_crossing_reaction = FBC_REACT_HOLD;
     ctl = fbc_create(&c, tr, msg, sizeof msg);
     const double qoff[2] = {q[0] + 0.01, q[1] - 0.01};
@@ -330,6 +331,75 @@ static void test_passive_sensor_and_reactions(const fb_params *par)
     fbc_set_passive_angle(ctl, phm[0]);
     fbc_step(ctl, 2e-3, bad, qd, &o);
     CHECK(o.fault == FBC_FAULT_NONFINITE_MEAS && o.tau[0] == 0.0 && !o.holding, "then stop: %d", o.fault);
+    fbc_destroy(ctl);
+    fbc_trajectory_free(tr);
+}
+
+/* The hold target after a failed crossing (the reference from C = (0, 0.12) in mode +1 through
+ * the Type 2 locus to (0, 0.03)): on along the joint path to the first row with |kappa| >=
+ * kappa_min, never across kappa = 0; then the controller's hold move to it in the robot's mode
+ * when the joints kept tracking the reference (the passive-joint sensor reads +1 past kappa = 0),
+ * from the measured velocity to rest at that pose, away from kappa = 0 all the way. */
+static void test_hold_target(const fb_params *par)
+{
+    const double Ca[2] = {0.0, 0.12}, Cb[2] = {0.0, 0.03};
+    const size_t n = tu_make_rows(par, Ca, Cb, 0.4, 1e-3, rows, MAXR);
+    fbc_trajectory *tr = fbc_trajectory_from_rows(rows, n, par, 1e-6, msg, sizeof msg);
+    CHECK(tr != NULL, "trajectory: %s", msg);
+    double r[FBC_TRAJ_COLS], rp[FBC_TRAJ_COLS];
+    size_t kz = 0; /* first row past kappa = 0 */
+    for (; fbc_trajectory_row(tr, kz, r) == 0 && r[13] >= 0.0; kz++) {}
+    CHECK(kz > 0 && kz < n, "crossing at row %zu of %zu", kz, n);
+    const double kmin = 0.3;
+    double q[2] = {NAN, NAN};
+    const long k = fbc_hold_target(tr, (double)kz * 1e-3, kmin, q);
+    CHECK(k > (long)kz, "target after the crossing: row %ld", k);
+    fbc_trajectory_row(tr, (size_t)k, r);
+    fbc_trajectory_row(tr, (size_t)k - 1, rp);
+    CHECK(fabs(r[13]) >= kmin && fabs(rp[13]) < kmin && q[0] == r[7] && q[1] == r[8],
+          "the first row with |kappa| >= %g: kappa %g (before %g), q (%g, %g)", kmin, r[13], rp[13],
+          q[0], q[1]);
+    double q2[2] = {7.0, 7.0};
+    CHECK(fbc_hold_target(tr, (double)(kz - 1) * 1e-3, kmin, q2) == -1 && q2[0] == 7.0,
+          "before the crossing: never across kappa = 0 (q unchanged)");
+    CHECK(fbc_hold_target(tr, (double)kz * 1e-3, 2.0, q2) == -1 && q2[0] == 7.0,
+          "|kappa| never that high: none");
+
+    /* the controller: the robot tracks the reference bit for bit but stays in mode +1 */
+    fbc_config c = fbc_config_default();
+    c.passive_sensor = 1;
+    c.failed_crossing_reaction = FBC_REACT_HOLD;
+    fbc_controller *ctl = fbc_create(&c, tr, msg, sizeof msg);
+    CHECK(ctl != NULL, "create: %s", msg);
+    fbc_output o;
+    size_t s = 0;
+    double qf[2] = {0, 0}, qdf[2] = {0, 0}, C[2], ph[2];
+    for (; s < n; s++) {
+        fbc_trajectory_row(tr, s, r);
+        qf[0] = r[7]; qf[1] = r[8]; qdf[0] = r[9]; qdf[1] = r[10];
+        fb_dgm(par, qf, 1, C, ph);
+        fbc_set_passive_angle(ctl, ph[0]);
+        if (fbc_step(ctl, (double)s * 1e-3, qf, qdf, &o)) break;
+    }
+    CHECK(o.fault == FBC_FAULT_FAILED_CROSSING && o.holding && fabs(o.kappa) < kmin,
+          "fault %d holding %d at |kappa| %g < %g", o.fault, o.holding, fabs(o.kappa), kmin);
+    CHECK(o.q_ref[0] == qf[0] && o.qd_ref[0] == qdf[0] && o.qd_ref[1] == qdf[1],
+          "the move starts at the measured pose and velocity (qd_ref %g, qd %g)", o.qd_ref[0], qdf[0]);
+    const double kf = fabs(o.kappa);
+    fbc_hold_target(tr, (double)s * 1e-3, c.kappa_on + c.mode_ref_margin, q);
+    int away = 1;
+    for (size_t j = s + 1; j < s + 2000; j++) { /* the robot follows the hold reference */
+        const double qh[2] = {o.q_ref[0], o.q_ref[1]}, qdh[2] = {o.qd_ref[0], o.qd_ref[1]};
+        fb_dgm(par, qh, 1, C, ph);
+        fbc_set_passive_angle(ctl, ph[0]);
+        fbc_step(ctl, (double)j * 1e-3, qh, qdh, &o);
+        away = away && o.kappa_ref > 0.0 && o.kappa_ref >= kf;
+    }
+    CHECK(o.holding && away && o.q_ref[0] == q[0] && o.q_ref[1] == q[1] && o.qd_ref[0] == 0.0 &&
+          o.kappa_ref >= c.kappa_on + c.mode_ref_margin,
+          "held at the target in mode +1, at rest, |kappa| never below the fault's: holding %d "
+          "away %d q_ref (%g, %g) target (%g, %g) kappa_ref %g", o.holding, away, o.q_ref[0],
+          o.q_ref[1], q[0], q[1], o.kappa_ref);
     fbc_destroy(ctl);
     fbc_trajectory_free(tr);
 }
@@ -549,6 +619,7 @@ int main(void)
     test_sequential_decision(&par);
     test_certain_rule_and_precedence(&par);
     test_passive_sensor_and_reactions(&par);
+    test_hold_target(&par);
     test_estimator_in_controller(&par);
     test_dgm_pair_bit_identical(&par);
     return tu_report("test_mode");
