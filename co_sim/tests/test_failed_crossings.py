@@ -281,3 +281,12 @@ def test_controller_fmu_takes_the_applied_torque_as_the_library(fmi_version):
     # not the command history: the same run on the commands differs (the loss misleads it)
     log_c = simulate(s.with_changes("estimator", applied_torque=False), implementation="fmu").log
     assert not np.array_equal(log_c["fault_code"], log_f["fault_code"])
+
+
+def test_controller_fmu_holds_as_the_library():
+    """The hold move runs in the controller FMU as in the library (band 0.1), step for step."""
+    s = fc.case_scenario(FALLS_BACK, True).with_changes("estimator", reaction="hold")
+    log_b, log_f = simulate(s).log, simulate(s, implementation="fmu").log
+    assert np.any(log_b["fault_code"] == FAULT_FAILED_CROSSING)
+    for c in ("fault_code", "q1_ref", "q2_ref", "tau1", "tau2", "kappa"):
+        np.testing.assert_array_equal(log_f[c], log_b[c], err_msg=c)
