@@ -262,16 +262,25 @@ void fbc_set_applied_torque(fbc_controller *c, const double tau[2])
     c->tau_meas[1] = tau[1];
 }
 
-int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa) {
-    fb_dgm_pair d; /* both branches from one elbow computation */
-    if (fb_dgm_both(par, q, &d) != FB_OK) return 0;
+/* The mode whose branch of the pair puts distal link 1 nearest the measured phi1 (0: no
+ * branch, the pair's status not FB_OK); the control step gives its own pair. */
+static int passive_mode_of_pair(const fb_dgm_pair *d, fb_status st, double phi1, double *abs_kappa)
+{
+    if (st != FB_OK) return 0;
     double php[2], phm[2];
-    fb_dgm_angles(&d, 1, php);
-    fb_dgm_angles(&d, -1, phm);
+    fb_dgm_angles(d, 1, php);
+    fb_dgm_angles(d, -1, phm);
     if (abs_kappa) *abs_kappa = fabs(fb_kappa(php));
     const double ep = fabs(remainder(phi1 - php[0], 2.0 * M_PI));
     const double em = fabs(remainder(phi1 - phm[0], 2.0 * M_PI));
     return ep <= em ? 1 : -1;
+}
+
+int fbc_passive_mode(const fb_params *par, const double q[2], double phi1, double *abs_kappa)
+{
+    fb_dgm_pair d; /* both branches from one elbow computation */
+    const fb_status st = fb_dgm_both(par, q, &d);
+    return passive_mode_of_pair(&d, st, phi1, abs_kappa);
 }
 
 const fbc_mode_estimator *fbc_get_mode_estimator(const fbc_controller *c) { return &c->est; }
@@ -511,7 +520,7 @@ static int robot_mode(fbc_controller *c, double t, const double q[2], const fb_d
             return -1;
         }
         double k = 0.0;
-        o->mode_sensor = fbc_passive_mode(&g->model, q, phi1, &k);
+        o->mode_sensor = passive_mode_of_pair(dgm, dgm_status, phi1, &k); /* the step's pair */
         if (o->mode_sensor != 0) {
             akap = k;
             *sure = akap > g->mode.certain_kappa; /* read: certain off the singularity */

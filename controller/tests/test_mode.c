@@ -7,6 +7,7 @@
 #endif
 #include <string.h>
 
+#include "plant_rk4.h"
 #include "test_util.h"
 
 #define MAXR 2000
@@ -42,37 +43,15 @@ static void test_settings(void)
 
 static double quantize(double q, double res) { return res > 0 ? round(q / res) * res : q; }
 
+static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
+static int first_decided; /* first sample decided after an undecided one (-1: none) */
+
 /* The library's own plant model under a constant command received `delay` samples late (plus
  * `unknown`, a torque the command does not contain), RK4 at 0.1 ms, sampled at 1 kHz with a
  * 17-bit encoder; the estimator beside it, given the command (applied = 0) or the torque that
  * acted over the last interval (applied = 1, mode.applied_torque). Returns the number of
  * samples whose decided estimate differed from the true mode; *final the last estimate,
  * *crossed whether the true mode changed. */
-/* The library's own plant model over h under the torque ta: RK4 on (p, pd) at h / 10. */
-static void plant_step(const fb_params *par, double p[4], double pd[4], const double ta[2],
-                       double h)
-{
-    for (int s = 0; s < 10; s++) {
-        double k1[8], k2[8], k3[8], k4[8], x[8], a[4];
-        const double dt = h / 10;
-        double *ks[4] = {k1, k2, k3, k4};
-        for (int st = 0; st < 4; st++) {
-            const double c = st == 0 ? 0 : (st == 3 ? 1 : 0.5);
-            for (int i = 0; i < 8; i++)
-                x[i] = (i < 4 ? p[i] : pd[i - 4]) + (st ? c * dt * ks[st - 1][i] : 0.0);
-            fbc_forward_dynamics(par, x, x + 4, ta, a, NULL);
-            for (int i = 0; i < 4; i++) { ks[st][i] = x[4 + i]; ks[st][4 + i] = a[i]; }
-        }
-        for (int i = 0; i < 4; i++) {
-            p[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-            pd[i] += dt / 6 * (k1[4 + i] + 2 * k2[4 + i] + 2 * k3[4 + i] + k4[4 + i]);
-        }
-    }
-}
-
-static double offset_at_band[2], offset_end[2]; /* calibrated offset at band entry, at the end */
-static int first_decided; /* first sample decided after an undecided one (-1: none) */
-
 static int run_plant_offset(const fb_params *par, int mode0, const double tau[2],
                             const double unknown[2], int delay, int n, int fit_extra, int applied,
                             int decision, int *final, int *crossed, int *max_state)
