@@ -2,7 +2,9 @@
  * SocketCAN (raw CAN socket, for real buses) and a loopback transport that
  * carries each frame in one UDP datagram on 127.0.0.1 (for tests: no vcan here).
  * UDP wire format, 16 bytes: CAN id (uint32 little-endian, 11-bit ids), length
- * (uint8, 0..8), 3 zero bytes, 8 data bytes. */
+ * (uint8, 0..8), 3 zero bytes, 8 data bytes. An id with SocketCAN's CAN_ERR_FLAG is an error
+ * frame as linux/can/error.h lays it out: the bus model reports the master's controller state
+ * (error-passive, bus-off) with it, as the kernel does on a raw CAN socket. */
 #ifndef BENCH_CAN_H
 #define BENCH_CAN_H
 
@@ -37,6 +39,15 @@ bench_can *bench_can_udp_open(int port, int peer_port, char *msg, size_t msg_len
 
 /** SocketCAN raw socket on interface ifname (e.g. "can0"). NULL + msg on error. */
 bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_len);
+
+/** Transport over an open raw CAN socket fd (bench_can_socketcan_open's second half; tests
+ *  give it one end of a datagram socketpair carrying struct can_frame). Takes fd. */
+bench_can *bench_can_socketcan_adopt(int fd, char *msg, size_t msg_len);
+
+/** An error frame (id with CAN_ERR_FLAG, data as linux/can/error.h): -1 with the controller
+ *  state named in bus->error for what the master must stop on (bus-off, error-passive, a
+ *  transmit timeout), 0 for what the bus survives (warnings, lost arbitration, restart). */
+int bench_can_error_frame(bench_can *bus, uint32_t can_id, const uint8_t data[8]);
 
 /** Encode a frame to the 16-byte UDP wire format. */
 void bench_can_encode(const bench_can_frame *f, uint8_t out[16]);

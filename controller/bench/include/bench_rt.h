@@ -68,7 +68,7 @@ void bench_cycle_stats_reset(bench_cycle_stats *c);
 int64_t bench_next_deadline(bench_cycle_stats *c, int64_t deadline, int64_t period_ns, int64_t now,
                             int64_t *next);
 
-/** One line "period min/mean/max/p99 ... latency ... exec ... overruns N" (microseconds). */
+/** One line "period min/mean/p50/p99/max ... latency ... exec ... overruns N" (microseconds). */
 void bench_cycle_stats_format(const bench_cycle_stats *c, char *buf, size_t len);
 
 #ifdef __cplusplus

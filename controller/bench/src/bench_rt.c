@@ -110,13 +110,13 @@ int64_t bench_next_deadline(bench_cycle_stats *c, int64_t deadline, int64_t peri
 
 static int fmt_stat(char *buf, size_t len, const char *name, const bench_stat *s) {
     if (s->n == 0) return snprintf(buf, len, "%s -", name);
-    return snprintf(buf, len, "%s %.1f/%.1f/%.1f/%.1f", name, s->min * 1e6, bench_stat_mean(s) * 1e6,
-                    s->max * 1e6, bench_stat_p99(s) * 1e6);
+    return snprintf(buf, len, "%s %.1f/%.1f/%.1f/%.1f/%.1f", name, s->min * 1e6, bench_stat_mean(s) * 1e6,
+                    bench_stat_p50(s) * 1e6, bench_stat_p99(s) * 1e6, s->max * 1e6);
 }
 
 void bench_cycle_stats_format(const bench_cycle_stats *c, char *buf, size_t len) {
     size_t n = 0;
-    n += (size_t)snprintf(buf + n, len - n, "cycles %llu us(min/mean/max/p99): ",
+    n += (size_t)snprintf(buf + n, len - n, "cycles %llu us(min/mean/p50/p99/max): ",
                           (unsigned long long)c->cycles);
     if (n < len) n += (size_t)fmt_stat(buf + n, len - n, "period", &c->period);
     if (n < len) n += (size_t)fmt_stat(buf + n, len - n, " latency", &c->latency);

@@ -44,33 +44,13 @@ static int sc_send(bench_can *b, const bench_can_frame *f) {
     return -1;
 }
 
-/* An error frame: -1 with the controller state named for bus-off and error-passive (faults),
- * 0 for what the bus survives (warnings, a lost arbitration, a restart). */
-static int sc_error_frame(bench_can *b, const struct can_frame *cf) {
-    if (cf->can_id & CAN_ERR_BUSOFF) {
-        snprintf(b->error, sizeof b->error, "socketcan: controller bus-off (error frame 0x%08X)",
-                 (unsigned)cf->can_id);
-        return -1;
-    }
-    if ((cf->can_id & CAN_ERR_CRTL) && (cf->data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE))) {
-        snprintf(b->error, sizeof b->error, "socketcan: controller error-passive (%s, data[1] 0x%02X)",
-                 (cf->data[1] & CAN_ERR_CRTL_TX_PASSIVE) ? "transmit" : "receive", cf->data[1]);
-        return -1;
-    }
-    if (cf->can_id & CAN_ERR_TX_TIMEOUT) {
-        snprintf(b->error, sizeof b->error, "socketcan: transmit timeout (no node acknowledges)");
-        return -1;
-    }
-    return 0;
-}
-
 static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
     for (;;) {
         struct can_frame cf;
         ssize_t n = recv(b->fd, &cf, sizeof cf, MSG_DONTWAIT);
         if (n == (ssize_t)sizeof cf) {
             if (cf.can_id & CAN_ERR_FLAG) {
-                if (sc_error_frame(b, &cf) != 0) return -1;
+                if (bench_can_error_frame(b, cf.can_id, cf.data) != 0) return -1;
                 continue;
             }
             if (cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue; /* not ours */
@@ -79,7 +59,7 @@ static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
             memcpy(f->data, cf.data, 8);
             return 1;
         }
-        if (n >= 0) continue;
+        if (n >= 0) continue; /* not a classic frame (a CAN FD frame, a short read): not ours */
         int w = bench_can_wait_readable(b, &timeout_ns, "socketcan");
         if (w <= 0) return w;
     }
@@ -88,6 +68,20 @@ static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
 static void sc_close(bench_can *b) {
     close(b->fd);
     free(b);
+}
+
+bench_can *bench_can_socketcan_adopt(int fd, char *msg, size_t msg_len) {
+    bench_can *b = calloc(1, sizeof *b);
+    if (!b) {
+        snprintf(msg, msg_len, "socketcan: out of memory");
+        return NULL;
+    }
+    b->fd = fd;
+    b->send = sc_send;
+    b->send_raw = sc_send_raw;
+    b->recv = sc_recv;
+    b->close = sc_close;
+    return b;
 }
 
 bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_len) {
@@ -117,16 +111,7 @@ bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_le
         close(fd);
         return NULL;
     }
-    bench_can *b = calloc(1, sizeof *b);
-    if (!b) {
-        close(fd);
-        snprintf(msg, msg_len, "socketcan %s: out of memory", ifname);
-        return NULL;
-    }
-    b->fd = fd;
-    b->send = sc_send;
-    b->send_raw = sc_send_raw;
-    b->recv = sc_recv;
-    b->close = sc_close;
+    bench_can *b = bench_can_socketcan_adopt(fd, msg, msg_len);
+    if (!b) close(fd);
     return b;
 }

@@ -1,7 +1,7 @@
 """Fail-safe behaviour of fivebar-bench with the cia402 backend against the virtual drives:
 the drives' own reaction when the master dies (kill -9, with and without their heartbeat
 consumer), every stop signal, SIGPIPE from a log FIFO whose reader left, a SIGSEGV in the
-test build, and the log rules (NAME.partial until the end; a run that fails before its first
+test build, the CAN controller going error-passive or bus-off, and the log rules (NAME.partial until the end; a run that fails before its first
 cycle never replaces the previous log)."""
 from __future__ import annotations
 
@@ -200,6 +200,41 @@ def test_sigsegv_sends_the_disable_frames(crossing: Path, tmp_path: Path) -> Non
     t = [float(ln.split(",")[0]) for ln in partial.read_text().splitlines()[1:] if ln and ln[0] != "#"]
     # the writer flushes whenever the ring is empty: the file holds the rows up to the crash
     assert t and 0.15 <= t[-1] < 0.2 + 1e-9, t[-3:]
+
+
+@pytest.mark.parametrize("state", ["error-passive", "bus-off"])
+def test_can_controller_error_states_are_faults_naming_the_state(crossing: Path, tmp_path: Path,
+                                                                 state: str) -> None:
+    """The bus model reports the master's controller error-passive or bus-off at t = 0.2 s as
+    SocketCAN error frames: the master stops at once (fault 108) naming the state, log complete.
+    Error-passive still carries frames: the master's disable reaches the drives. Bus-off carries
+    none: the drives' heartbeat consumers stop them within their timeout."""
+    cfg = _realtime_cfg()
+    timeout = 0.1
+    cfg["cia402"].update(master_heartbeat_period="20 ms", drive_heartbeat_timeout=f"{timeout * 1e3:.0f} ms")
+    log = tmp_path / "e.csv"
+    with drives_for(tmp_path, cfg, crossing, ["--fault", f"{state}@0.2"]) as d:
+        run = run_bench(write_toml(tmp_path / "e.toml", cfg), crossing, log)
+        time.sleep(timeout + 0.4)
+        events = d.stop()
+    named = {"error-passive": "controller error-passive (transmit", "bus-off": "controller bus-off"}[state]
+    assert run.returncode == 1 and "fault 108" in run.stderr and named in run.stderr, run.stderr
+    data = check_log_complete(run, 4e-3, allow_skips=True)
+    assert data["fault_code"][-1] == 108 and data["tau1"][-1] == 0.0 and data["tau2"][-1] == 0.0
+    injected = next(e for e in events if e["event"] == "inject")
+    syncs_after = events[-1]["syncs"] - injected["sync"]
+    lost = [e for e in events if e["event"] == "master-lost"]
+    if state == "error-passive":
+        # seen at once: the cycle it came in, then cia_disable's 5 SYNCs (plus one in flight)
+        assert syncs_after <= 7, (syncs_after, injected, events[-1])
+        assert lost == [], lost  # the master disabled them itself
+    else:
+        assert syncs_after == 0, (syncs_after, injected)  # nothing from the master reaches the bus
+        assert sorted(e["node"] for e in lost) == [1, 2], lost
+        for e in lost:
+            after_hb = e["t_reaction"] - e["t_last_master_heartbeat"]
+            assert timeout <= after_hb <= timeout + 0.1 and e["torque_after"] == 0.0, e
+    _disabled(events)
 
 
 @pytest.mark.parametrize("what", ["fmu path", "fmu parameter"])

@@ -1,5 +1,6 @@
 /* Unit tests of the bench runtime's parts: config parsing, cycle statistics and deadlines,
- * the log ring, CAN frame codec and UDP loopback, CiA 402 decoding and scaling. */
+ * the log ring, CAN frame codec and UDP loopback, the SocketCAN transport over a socketpair,
+ * CiA 402 decoding and scaling. */
 #define _GNU_SOURCE
 #include <math.h>
 #include <limits.h>
@@ -7,6 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <sys/socket.h>
+#include <time.h>
 
 #include "bench_can.h"
 #include "bench_bus.h"
@@ -159,7 +164,17 @@ static void test_rt(void) {
           (unsigned long long)c->skipped);
     for (int i = 1; i <= 1000; ++i) bench_stat_add(&c->exec, i * 1e-6); /* 1..1000 us */
     CHECK(fabs(bench_stat_p99(&c->exec) - 991e-6) < 1.5e-6, "p99 %g", bench_stat_p99(&c->exec));
+    CHECK(fabs(bench_stat_p50(&c->exec) - 500e-6) < 1.5e-6, "p50 %g", bench_stat_p50(&c->exec));
     CHECK(fabs(bench_stat_mean(&c->exec) - 500.5e-6) < 1e-9 && c->exec.max == 1000e-6, "mean/max");
+    /* the stats line gives each figure in the order its header names */
+    char line[512];
+    bench_cycle_stats_format(c, line, sizeof line);
+    double mn, mean, p50, p99, mx;
+    const char *e = strstr(line, " exec ");
+    CHECK(strstr(line, "us(min/mean/p50/p99/max): ") && e &&
+          sscanf(e, " exec %lf/%lf/%lf/%lf/%lf", &mn, &mean, &p50, &p99, &mx) == 5 &&
+          fabs(mn - 1.0) < 0.05 && fabs(mean - 500.5) < 0.05 && fabs(p50 - bench_stat_p50(&c->exec) * 1e6) < 0.05 &&
+          fabs(p99 - bench_stat_p99(&c->exec) * 1e6) < 0.05 && fabs(mx - 1000.0) < 0.05, "stats line '%s'", line);
     free(c);
 }
 
@@ -273,6 +288,97 @@ static void test_can(void) {
     bench_can *s = bench_can_socketcan_open("vcan7", msg, sizeof msg);
     CHECK(s == NULL && strstr(msg, "socketcan vcan7"), "socketcan: %s", msg);
     if (s) s->close(s);
+}
+
+/* The peer end of a socketpair standing for the kernel's raw CAN socket: one struct can_frame
+ * per datagram, as AF_CAN delivers them. */
+static void peer_put(int fd, uint32_t id, uint8_t len, const uint8_t data[8]) {
+    struct can_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.can_id = id;
+    cf.len = len;
+    if (data) memcpy(cf.data, data, 8);
+    CHECK(send(fd, &cf, sizeof cf, 0) == (ssize_t)sizeof cf, "peer send");
+}
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* The SocketCAN transport's receive, error-frame and send paths (no AF_CAN here: the same code
+ * on a datagram socketpair). Each error state the master must stop on is -1 naming it; what the
+ * bus survives is passed over; a full transmit queue is an error after a bounded wait. */
+static void test_socketcan_transport(void) {
+    int sv[2];
+    CHECK(socketpair(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0, sv) == 0, "socketpair");
+    char msg[256];
+    bench_can *b = bench_can_socketcan_adopt(sv[0], msg, sizeof msg);
+    CHECK(b != NULL, "adopt: %s", msg);
+    if (!b) return;
+    bench_can_frame f;
+    const uint8_t d8[8] = {1, 2, 3, 4, 5, 6, 7, 8}, zero[8] = {0};
+    CHECK(b->recv(b, &f, 0) == 0, "nothing sent yet");
+    peer_put(sv[1], 0x181, 8, d8);
+    CHECK(b->recv(b, &f, 1000000000LL) == 1 && f.id == 0x181 && f.len == 8 && f.data[7] == 8, "frame");
+    /* not ours (extended id, remote request), then survivable error frames: passed over */
+    peer_put(sv[1], CAN_EFF_FLAG | 0x181, 8, d8);
+    peer_put(sv[1], CAN_RTR_FLAG | 0x181, 0, NULL);
+    uint8_t warn[8] = {0};
+    warn[1] = CAN_ERR_CRTL_TX_WARNING | CAN_ERR_CRTL_RX_WARNING;
+    peer_put(sv[1], CAN_ERR_FLAG | CAN_ERR_CRTL, 8, warn);
+    peer_put(sv[1], CAN_ERR_FLAG | CAN_ERR_LOSTARB, 8, zero);
+    peer_put(sv[1], CAN_ERR_FLAG | CAN_ERR_RESTARTED, 8, zero);
+    peer_put(sv[1], 0x282, 2, d8);
+    CHECK(b->recv(b, &f, 1000000000LL) == 1 && f.id == 0x282 && f.len == 2,
+          "survivable frames not passed over: id 0x%X, '%s'", (unsigned)f.id, b->error);
+    /* the states the master stops on */
+    struct { uint32_t id; uint8_t d1, tec, rec; const char *expect; } bad[] = {
+        {CAN_ERR_FLAG | CAN_ERR_BUSOFF, 0, 0, 0, "controller bus-off"},
+        {CAN_ERR_FLAG | CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE, 136, 0, "error-passive (transmit, data[1] 0x20, tx/rx error counters 136/0)"},
+        {CAN_ERR_FLAG | CAN_ERR_CRTL, CAN_ERR_CRTL_RX_PASSIVE, 0, 128, "error-passive (receive, data[1] 0x10, tx/rx error counters 0/128)"},
+        {CAN_ERR_FLAG | CAN_ERR_TX_TIMEOUT, 0, 0, 0, "transmit timeout"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        uint8_t d[8] = {0};
+        d[1] = bad[i].d1;
+        d[6] = bad[i].tec;
+        d[7] = bad[i].rec;
+        peer_put(sv[1], bad[i].id, 8, d);
+        b->error[0] = 0;
+        int r = b->recv(b, &f, 1000000000LL);
+        CHECK(r == -1 && strstr(b->error, bad[i].expect), "error frame %zu: %d '%s', expected '%s'", i, r,
+              b->error, bad[i].expect);
+    }
+    /* the UDP loopback reads the same error frames from its wire format */
+    bench_can *u = bench_can_udp_open(46915, 46916, msg, sizeof msg);
+    bench_can *v = u ? bench_can_udp_open(46916, 46915, msg, sizeof msg) : NULL;
+    if (u && v) {
+        bench_can_frame e = {.id = CAN_ERR_FLAG | CAN_ERR_CRTL, .len = 8, .data = {0, CAN_ERR_CRTL_TX_PASSIVE}};
+        CHECK(u->send(u, &e) == 0 && v->recv(v, &f, 1000000000LL) == -1 &&
+              strstr(v->error, "error-passive (transmit"), "udp error frame: '%s'", v->error);
+    } else {
+        fprintf(stderr, "udp error-frame part skipped: %s\n", msg);
+    }
+    if (u) u->close(u);
+    if (v) v->close(v);
+    /* sends: to the peer; with its queue full (the peer reads nothing) the send waits a bounded
+     * time and fails naming the frame, never blocks the cycle */
+    bench_can_frame out = {.id = 0x201, .len = 4, .data = {9, 8, 7, 6}};
+    struct can_frame got;
+    CHECK(b->send(b, &out) == 0 && recv(sv[1], &got, sizeof got, 0) == (ssize_t)sizeof got &&
+          got.can_id == 0x201 && got.len == 4 && got.data[3] == 6, "send");
+    int sent = 0;
+    while (b->send_raw(b, &out) == 0 && sent < 1000000) ++sent;
+    double t0 = now_s();
+    int r = b->send(b, &out);
+    double waited = now_s() - t0;
+    CHECK(sent < 1000000 && r == -1 && strstr(b->error, "send 0x201: transmit queue full"),
+          "full queue: %d after %d frames, '%s'", r, sent, b->error);
+    CHECK(waited < 1.0, "a send on a full queue waited %.3f s", waited); /* bounded: 0.2 ms nominal */
+    close(sv[1]);
+    b->close(b);
 }
 
 static void test_cia402(void) {
@@ -532,6 +638,7 @@ int main(void) {
     test_rt();
     test_log();
     test_can();
+    test_socketcan_transport();
     test_cia402();
     test_bus_budget();
     test_cycle_tags_passive();

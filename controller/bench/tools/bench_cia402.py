@@ -129,7 +129,7 @@ def main() -> None:
     lines = ["Bus budget of the shipped config (controller/bench/cia402.toml) at 1 kHz:", "",
              "| bit rate | budget |", "|---|---|", *budget(a.out), "",
              "Real-time runs through the virtual drives and the bus model (us, p50/p99/max for SYNC to "
-             "the last TPDO; min/mean/max/p99 for the wake-up latency):", "",
+             "the last TPDO; min/mean/p50/p99/max for the wake-up latency):", "",
              "| period | bus | wake-up latency | SYNC to last TPDO | stale cycles | result |",
              "|---|---|---|---|---|---|",
              latency(a.out, traj, "1 ms", 1000000), latency(a.out, traj, "4 ms", 250000), "",

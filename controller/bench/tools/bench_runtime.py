@@ -22,7 +22,7 @@ from pathlib import Path
 from controller.bench.tests.bench_trajectory import write_crossing
 from controller.bench.tests.harness import BENCH, FMU, base_config, write_toml
 
-STATS = re.compile(r"stats cycles (\d+) us\(min/mean/max/p99\): period (\S+) latency (\S+) exec (\S+) "
+STATS = re.compile(r"stats cycles (\d+) us\(min/mean/p50/p99/max\): period (\S+) latency (\S+) exec (\S+) "
                    r"overruns (\d+) skipped (\d+)")
 
 
@@ -136,8 +136,8 @@ def main() -> None:
         rows.append(run(cfg, traj, a.out, name))
     lines = [f"fmu backend, crossing trajectory of {a.duration:g} s + 0.2 s settle, "
              f"{platform.machine()} {platform.processor() or ''}, {Path('/proc/loadavg').read_text().split()[0]} load",
-             "", "| run | cycles | period us min/mean/max/p99 | latency us min/mean/max/p99 | "
-             "exec us min/mean/max/p99 | overruns (skipped) | real-time factor (loop / process) |",
+             "", "| run | cycles | period us min/mean/p50/p99/max | latency us min/mean/p50/p99/max | "
+             "exec us min/mean/p50/p99/max | overruns (skipped) | real-time factor (loop / process) |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['name']} | {r['cycles']} | {r['period']} | {r['latency']} | {r['exec']} | "

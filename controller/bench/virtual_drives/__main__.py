@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--period", type=float, default=1e-3, help="cycle if 0x1006 is not written (s)")
     ap.add_argument("--fault", action="append", default=[],
                     help="inject KIND@TIME[:NODE][xCYCLES] (fault, emcy, tpdo-loss, tpdo-late, tpdo-lag, "
-                         "heartbeat-loss, nan, mode-change)")
+                         "heartbeat-loss, nan, mode-change; error-passive, bus-off: the master's CAN controller)")
     ap.add_argument("--late-delay", type=float, default=0.3, help="tpdo-late: delay (s)")
     ap.add_argument("--events", type=Path, help="write JSON lines of drive events here")
     ap.add_argument("--max-time", type=float, default=60.0, help="exit after this long (s)")

@@ -43,7 +43,8 @@ STATUSWORD = {NOT_READY: 0x0000, SWITCH_ON_DISABLED: 0x0240, READY: 0x0221, SWIT
               ENABLED: 0x0237, QUICK_STOP: 0x0217, FAULT: 0x0208}
 INVALID = -(2**31)  # reported for a non-finite sensor value (the master treats it as invalid)
 FAULT_KINDS = ("fault", "emcy", "tpdo-loss", "tpdo-late", "tpdo-lag", "heartbeat-loss", "nan",
-               "mode-change")
+               "mode-change", "error-passive", "bus-off")
+BUS_KINDS = ("error-passive", "bus-off")  # the master's CAN controller, not a drive
 TRACE_BEFORE, TRACE_AFTER = 0.01, 0.03  # tpdo-loss / tpdo-lag: the TPDOs sent around them (s)
 
 
@@ -58,7 +59,8 @@ class Injection:
     @classmethod
     def parse(cls, text: str, nodes: tuple[int, int]) -> "Injection":
         """'KIND@T[:NODE][xCYCLES]', e.g. 'fault@0.25:2', 'tpdo-late@0.2x5', 'tpdo-loss@0.2:1x1'
-        (one SYNC skipped), 'tpdo-lag@0.2:1' (one SYNC's TPDO sent after the next SYNC)."""
+        (one SYNC skipped), 'tpdo-lag@0.2:1' (one SYNC's TPDO sent after the next SYNC),
+        'bus-off@0.3' (the master's controller: no node)."""
         kind, sep, rest = text.partition("@")
         if kind not in FAULT_KINDS or not sep:
             raise ValueError(f"--fault {text!r}: must be KIND@TIME[:NODE] with KIND in {FAULT_KINDS}")
@@ -499,6 +501,13 @@ class VirtualDrives:
             if t + 1e-12 < inj.t or key in self.active:
                 continue
             self.active.add(key)
+            if inj.kind in BUS_KINDS:
+                self.events.write("inject", t=t, kind=inj.kind, sync=self.syncs)
+                if inj.kind == "error-passive":
+                    self.bus.report_error_passive()
+                else:
+                    self.bus.report_bus_off()
+                continue
             d = next(x for x in self.drives if x.id == inj.node)
             self.events.write("inject", t=t, node=d.id, kind=inj.kind)
             if inj.kind == "fault":

@@ -17,6 +17,10 @@ timing) gets a 1 kHz bus judged exactly. Each cycle's TPDO window is judged in b
 TPDO whose last bit is later than window_s after its cycle's start is not delivered (the
 real-time master has closed its window by then and drains such a frame as stale), and is
 recorded in late_frames.
+
+The bus model also stands for the master's CAN controller: it reports the controller's
+error-passive and bus-off states to the master as SocketCAN error frames (linux/can/error.h)
+in the same wire format, and after bus-off carries no frame from or to the master.
 """
 from __future__ import annotations
 
@@ -31,6 +35,9 @@ import can
 
 FRAME = struct.Struct("<IB3x8s")
 LOOPBACK = "127.0.0.1"
+# linux/can/error.h: the error frame's id flags and the controller-state byte data[1]
+CAN_ERR_FLAG, CAN_ERR_CRTL, CAN_ERR_BUSOFF = 0x20000000, 0x00000004, 0x00000040
+CAN_ERR_CRTL_TX_PASSIVE = 0x20
 
 
 def encode(arbitration_id: int, data: bytes) -> bytes:
@@ -78,7 +85,18 @@ class UdpCanBus(can.BusABC):
         self._last_tpdo = -1.0        # this cycle's last TPDO end (bus s after the start), -1 = none
         self.windows_us: list[float] = []   # per judged cycle: cycle start to its last TPDO (us)
         self.late_frames: list[dict[str, float]] = []
+        self.master_off_bus = False   # bus-off: nothing from or to the master any more
         super().__init__(channel=port, **kwargs)
+
+    def report_error_passive(self, tx_errors: int = 136) -> None:
+        """The master's controller went error-passive on transmit (its counter past 127)."""
+        data = bytes([0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, tx_errors, 0])
+        self._sock.sendto(encode(CAN_ERR_FLAG | CAN_ERR_CRTL, data), self._peer)
+
+    def report_bus_off(self) -> None:
+        """The master's controller went bus-off: it is told, then takes no part in the bus."""
+        self._sock.sendto(encode(CAN_ERR_FLAG | CAN_ERR_BUSOFF, bytes(8)), self._peer)
+        self.master_off_bus = True
 
     def _occupy(self, n: int, start: float) -> float:
         """Reserve the bus for one frame from start (or when it is free); its end time."""
@@ -128,6 +146,9 @@ class UdpCanBus(can.BusABC):
         return True
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if self.master_off_bus:  # a bus-off controller receives nothing
+            self.sent += 1
+            return
         if self.bit_rate > 0 and self.bus_clock:
             if not self._send_on_bus_clock(msg):
                 return
@@ -156,6 +177,8 @@ class UdpCanBus(can.BusABC):
         try:
             can_id, data = decode(datagram)
         except ValueError:
+            return None, False
+        if self.master_off_bus:  # a bus-off controller sends nothing onto the bus
             return None, False
         if self.bit_rate > 0 and self.bus_clock:
             self._on_master_frame(can_id, len(data))
