@@ -10,7 +10,7 @@
 int bench_can_error_frame(bench_can *b, uint32_t can_id, const uint8_t data[8]) {
     if (can_id & CAN_ERR_BUSOFF) {
         snprintf(b->error, sizeof b->error, "controller bus-off (error frame 0x%08X): the master "
-                 "cannot send; only the drives' own watchdogs (0x1016, RPDO timeout) stop them", (unsigned)can_id);
+                 "cannot send; only the drives' watchdogs stop them", (unsigned)can_id);
         return -1;
     }
     if ((can_id & CAN_ERR_CRTL) && (data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE))) {
