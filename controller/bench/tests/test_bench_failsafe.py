@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ..virtual_drives.drives import Injection
 from .harness import (BENCH, REPO, RUN_TIMEOUT, Run, base_config, check_log_complete, drives_for,
                       run_bench, write_toml)
 
@@ -235,6 +236,15 @@ def test_can_controller_error_states_are_faults_naming_the_state(crossing: Path,
             after_hb = e["t_reaction"] - e["t_last_master_heartbeat"]
             assert timeout <= after_hb <= timeout + 0.1 and e["torque_after"] == 0.0, e
     _disabled(events)
+
+
+def test_controller_state_injection_takes_no_node() -> None:
+    """The virtual drives' --fault for the master's controller: a node or a cycle count would be
+    silently meaningless, so it is refused naming the argument."""
+    assert Injection.parse("bus-off@0.3", (1, 2)).kind == "bus-off"
+    for text in ("bus-off@0.3:2", "error-passive@0.1x3"):
+        with pytest.raises(ValueError, match=f"--fault '{text}'.*no node, no cycle count"):
+            Injection.parse(text, (1, 2))
 
 
 @pytest.mark.parametrize("what", ["fmu path", "fmu parameter"])

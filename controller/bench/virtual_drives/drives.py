@@ -66,6 +66,9 @@ class Injection:
             raise ValueError(f"--fault {text!r}: must be KIND@TIME[:NODE] with KIND in {FAULT_KINDS}")
         rest, _, cyc = rest.partition("x")
         t_text, _, node_text = rest.partition(":")
+        if kind in BUS_KINDS and (node_text or cyc):
+            raise ValueError(f"--fault {text!r}: {kind} is the master's CAN controller: KIND@TIME, "
+                             "no node, no cycle count")
         node = int(node_text) if node_text else nodes[0]
         if node not in nodes:
             raise ValueError(f"--fault {text!r}: node {node} is not one of {nodes}")
