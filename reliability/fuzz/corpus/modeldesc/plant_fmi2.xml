@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiveBar" guid="{5b1e7c2a-9f43-4d8e-a6b1-3c0d2e9f5a17}" description="Planar five-bar parallel robot, full-coordinate index-2 (GGL) DAE on SUNDIALS IDA; passes through Type 2 singularities" author="fivebar-crossing project" version="1.0" generationTool="plant_fmu/tools/fmu_modeldesc.py" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="FiveBar" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true"/>
+<fmiModelDescription fmiVersion="2.0" modelName="FiveBar" guid="{c075de03-915a-5520-b2db-34dbed86e712}" description="Planar five-bar parallel robot in full coordinates (index-2 GGL DAE on SUNDIALS IDA, or its index-1 ODE with projection on SUNDIALS ARKODE: fixed-step RK4, the default, or Dormand-Prince 5(4)); passes through Type 2 singularities" author="fivebar-crossing project" version="1.0" generationTool="plant_fmu/tools/fmu_modeldesc.py" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FiveBar" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"><SourceFiles><File name="fivebar_equations.c"/><File name="fivebar_erk.c"/><File name="fivebar_ida.c"/><File name="fivebar_mechanics.c"/><File name="fivebar_model.c"/><File name="fmi2.c"/><File name="fmu_layer.c"/><File name="small_dense_ls.c"/><File name="sundials_src/arkode.c"/><File name="sundials_src/arkode_adapt.c"/><File name="sundials_src/arkode_butcher.c"/><File name="sundials_src/arkode_butcher_erk.c"/><File name="sundials_src/arkode_erkstep.c"/><File name="sundials_src/arkode_erkstep_io.c"/><File name="sundials_src/arkode_interp.c"/><File name="sundials_src/arkode_io.c"/><File name="sundials_src/arkode_root.c"/><File name="sundials_src/ida.c"/><File name="sundials_src/ida_ic.c"/><File name="sundials_src/ida_io.c"/><File name="sundials_src/ida_ls.c"/><File name="sundials_src/ida_nls.c"/><File name="sundials_src/nvector_serial.c"/><File name="sundials_src/sundials_band.c"/><File name="sundials_src/sundials_context.c"/><File name="sundials_src/sundials_dense.c"/><File name="sundials_src/sundials_futils.c"/><File name="sundials_src/sundials_linearsolver.c"/><File name="sundials_src/sundials_logger.c"/><File name="sundials_src/sundials_math.c"/><File name="sundials_src/sundials_matrix.c"/><File name="sundials_src/sundials_memory.c"/><File name="sundials_src/sundials_nonlinearsolver.c"/><File name="sundials_src/sundials_nvector.c"/><File name="sundials_src/sundials_nvector_senswrapper.c"/><File name="sundials_src/sundials_version.c"/><File name="sundials_src/sunlinsol_dense.c"/><File name="sundials_src/sunmatrix_band.c"/><File name="sundials_src/sunmatrix_dense.c"/><File name="sundials_src/sunnonlinsol_newton.c"/></SourceFiles></CoSimulation>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -36,7 +36,7 @@
     <ScalarVariable name="ee.x" valueReference="9" causality="output" variability="continuous" initial="calculated" description="End-effector C, x (computed along leg 1)"><Real unit="m"/></ScalarVariable>
     <ScalarVariable name="ee.y" valueReference="10" causality="output" variability="continuous" initial="calculated" description="End-effector C, y (computed along leg 1)"><Real unit="m"/></ScalarVariable>
     <ScalarVariable name="kappa" valueReference="11" causality="output" variability="continuous" initial="calculated" description="sin(phi2 - phi1): signed Type 2 measure, sign = assembly mode"><Real unit="1"/></ScalarVariable>
-    <ScalarVariable name="constraint.residual" valueReference="12" causality="output" variability="continuous" initial="calculated" description="Norm of the loop-closure position residual |Phi(p)|"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="constraint.residual" valueReference="12" causality="output" variability="continuous" initial="calculated" description="Norm of the loop-closure position residual |Phi(p)| of the reported state"><Real unit="m"/></ScalarVariable>
     <ScalarVariable name="energy.kinetic" valueReference="13" causality="output" variability="continuous" initial="calculated" description="Kinetic energy"><Real unit="J"/></ScalarVariable>
     <ScalarVariable name="q0[1]" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="Initial actuated angle 1 (default: C = (0, 0.12) m with the reference working modes)"><Real unit="rad" start="1.8472594687358428"/></ScalarVariable>
     <ScalarVariable name="q0[2]" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="Initial actuated angle 2"><Real unit="rad" start="1.2943331848539505"/></ScalarVariable>
@@ -62,10 +62,10 @@
     <ScalarVariable name="energy.total" valueReference="35" causality="output" variability="continuous" initial="calculated" description="Kinetic + potential energy"><Real unit="J"/></ScalarVariable>
     <ScalarVariable name="tauApplied[1]" valueReference="36" causality="output" variability="continuous" initial="calculated" description="Torque applied by drive 1 after saturation at drive.tauMax"><Real unit="N.m"/></ScalarVariable>
     <ScalarVariable name="tauApplied[2]" valueReference="37" causality="output" variability="continuous" initial="calculated" description="Torque applied by drive 2 after saturation at drive.tauMax"><Real unit="N.m"/></ScalarVariable>
-    <ScalarVariable name="saturated[1]" valueReference="38" causality="output" variability="discrete" initial="calculated" description="Drive 1 at its torque limit during the last step (|tau[1]| &gt; drive.tauMax)"><Boolean/></ScalarVariable>
-    <ScalarVariable name="saturated[2]" valueReference="39" causality="output" variability="discrete" initial="calculated" description="Drive 2 at its torque limit during the last step (|tau[2]| &gt; drive.tauMax)"><Boolean/></ScalarVariable>
+    <ScalarVariable name="saturated[1]" valueReference="38" causality="output" variability="discrete" initial="calculated" description="Drive 1 at its torque limit: |tau[1]| &gt; drive.tauMax (the current input, applied over the next step)"><Boolean/></ScalarVariable>
+    <ScalarVariable name="saturated[2]" valueReference="39" causality="output" variability="discrete" initial="calculated" description="Drive 2 at its torque limit: |tau[2]| &gt; drive.tauMax (the current input, applied over the next step)"><Boolean/></ScalarVariable>
     <ScalarVariable name="assemblyMode" valueReference="40" causality="output" variability="discrete" initial="calculated" description="Current assembly mode, sign of kappa (+1 / -1; 0 exactly at kappa = 0)"><Integer/></ScalarVariable>
-    <ScalarVariable name="solver.nSteps" valueReference="41" causality="output" variability="discrete" initial="calculated" description="IDA internal steps taken since initialization"><Integer/></ScalarVariable>
+    <ScalarVariable name="solver.nSteps" valueReference="41" causality="output" variability="discrete" initial="calculated" description="Integrator steps taken since initialization (IDA internal steps, or accepted Dormand-Prince steps)"><Integer/></ScalarVariable>
     <ScalarVariable name="geometry.d" valueReference="42" causality="parameter" variability="fixed" initial="exact" description="Distance A1A2 between the base joints (A1 = (-d/2, 0), A2 = (d/2, 0))"><Real unit="m" start="0.118"/></ScalarVariable>
     <ScalarVariable name="geometry.l1" valueReference="43" causality="parameter" variability="fixed" initial="exact" description="Proximal link length"><Real unit="m" start="0.09"/></ScalarVariable>
     <ScalarVariable name="geometry.l2" valueReference="44" causality="parameter" variability="fixed" initial="exact" description="Distal link length"><Real unit="m" start="0.09"/></ScalarVariable>
@@ -81,84 +81,96 @@
     <ScalarVariable name="gravity.g" valueReference="54" causality="parameter" variability="fixed" initial="exact" description="Gravity acceleration magnitude"><Real unit="m/s2" start="9.81"/></ScalarVariable>
     <ScalarVariable name="gravity.tilt" valueReference="55" causality="parameter" variability="fixed" initial="exact" description="Tilt of the robot plane: 0 = horizontal (no in-plane gravity), pi/2 = vertical (gravity along -y)"><Real unit="rad" start="0.0"/></ScalarVariable>
     <ScalarVariable name="encoder.countsPerRev" valueReference="56" causality="parameter" variability="fixed" initial="exact" description="Encoder resolution of the q outputs, counts per revolution (0 = ideal)"><Integer min="0" start="0"/></ScalarVariable>
-    <ScalarVariable name="solver.rtol" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="IDA relative tolerance"><Real unit="1" start="1e-08"/></ScalarVariable>
-    <ScalarVariable name="solver.atol" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="IDA absolute tolerance (rad, rad/s on the differential variables)"><Real unit="1" start="1e-10"/></ScalarVariable>
-    <ScalarVariable name="solver.maxStep" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="IDA maximum internal step (0 = unlimited)"><Real unit="s" start="0.0"/></ScalarVariable>
-    <ScalarVariable name="solver.nResidualEvals" valueReference="60" causality="output" variability="discrete" initial="calculated" description="Residual evaluations since initialization (Newton iterations and finite-difference Jacobians)"><Integer/></ScalarVariable>
-    <ScalarVariable name="solver.nJacobianEvals" valueReference="61" causality="output" variability="discrete" initial="calculated" description="Jacobian evaluations since initialization"><Integer/></ScalarVariable>
+    <ScalarVariable name="solver.rtol" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="Integrator relative tolerance (local error per step)"><Real unit="1" start="1e-08"/></ScalarVariable>
+    <ScalarVariable name="solver.atol" valueReference="58" causality="parameter" variability="fixed" initial="exact" description="Integrator absolute tolerance (rad, rad/s on the differential variables)"><Real unit="1" start="1e-10"/></ScalarVariable>
+    <ScalarVariable name="solver.maxStep" valueReference="59" causality="parameter" variability="fixed" initial="exact" description="Integrator maximum internal step (0 = unlimited)"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="solver.nResidualEvals" valueReference="60" causality="output" variability="discrete" initial="calculated" description="Residual evaluations by IDA (or KKT right-hand-side evaluations by Dormand-Prince) since initialization"><Integer/></ScalarVariable>
+    <ScalarVariable name="solver.nJacobianEvals" valueReference="61" causality="output" variability="discrete" initial="calculated" description="Jacobian evaluations since initialization (IDA; Dormand-Prince needs none)"><Integer/></ScalarVariable>
+    <ScalarVariable name="constraint.residualSolver" valueReference="62" causality="output" variability="continuous" initial="calculated" description="Loop-closure residual of the integrator's solution at the communication point before the projection onto the constraints (a measure of the solver's accuracy; constraint.residual is after it)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="solver.method" valueReference="63" causality="parameter" variability="fixed" initial="exact" description="Integrator, all on SUNDIALS with projection onto the constraints at every communication point: 3 = ARKODE ERKStep classic RK4 at a fixed step on the index-1 ODE (steps &lt;= 1 ms x (solver.rtol / 1e-8)^(1/4) and &lt;= solver.maxStep; no cost for a torque change; default), 2 = ARKODE explicit Dormand-Prince 5(4), adaptive (error controlled by solver.rtol, solver.atol), 1 = IDA on the index-2 DAE (cheapest with constant torques, restarted at every torque change)"><Integer min="1" max="3" start="3"/></ScalarVariable>
+    <ScalarVariable name="fext.x" valueReference="64" causality="input" variability="continuous" description="External force on the end-effector C, x (base frame; a push, a knock, an unmodelled load)"><Real unit="N" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="fext.y" valueReference="65" causality="input" variability="continuous" description="External force on the end-effector C, y (base frame)"><Real unit="N" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="tauActed[1]" valueReference="66" causality="output" variability="continuous" initial="calculated" description="Torque that drive 1 applied over the last communication step: tau[1] as held during that step, saturated at drive.tauMax (0 before the first step); unlike tauApplied[1], independent of the current input"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="tauActed[2]" valueReference="67" causality="output" variability="continuous" initial="calculated" description="Torque that drive 2 applied over the last communication step: tau[2] as held during that step, saturated at drive.tauMax (0 before the first step); unlike tauApplied[2], independent of the current input"><Real unit="N.m"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies="2"/>
+      <Unknown index="38" dependencies="3"/>
+      <Unknown index="39" dependencies="2"/>
+      <Unknown index="40" dependencies="3"/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
+      <Unknown index="4" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="5" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="6" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="7" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="8" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="9" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="10" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="11" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="12" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="13" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="14" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="22" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="23" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="24" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="25" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="26" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="27" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="28" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="29" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="30" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="31" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="32" dependencies="2 3 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="33" dependencies="2 3 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="34" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="35" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="36" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="37" dependencies="2 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="38" dependencies="3 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="39" dependencies="2 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="40" dependencies="3 15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="41" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="42" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="61" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="62" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="63" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="67" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
+      <Unknown index="68" dependencies="15 16 17 18 19 20 21 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 64"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

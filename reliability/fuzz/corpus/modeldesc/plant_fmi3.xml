@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="FiveBar" instantiationToken="{5b1e7c2a-9f43-4d8e-a6b1-3c0d2e9f5a17}" description="Planar five-bar parallel robot, full-coordinate index-2 (GGL) DAE on SUNDIALS IDA; passes through Type 2 singularities" author="fivebar-crossing project" version="1.0" generationTool="plant_fmu/tools/fmu_modeldesc.py" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="FiveBar" instantiationToken="{c075de03-915a-5520-b2db-34dbed86e712}" description="Planar five-bar parallel robot in full coordinates (index-2 GGL DAE on SUNDIALS IDA, or its index-1 ODE with projection on SUNDIALS ARKODE: fixed-step RK4, the default, or Dormand-Prince 5(4)); passes through Type 2 singularities" author="fivebar-crossing project" version="1.0" generationTool="plant_fmu/tools/fmu_modeldesc.py" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="FiveBar" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>
@@ -36,7 +36,7 @@
     <Float64 name="ee.x" valueReference="9" description="End-effector C, x (computed along leg 1)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="ee.y" valueReference="10" description="End-effector C, y (computed along leg 1)" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="kappa" valueReference="11" description="sin(phi2 - phi1): signed Type 2 measure, sign = assembly mode" causality="output" variability="continuous" initial="calculated" unit="1"/>
-    <Float64 name="constraint.residual" valueReference="12" description="Norm of the loop-closure position residual |Phi(p)|" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="constraint.residual" valueReference="12" description="Norm of the loop-closure position residual |Phi(p)| of the reported state" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="energy.kinetic" valueReference="13" description="Kinetic energy" causality="output" variability="continuous" initial="calculated" unit="J"/>
     <Float64 name="q0[1]" valueReference="14" description="Initial actuated angle 1 (default: C = (0, 0.12) m with the reference working modes)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="1.8472594687358428"/>
     <Float64 name="q0[2]" valueReference="15" description="Initial actuated angle 2" causality="parameter" variability="fixed" initial="exact" unit="rad" start="1.2943331848539505"/>
@@ -62,10 +62,10 @@
     <Float64 name="energy.total" valueReference="35" description="Kinetic + potential energy" causality="output" variability="continuous" initial="calculated" unit="J"/>
     <Float64 name="tauApplied[1]" valueReference="36" description="Torque applied by drive 1 after saturation at drive.tauMax" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Float64 name="tauApplied[2]" valueReference="37" description="Torque applied by drive 2 after saturation at drive.tauMax" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
-    <Boolean name="saturated[1]" valueReference="38" description="Drive 1 at its torque limit during the last step (|tau[1]| &gt; drive.tauMax)" causality="output" variability="discrete" initial="calculated"/>
-    <Boolean name="saturated[2]" valueReference="39" description="Drive 2 at its torque limit during the last step (|tau[2]| &gt; drive.tauMax)" causality="output" variability="discrete" initial="calculated"/>
+    <Boolean name="saturated[1]" valueReference="38" description="Drive 1 at its torque limit: |tau[1]| &gt; drive.tauMax (the current input, applied over the next step)" causality="output" variability="discrete" initial="calculated"/>
+    <Boolean name="saturated[2]" valueReference="39" description="Drive 2 at its torque limit: |tau[2]| &gt; drive.tauMax (the current input, applied over the next step)" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="assemblyMode" valueReference="40" description="Current assembly mode, sign of kappa (+1 / -1; 0 exactly at kappa = 0)" causality="output" variability="discrete" initial="calculated"/>
-    <Int32 name="solver.nSteps" valueReference="41" description="IDA internal steps taken since initialization" causality="output" variability="discrete" initial="calculated"/>
+    <Int32 name="solver.nSteps" valueReference="41" description="Integrator steps taken since initialization (IDA internal steps, or accepted Dormand-Prince steps)" causality="output" variability="discrete" initial="calculated"/>
     <Float64 name="geometry.d" valueReference="42" description="Distance A1A2 between the base joints (A1 = (-d/2, 0), A2 = (d/2, 0))" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.118"/>
     <Float64 name="geometry.l1" valueReference="43" description="Proximal link length" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.09"/>
     <Float64 name="geometry.l2" valueReference="44" description="Distal link length" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.09"/>
@@ -81,80 +81,92 @@
     <Float64 name="gravity.g" valueReference="54" description="Gravity acceleration magnitude" causality="parameter" variability="fixed" initial="exact" unit="m/s2" start="9.81"/>
     <Float64 name="gravity.tilt" valueReference="55" description="Tilt of the robot plane: 0 = horizontal (no in-plane gravity), pi/2 = vertical (gravity along -y)" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0"/>
     <Int32 name="encoder.countsPerRev" valueReference="56" description="Encoder resolution of the q outputs, counts per revolution (0 = ideal)" causality="parameter" variability="fixed" initial="exact" min="0" start="0"/>
-    <Float64 name="solver.rtol" valueReference="57" description="IDA relative tolerance" causality="parameter" variability="fixed" initial="exact" unit="1" start="1e-08"/>
-    <Float64 name="solver.atol" valueReference="58" description="IDA absolute tolerance (rad, rad/s on the differential variables)" causality="parameter" variability="fixed" initial="exact" unit="1" start="1e-10"/>
-    <Float64 name="solver.maxStep" valueReference="59" description="IDA maximum internal step (0 = unlimited)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0"/>
-    <Int32 name="solver.nResidualEvals" valueReference="60" description="Residual evaluations since initialization (Newton iterations and finite-difference Jacobians)" causality="output" variability="discrete" initial="calculated"/>
-    <Int32 name="solver.nJacobianEvals" valueReference="61" description="Jacobian evaluations since initialization" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="solver.rtol" valueReference="57" description="Integrator relative tolerance (local error per step)" causality="parameter" variability="fixed" initial="exact" unit="1" start="1e-08"/>
+    <Float64 name="solver.atol" valueReference="58" description="Integrator absolute tolerance (rad, rad/s on the differential variables)" causality="parameter" variability="fixed" initial="exact" unit="1" start="1e-10"/>
+    <Float64 name="solver.maxStep" valueReference="59" description="Integrator maximum internal step (0 = unlimited)" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0"/>
+    <Int32 name="solver.nResidualEvals" valueReference="60" description="Residual evaluations by IDA (or KKT right-hand-side evaluations by Dormand-Prince) since initialization" causality="output" variability="discrete" initial="calculated"/>
+    <Int32 name="solver.nJacobianEvals" valueReference="61" description="Jacobian evaluations since initialization (IDA; Dormand-Prince needs none)" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="constraint.residualSolver" valueReference="62" description="Loop-closure residual of the integrator's solution at the communication point before the projection onto the constraints (a measure of the solver's accuracy; constraint.residual is after it)" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Int32 name="solver.method" valueReference="63" description="Integrator, all on SUNDIALS with projection onto the constraints at every communication point: 3 = ARKODE ERKStep classic RK4 at a fixed step on the index-1 ODE (steps &lt;= 1 ms x (solver.rtol / 1e-8)^(1/4) and &lt;= solver.maxStep; no cost for a torque change; default), 2 = ARKODE explicit Dormand-Prince 5(4), adaptive (error controlled by solver.rtol, solver.atol), 1 = IDA on the index-2 DAE (cheapest with constant torques, restarted at every torque change)" causality="parameter" variability="fixed" initial="exact" min="1" max="3" start="3"/>
+    <Float64 name="fext.x" valueReference="64" description="External force on the end-effector C, x (base frame; a push, a knock, an unmodelled load)" causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="fext.y" valueReference="65" description="External force on the end-effector C, y (base frame)" causality="input" variability="continuous" unit="N" start="0.0"/>
+    <Float64 name="tauActed[1]" valueReference="66" description="Torque that drive 1 applied over the last communication step: tau[1] as held during that step, saturated at drive.tauMax (0 before the first step); unlike tauApplied[1], independent of the current input" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="tauActed[2]" valueReference="67" description="Torque that drive 2 applied over the last communication step: tau[2] as held during that step, saturated at drive.tauMax (0 before the first step); unlike tauApplied[2], independent of the current input" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3"/>
-    <Output valueReference="4"/>
-    <Output valueReference="5"/>
-    <Output valueReference="6"/>
-    <Output valueReference="7"/>
-    <Output valueReference="8"/>
-    <Output valueReference="9"/>
-    <Output valueReference="10"/>
-    <Output valueReference="11"/>
-    <Output valueReference="12"/>
-    <Output valueReference="13"/>
-    <Output valueReference="21"/>
-    <Output valueReference="22"/>
-    <Output valueReference="23"/>
-    <Output valueReference="24"/>
-    <Output valueReference="25"/>
-    <Output valueReference="26"/>
-    <Output valueReference="27"/>
-    <Output valueReference="28"/>
-    <Output valueReference="29"/>
-    <Output valueReference="30"/>
-    <Output valueReference="31"/>
-    <Output valueReference="32"/>
-    <Output valueReference="33"/>
-    <Output valueReference="34"/>
-    <Output valueReference="35"/>
-    <Output valueReference="36"/>
-    <Output valueReference="37"/>
-    <Output valueReference="38"/>
-    <Output valueReference="39"/>
-    <Output valueReference="40"/>
-    <Output valueReference="41"/>
-    <Output valueReference="60"/>
-    <Output valueReference="61"/>
-    <InitialUnknown valueReference="3"/>
-    <InitialUnknown valueReference="4"/>
-    <InitialUnknown valueReference="5"/>
-    <InitialUnknown valueReference="6"/>
-    <InitialUnknown valueReference="7"/>
-    <InitialUnknown valueReference="8"/>
-    <InitialUnknown valueReference="9"/>
-    <InitialUnknown valueReference="10"/>
-    <InitialUnknown valueReference="11"/>
-    <InitialUnknown valueReference="12"/>
-    <InitialUnknown valueReference="13"/>
-    <InitialUnknown valueReference="21"/>
-    <InitialUnknown valueReference="22"/>
-    <InitialUnknown valueReference="23"/>
-    <InitialUnknown valueReference="24"/>
-    <InitialUnknown valueReference="25"/>
-    <InitialUnknown valueReference="26"/>
-    <InitialUnknown valueReference="27"/>
-    <InitialUnknown valueReference="28"/>
-    <InitialUnknown valueReference="29"/>
-    <InitialUnknown valueReference="30"/>
-    <InitialUnknown valueReference="31"/>
-    <InitialUnknown valueReference="32"/>
-    <InitialUnknown valueReference="33"/>
-    <InitialUnknown valueReference="34"/>
-    <InitialUnknown valueReference="35"/>
-    <InitialUnknown valueReference="36"/>
-    <InitialUnknown valueReference="37"/>
-    <InitialUnknown valueReference="38"/>
-    <InitialUnknown valueReference="39"/>
-    <InitialUnknown valueReference="40"/>
-    <InitialUnknown valueReference="41"/>
-    <InitialUnknown valueReference="60"/>
-    <InitialUnknown valueReference="61"/>
+    <Output valueReference="3" dependencies=""/>
+    <Output valueReference="4" dependencies=""/>
+    <Output valueReference="5" dependencies=""/>
+    <Output valueReference="6" dependencies=""/>
+    <Output valueReference="7" dependencies=""/>
+    <Output valueReference="8" dependencies=""/>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="11" dependencies=""/>
+    <Output valueReference="12" dependencies=""/>
+    <Output valueReference="13" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22" dependencies=""/>
+    <Output valueReference="23" dependencies=""/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="25" dependencies=""/>
+    <Output valueReference="26" dependencies=""/>
+    <Output valueReference="27" dependencies=""/>
+    <Output valueReference="28" dependencies=""/>
+    <Output valueReference="29" dependencies=""/>
+    <Output valueReference="30" dependencies=""/>
+    <Output valueReference="31" dependencies=""/>
+    <Output valueReference="32" dependencies=""/>
+    <Output valueReference="33" dependencies=""/>
+    <Output valueReference="34" dependencies=""/>
+    <Output valueReference="35" dependencies=""/>
+    <Output valueReference="36" dependencies="1"/>
+    <Output valueReference="37" dependencies="2"/>
+    <Output valueReference="38" dependencies="1"/>
+    <Output valueReference="39" dependencies="2"/>
+    <Output valueReference="40" dependencies=""/>
+    <Output valueReference="41" dependencies=""/>
+    <Output valueReference="60" dependencies=""/>
+    <Output valueReference="61" dependencies=""/>
+    <Output valueReference="62" dependencies=""/>
+    <Output valueReference="66" dependencies=""/>
+    <Output valueReference="67" dependencies=""/>
+    <InitialUnknown valueReference="3" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="4" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="5" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="6" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="7" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="8" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="9" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="10" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="11" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="12" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="13" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="21" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="22" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="23" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="24" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="25" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="26" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="27" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="28" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="29" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="30" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="31" dependencies="1 2 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="32" dependencies="1 2 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="33" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="34" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="35" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="36" dependencies="1 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="37" dependencies="2 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="38" dependencies="1 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="39" dependencies="2 14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="40" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="41" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="60" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="61" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="62" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="66" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
+    <InitialUnknown valueReference="67" dependencies="14 15 16 17 18 19 20 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 63"/>
   </ModelStructure>
 </fmiModelDescription>
