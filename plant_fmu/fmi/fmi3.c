@@ -267,6 +267,13 @@ EXPORT fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference 
 /* Int64 = the Enumerations (FMI 3 has no other accessor for them; an Int64 variable would be
  * refused by the type check); the model's values are int32, converted here for the whole call
  * so that a rejected set changes nothing */
+static int32_t *int32_buffer(fmi3Instance instance, size_t nvr, const char *f)
+{
+    int32_t *buf = malloc(nvr * sizeof *buf);
+    if (!buf) fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "%s: out of memory (nvr = %zu)", f, nvr);
+    return buf;
+}
+
 EXPORT fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                fmi3Int64 v[], size_t nv)
 {
@@ -274,11 +281,8 @@ EXPORT fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference v
         return fmi3Error;
     if (nvr == 0) return fmi3OK;
     if (!vr || !v) return (fmi3Status)fmu_layer_get(IN, FMU_ENUMERATION, vr, nvr, NULL); /* logs it */
-    int32_t *buf = malloc(nvr * sizeof *buf);
-    if (!buf) {
-        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3GetInt64: out of memory (nvr = %zu)", nvr);
-        return fmi3Error;
-    }
+    int32_t *buf = int32_buffer(instance, nvr, "fmi3GetInt64");
+    if (!buf) return fmi3Error;
     fmu_status st = fmu_layer_get(IN, FMU_ENUMERATION, vr, nvr, buf);
     if (st < FMU_ERROR)
         for (size_t i = 0; i < nvr; i++) v[i] = buf[i];
@@ -293,11 +297,8 @@ EXPORT fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference v
         return fmi3Error;
     if (nvr == 0) return fmi3OK;
     if (!vr || !v) return (fmi3Status)fmu_layer_set(IN, FMU_ENUMERATION, vr, nvr, NULL); /* logs it */
-    int32_t *buf = malloc(nvr * sizeof *buf);
-    if (!buf) {
-        fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3SetInt64: out of memory (nvr = %zu)", nvr);
-        return fmi3Error;
-    }
+    int32_t *buf = int32_buffer(instance, nvr, "fmi3SetInt64");
+    if (!buf) return fmi3Error;
     for (size_t i = 0; i < nvr; i++) {
         if (v[i] < INT32_MIN || v[i] > INT32_MAX) {
             fmu_logf(&IN->env, FMU_ERROR, FMU_LOG_ERROR, "fmi3SetInt64: value reference %u = %lld "
