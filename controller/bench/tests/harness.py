@@ -7,6 +7,7 @@ import select
 import signal
 import socket
 import subprocess
+import time
 import sys
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -194,6 +195,20 @@ def drives_for(tmp: Path, cfg: dict[str, dict[str, Any]], trajectory: Path,
         if d.proc.poll() is None:
             d.proc.kill()
             d.proc.wait()
+
+
+def run_on_drives(tmp: Path, cfg: dict[str, dict[str, Any]], trajectory: Path,
+                  extra: list[str] | None = None, name: str = "hil", settle: float = 0.0,
+                  q_offset: tuple[float, float] = (0.0, 0.0)) -> tuple[Run, list[dict[str, Any]]]:
+    """One bench run (config and log tmp/NAME.toml, tmp/NAME.csv) against fresh virtual drives,
+    which are stopped settle seconds after it (time for their own watchdogs to act); the run
+    and the drives' events."""
+    with drives_for(tmp, cfg, trajectory, extra, q_offset) as d:
+        run = run_bench(write_toml(tmp / f"{name}.toml", cfg), trajectory, tmp / f"{name}.csv")
+        if settle > 0:
+            time.sleep(settle)
+        events = d.stop()
+    return run, events
 
 
 def check_log_complete(run: Run, period: float = 1e-3, allow_skips: bool = False

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .harness import (BENCH, base_config, check_log_complete, crossed, drives_for, free_udp_ports,
-                      run_bench, write_toml)
+from .harness import (BENCH, base_config, check_log_complete, crossed, free_udp_ports,
+                      run_on_drives, write_toml)
 
 WINDOW = 0.7  # tpdo_window, as the shipped cia402.toml
 
@@ -48,9 +48,7 @@ def validator_window_us(tmp: Path, cfg: dict) -> float:
 def _run(tmp: Path, traj: Path, bit_rate: int, cfg: dict, window: float = WINDOW) -> tuple:
     cfg["cia402"].update(bit_rate=1000000, tpdo_window=window)
     extra = ["--bit-rate", str(bit_rate), "--bus-clock", "--tpdo-window", str(window)]
-    with drives_for(tmp, cfg, traj, extra) as d:
-        run = run_bench(write_toml(tmp / "bus.toml", cfg), traj, tmp / "bus.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp, cfg, traj, extra, "bus")
     return run, events[-1]
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .harness import base_config, check_log_complete, crossed, drives_for, run_bench, write_toml
+from .harness import base_config, check_log_complete, crossed, run_on_drives
 
 COUNTS = 131072
 INJECT_AT = 0.25
@@ -35,9 +35,7 @@ INJECT_AT = 0.25
 def _run(tmp: Path, traj: Path, fault: str, max_missed: int = 3):
     cfg = base_config("cia402", "free")
     cfg["cia402"].update(tpdo_timeout="50 ms", tpdo_max_missed=max_missed)
-    with drives_for(tmp, cfg, traj, ["--fault", fault]) as d:
-        run = run_bench(write_toml(tmp / "tags.toml", cfg), traj, tmp / "tags.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp, cfg, traj, ["--fault", fault], "tags")
     trace = [e for e in events if e["event"] == "tpdo"]
     assert trace, "the drives traced no TPDO around the injection"
     return run, trace
@@ -142,9 +140,7 @@ def test_stale_cycle_feeds_the_estimator_the_held_cycles_torque(crossing: Path, 
     cfg = base_config("cia402", "free")
     cfg["cia402"].update(tpdo_timeout="50 ms", tpdo_max_missed=3, pdo_layout="full")
     cfg["estimator"] = {"enabled": True, "applied_torque": True}
-    with drives_for(tmp_path, cfg, crossing, ["--fault", fault]) as d:
-        run = run_bench(write_toml(tmp_path / "applied.toml", cfg), crossing, tmp_path / "applied.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, crossing, ["--fault", fault], "applied")
     assert run.returncode == 0, run.stderr
     log = check_log_complete(run)
     assert crossed(log)

@@ -13,8 +13,8 @@ import fivebar_params
 from co_sim import trajectory_file
 from controller.binding import ModeEstimator
 
-from .harness import (assert_config_refused, base_config, check_log_complete, crossed, drives_for,
-                      free_udp_ports, run_bench, write_toml)
+from .harness import (assert_config_refused, base_config, check_log_complete, crossed,
+                      free_udp_ports, run_bench, run_on_drives, write_toml)
 
 FAULT_FAILED_CROSSING = 12
 
@@ -117,9 +117,7 @@ def test_hil_applied_torque_from_0x6077_crosses(robust: Path, tmp_path: Path) ->
     cfg = base_config("cia402", "free")
     cfg["cia402"]["pdo_layout"] = "full"
     cfg["estimator"] = {"enabled": True, "applied_torque": True}
-    with drives_for(tmp_path, cfg, robust) as d:
-        run = run_bench(write_toml(tmp_path / "hil.toml", cfg), robust, tmp_path / "hil.csv")
-        d.stop()
+    run, _ = run_on_drives(tmp_path, cfg, robust)
     assert run.returncode == 0, run.stderr
     log = check_log_complete(run)
     assert crossed(log)

@@ -17,7 +17,7 @@ import pytest
 
 from ..virtual_drives.drives import Injection
 from .harness import (BENCH, REPO, RUN_TIMEOUT, Run, base_config, check_log_complete, drives_for,
-                      run_bench, write_toml)
+                      run_bench, run_on_drives, write_toml)
 
 CRASHTEST = REPO / "build" / "bin" / "fivebar-bench-crashtest"
 
@@ -213,11 +213,8 @@ def test_can_controller_error_states_are_faults_naming_the_state(crossing: Path,
     cfg = _realtime_cfg()
     timeout = 0.1
     cfg["cia402"].update(master_heartbeat_period="20 ms", drive_heartbeat_timeout=f"{timeout * 1e3:.0f} ms")
-    log = tmp_path / "e.csv"
-    with drives_for(tmp_path, cfg, crossing, ["--fault", f"{state}@0.2"]) as d:
-        run = run_bench(write_toml(tmp_path / "e.toml", cfg), crossing, log)
-        time.sleep(timeout + 0.4)
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, crossing, ["--fault", f"{state}@0.2"], "e",
+                                settle=timeout + 0.4)
     named = {"error-passive": "controller error-passive (transmit", "bus-off": "controller bus-off"}[state]
     assert run.returncode == 1 and "fault 108" in run.stderr and named in run.stderr, run.stderr
     data = check_log_complete(run, 4e-3, allow_skips=True)
@@ -265,10 +262,7 @@ def test_failure_before_the_first_cycle_keeps_the_previous_log(crossing: Path, t
 
 
 def _bus_run(tmp: Path, traj: Path, cfg: dict, bit_rate: float) -> tuple[Run, list[dict]]:
-    with drives_for(tmp, cfg, traj, ["--bit-rate", str(bit_rate)]) as d:
-        run = run_bench(write_toml(tmp / "bus.toml", cfg), traj, tmp / "bus.csv")
-        events = d.stop()
-    return run, events
+    return run_on_drives(tmp, cfg, traj, ["--bit-rate", str(bit_rate)], "bus")
 
 
 def test_bus_model_default_layout_fits(crossing: Path, tmp_path: Path) -> None:

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .harness import (base_config, check_log_complete, crossed, drives_for, run_bench, start_row,
-                      write_toml)
+from .harness import (base_config, check_log_complete, crossed, drives_for, run_bench,
+                      run_on_drives, start_row, write_toml)
 
 COUNT = 2 * np.pi / 131072  # one encoder count (rad)
 
@@ -26,11 +26,7 @@ def _disabled_at_end(events: list[dict]) -> None:
 
 def _hil(tmp: Path, traj: Path, cfg: dict, extra: list[str] | None = None,
          q_offset: tuple[float, float] = (0.0, 0.0)):
-    with drives_for(tmp, cfg, traj, extra, q_offset) as d:
-        path = write_toml(tmp / "hil.toml", cfg)
-        run = run_bench(path, traj, tmp / "hil.csv")
-        events = d.stop()
-    return run, events
+    return run_on_drives(tmp, cfg, traj, extra, q_offset=q_offset)
 
 
 def test_hil_crosses_and_agrees_with_fmu_backend(crossing: Path, tmp_path: Path) -> None:

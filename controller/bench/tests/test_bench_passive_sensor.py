@@ -16,7 +16,8 @@ import pytest
 
 from co_sim import trajectory_file
 
-from .harness import BENCH, assert_config_refused, base_config, drives_for, free_udp_ports, run_bench, start_row, write_toml
+from .harness import (BENCH, assert_config_refused, base_config, drives_for, free_udp_ports,
+                      run_bench, run_on_drives, start_row, write_toml)
 
 FAULT_FAILED_CROSSING = 12
 COUNTS = 1 << 17  # a 17-bit passive encoder
@@ -219,9 +220,7 @@ def test_hil_mode_sensor_is_the_plants_true_mode(robust: Path, tmp_path: Path, m
     branches there: a limit of the reading at the singularity, not of the bus)."""
     cfg = _hil_sensor_config(measures=measures)
     extra = DRIVES_SENSOR + (["--passive-elbow"] if measures == "elbow" else [])
-    with drives_for(tmp_path, cfg, robust, extra) as d:
-        run = run_bench(write_toml(tmp_path / "hil.toml", cfg), robust, tmp_path / "hil.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, robust, extra)
     assert run.returncode == 0, run.stderr
     pdos = [e for e in events if e["event"] == "pdos" and e["node"] == 1]
     assert pdos and "0x381" in pdos[-1]["tpdos"], pdos  # TPDO3 of node 1 ...
@@ -243,9 +242,7 @@ def test_hil_wrong_polarity_refused_by_the_start_check(crossing: Path, tmp_path:
     phi1 read is then not the plant's and reads the other assembly mode: the start check
     refuses (exit 4) before any drive is enabled, naming the sensor's reading."""
     cfg = _hil_sensor_config(polarity=1)
-    with drives_for(tmp_path, cfg, crossing, DRIVES_SENSOR) as d:
-        run = run_bench(write_toml(tmp_path / "hil.toml", cfg), crossing, tmp_path / "hil.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, crossing, DRIVES_SENSOR)
     assert run.returncode == 4, run.stderr
     start = int(np.sign(start_row(crossing)[13]))
     for w in (f"the passive-joint sensor reads assembly mode {-start:+d}", f"trajectory starts in {start:+d}",
@@ -279,9 +276,7 @@ def test_hil_drive_without_the_encoder_refused_at_start_up(crossing: Path, tmp_p
     (CiA 301 abort 0x06040041) and the start-up stops there, naming node, object and sensor."""
     cfg = _hil_sensor_config()
     cfg["passive_sensor"]["node"] = 2
-    with drives_for(tmp_path, cfg, crossing, DRIVES_SENSOR) as d:
-        run = run_bench(write_toml(tmp_path / "r.toml", cfg), crossing, tmp_path / "r.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, crossing, DRIVES_SENSOR, "r")
     assert run.returncode == 3, run.stderr
     for w in ("node 2: SDO write 0x1A02:01 aborted", "0x06040041", "cannot send the passive encoder",
               "0x60E4:01 in TPDO3", "[passive_sensor] node = 2"):

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from .harness import (BENCH, base_config, check_log_complete, crossed, drives_for, run_bench,
-                      write_toml)
+                      run_on_drives, write_toml)
 
 
 def _never_enabled(events: list[dict]) -> None:
@@ -22,9 +22,7 @@ def _never_enabled(events: list[dict]) -> None:
 
 
 def _refused(tmp: Path, traj: Path, cfg: dict, extra: list[str], words: list[str]) -> None:
-    with drives_for(tmp, cfg, traj, extra) as d:
-        run = run_bench(write_toml(tmp / "r.toml", cfg), traj, tmp / "r.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp, cfg, traj, extra, "r")
     assert run.returncode == 3, run.stderr
     for w in words:
         assert w in run.stderr, (w, run.stderr)
@@ -118,9 +116,7 @@ def test_unit_profile_gives_the_fmu_trajectory(crossing: Path, tmp_path: Path, n
     keys, extra, counts = PROFILE_CONFIGS[name]
     cfg = base_config("cia402", "free")
     cfg["cia402"].update(keys)
-    with drives_for(tmp_path, cfg, crossing, extra) as d:
-        run = run_bench(write_toml(tmp_path / "p.toml", cfg), crossing, tmp_path / "p.csv")
-        d.stop()
+    run, _ = run_on_drives(tmp_path, cfg, crossing, extra, "p")
     assert run.returncode == 0, run.stderr
     hil = check_log_complete(run)
     assert crossed(hil)
@@ -173,15 +169,11 @@ def test_homing_run_defines_the_position(crossing: Path, tmp_path: Path) -> None
     r = start_row(crossing)
     extra = ["--offsets", "0.3", "-0.2"]
     cfg = base_config("cia402", "free")
-    with drives_for(tmp_path, cfg, crossing, extra) as d:
-        run = run_bench(write_toml(tmp_path / "n.toml", cfg), crossing, tmp_path / "n.csv")
-        d.stop()
+    run, _ = run_on_drives(tmp_path, cfg, crossing, extra, "n")
     assert run.returncode == 4 and "start pose mismatch" in run.stderr, run.stderr
     cfg = base_config("cia402", "free")
     cfg["cia402"].update(homing_method=[37, 37], home_position=[float(r[7]), float(r[8])])
-    with drives_for(tmp_path, cfg, crossing, extra) as d:
-        run = run_bench(write_toml(tmp_path / "h.toml", cfg), crossing, tmp_path / "h.csv")
-        events = d.stop()
+    run, events = run_on_drives(tmp_path, cfg, crossing, extra, "h")
     assert run.returncode == 0, run.stderr
     log = check_log_complete(run)
     assert crossed(log)
@@ -197,9 +189,7 @@ def test_homing_error_refuses(crossing: Path, tmp_path: Path) -> None:
     r = start_row(crossing)
     cfg = base_config("cia402", "free")
     cfg["cia402"].update(homing_method=[37, 1], home_position=[float(r[7]), float(r[8])])
-    with drives_for(tmp_path, cfg, crossing) as d:
-        run = run_bench(write_toml(tmp_path / "e.toml", cfg), crossing, tmp_path / "e.csv")
-        d.stop()
+    run, _ = run_on_drives(tmp_path, cfg, crossing, None, "e")
     assert run.returncode == 3, run.stderr
     assert "node 2: homing method 1 failed" in run.stderr and "homing error" in run.stderr, run.stderr
     assert not run.log_path.exists()
