@@ -9,7 +9,7 @@ find_package(Threads REQUIRED)
 
 add_library(fivebar_bench_core STATIC
   src/bench_config.cpp src/bench_format.cpp src/bench_rt.c src/bench_log.c src/can_udp.c src/can_socketcan.c
-  src/can_error_frame.c src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c src/bench_signals.c
+  src/can_classify.c src/cia402.c src/backend_cia402.c src/backend_fmu.c src/bench_faults.c src/bench_signals.c
   src/bench_bus.c)
 target_include_directories(fivebar_bench_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

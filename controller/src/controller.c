@@ -570,11 +570,12 @@ static int failed_crossing(fbc_controller *c, double t, const double q[2], const
      * tracking: on along the reference's joint path, away from kappa = 0 (|kappa| depends on q
      * only), to past kappa_on by a margin (the full model of this mode); the fault pose when the
      * move would come closer to kappa = 0 than the fault pose (e.g. the robot far from q_ref) */
-    if (fbc_hold_target(c->traj, t, g->kappa_on + g->mode_ref_margin, c->hold_q) >= 0) {
-        c->hold_T = hold_duration(c);
-        if (!move_away_from_singularity(c)) memcpy(c->hold_q, c->hold_q0, sizeof c->hold_q);
-    }
+    const int ahead = fbc_hold_target(c->traj, t, g->kappa_on + g->mode_ref_margin, c->hold_q) >= 0;
     c->hold_T = hold_duration(c);
+    if (ahead && !move_away_from_singularity(c)) { /* back to the fault pose, and its duration */
+        memcpy(c->hold_q, c->hold_q0, sizeof c->hold_q);
+        c->hold_T = hold_duration(c);
+    }
     hold_reference(c, t, r, o);
     return 0;
 }

@@ -44,10 +44,12 @@ bench_can *bench_can_socketcan_open(const char *ifname, char *msg, size_t msg_le
  *  give it one end of a datagram socketpair carrying struct can_frame). Takes fd. */
 bench_can *bench_can_socketcan_adopt(int fd, char *msg, size_t msg_len);
 
-/** An error frame (id with CAN_ERR_FLAG, data as linux/can/error.h): -1 with the controller
- *  state named in bus->error for what the master must stop on (bus-off, error-passive, a
- *  transmit timeout), 0 for what the bus survives (warnings, lost arbitration, restart). */
-int bench_can_error_frame(bench_can *bus, uint32_t can_id, const uint8_t data[8]);
+/** A received frame's id (SocketCAN's flags) and data: 1 for a standard data frame (the
+ *  master's), 0 to pass over (extended or remote frames; error frames of what the bus survives:
+ *  warnings, lost arbitration, restart), -1 for an error frame the master must stop on
+ *  (bus-off, error-passive, a transmit timeout; the state named in bus->error; data as
+ *  linux/can/error.h). */
+int bench_can_classify(bench_can *bus, uint32_t can_id, const uint8_t data[8]);
 
 /** Encode a frame to the 16-byte UDP wire format. */
 void bench_can_encode(const bench_can_frame *f, uint8_t out[16]);

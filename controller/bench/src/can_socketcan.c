@@ -49,11 +49,9 @@ static int sc_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
         struct can_frame cf;
         ssize_t n = recv(b->fd, &cf, sizeof cf, MSG_DONTWAIT);
         if (n == (ssize_t)sizeof cf) {
-            if (cf.can_id & CAN_ERR_FLAG) {
-                if (bench_can_error_frame(b, cf.can_id, cf.data) != 0) return -1;
-                continue;
-            }
-            if (cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue; /* not ours */
+            const int kind = bench_can_classify(b, cf.can_id, cf.data);
+            if (kind < 0) return -1;
+            if (kind == 0) continue;
             f->id = cf.can_id & CAN_SFF_MASK;
             f->len = cf.len > 8 ? 8 : cf.len;
             memcpy(f->data, cf.data, 8);

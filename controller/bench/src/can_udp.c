@@ -5,7 +5,6 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <linux/can.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <stdio.h>
@@ -75,12 +74,9 @@ static int udp_recv(bench_can *b, bench_can_frame *f, int64_t timeout_ns) {
         ssize_t n = recv(b->fd, buf, sizeof buf, MSG_DONTWAIT);
         if (n >= 0) {
             if (bench_can_decode(buf, (size_t)n, f) != 0) continue; /* not a frame: ignore it */
-            if (f->id & CAN_ERR_FLAG) {
-                if (bench_can_error_frame(b, f->id, f->data) != 0) return -1;
-                continue;
-            }
-            if (f->id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue; /* not ours, as on SocketCAN */
-            return 1;
+            const int kind = bench_can_classify(b, f->id, f->data); /* as on SocketCAN */
+            if (kind != 0) return kind;
+            continue;
         }
         if (errno == ECONNREFUSED) continue; /* peer not up yet (ICMP from an earlier send) */
         int w = bench_can_wait_readable(b, &timeout_ns, "udp");

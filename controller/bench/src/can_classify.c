@@ -1,5 +1,5 @@
-/* The CAN controller's error frames (SocketCAN's format, linux/can/error.h), read the same way
- * from either transport: a raw CAN socket delivers them with CAN_RAW_ERR_FILTER set, the
+/* What a received frame is, the same for either transport: a standard frame for the master,
+ * one to pass over, or the CAN controller's error frame (SocketCAN's format, linux/can/error.h): a raw CAN socket delivers them with CAN_RAW_ERR_FILTER set, the
  * loopback bus model sends them in the UDP wire format to report the master's controller state. */
 #include "bench_can.h"
 
@@ -7,7 +7,8 @@
 #include <linux/can/error.h>
 #include <stdio.h>
 
-int bench_can_error_frame(bench_can *b, uint32_t can_id, const uint8_t data[8]) {
+int bench_can_classify(bench_can *b, uint32_t can_id, const uint8_t data[8]) {
+    if (!(can_id & CAN_ERR_FLAG)) return (can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) ? 0 : 1; /* 0: not ours */
     if (can_id & CAN_ERR_BUSOFF) {
         snprintf(b->error, sizeof b->error, "controller bus-off (error frame 0x%08X): the master "
                  "cannot send; only the drives' watchdogs stop them", (unsigned)can_id);
